@@ -1,4 +1,4 @@
-"""Shared fixtures: locations of the external references beside the checkout."""
+"""Shared fixtures: locations of the reference data the validation tests read."""
 
 from __future__ import annotations
 
@@ -7,16 +7,14 @@ from pathlib import Path
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-#: ``../shared`` beside the checkout (present on developers' machines and in CI).
-SHARED = REPO_ROOT.parent / "shared"
-NESC_DIR = SHARED / "validation" / "nesc"
-PAPER = SHARED / "reference" / "rlv-benchmark-paper.md"
+#: NASA NESC check-case files shipped with the tests (public data, TM-2015-218675; see
+#: ``tests/data/nesc/README.md`` for the citation).
+NESC_DIR = Path(__file__).resolve().parent / "data" / "nesc"
 
 
 @pytest.fixture(scope="session")
 def nesc_dir() -> Path:
-    """Folder of the NESC check-case files; skips the test where it is absent."""
-    if not NESC_DIR.is_dir():
-        pytest.skip(f"NESC check cases not found at {NESC_DIR} (they live in ../shared beside "
-                    "the checkout, which a user's machine does not have)")
+    """Folder of the NESC check-case files shipped under ``tests/data/nesc``."""
+    if not NESC_DIR.is_dir():  # a broken checkout, not a user's normal machine
+        pytest.fail(f"NESC check cases missing at {NESC_DIR}: they ship with the tests")
     return NESC_DIR
