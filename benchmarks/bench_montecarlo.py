@@ -85,7 +85,7 @@ def main(argv=None) -> int:
         # summary and figures of the 1000-run fake campaign
         from rlvstab.analysis.mc_stats import summarize_runs
         from rlvstab.analysis.montecarlo import load_runs
-        from rlvstab.plots_mc import save_campaign_figures
+        from rlvstab.reporting.figures.montecarlo import save_campaign_figures
         out = tmp / "fake-2"
         recs = load_runs(out)
         t0 = time.perf_counter()

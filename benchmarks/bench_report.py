@@ -11,19 +11,23 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # synthetic fixtures
 
 
 def synthetic_report(n_figures: int = 10):
     """A report with ``n_figures`` figures of the kinds the real report has."""
-    from rlvstab.reporting.demo import synthetic_gains, synthetic_trajectory
+    from fixtures.report_results import synthetic_gains, synthetic_trajectory
     from rlvstab.reporting.figures import fig_to_svg
     from rlvstab.reporting.figures.statistics import histogram, scatter_with_ellipse
     from rlvstab.reporting.figures.timehistory import time_history_panels
     from rlvstab.reporting.figures.trim import trim_curves
-    from rlvstab.reporting.demo import synthetic_trim_case
+    from fixtures.report_results import synthetic_trim_case
     from rlvstab.reporting.model import Report, Section
 
     traj = synthetic_trajectory("drl", n=3900)  # a full mission at 10 Hz

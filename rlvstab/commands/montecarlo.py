@@ -91,7 +91,7 @@ def run(args) -> int:
     s = result.summary
     figures = []
     if not args.no_figures:
-        from rlvstab.plots_mc import save_campaign_figures
+        from rlvstab.reporting.figures.montecarlo import save_campaign_figures
         figures = save_campaign_figures(result.records, s, out)
     ci = s["landed_fraction_ci"]
 

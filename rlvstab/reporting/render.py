@@ -15,7 +15,6 @@ from __future__ import annotations
 import base64
 import os
 import re
-import tempfile
 from importlib import resources
 from pathlib import Path
 from typing import Iterable
@@ -23,10 +22,11 @@ from typing import Iterable
 import jinja2
 from markupsafe import Markup
 
+from rlvstab.io_utils import atomic_write_bytes
 from rlvstab.reporting.model import Report, layout
 
 __all__ = ["templates_dir", "environment", "sanitize_svg", "render_html", "write_report",
-           "atomic_write_bytes", "FORMATS"]
+           "FORMATS"]
 
 FORMATS = ("html", "pdf")
 
@@ -159,34 +159,6 @@ def render_html(report: Report, svg_mode: str = "inline") -> str:
 
 
 # -------------------------------------------------------------------------- files ------
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file in the same folder, fsync,
-    ``os.replace``): readers see the old file or the new one, never a partial file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
-
-
 def write_report(report: Report, out_dir, stem: str,
                  formats: Iterable[str] = FORMATS) -> dict:
     """Render and write the report as ``<out_dir>/<stem>.html`` and/or ``.pdf``.

@@ -14,7 +14,7 @@ import pytest
 from rlvstab.cli import main
 from rlvstab.commands import report as cmd
 from rlvstab.errors import ConfigError
-from rlvstab.reporting.demo import synthetic_results
+from fixtures.report_results import synthetic_results
 
 
 def _fake_stages(fail: str | None = None, config_error: bool = False):

@@ -16,8 +16,9 @@ import re
 import numpy as np
 import pytest
 
+from rlvstab import io_utils
 from rlvstab.reporting import render
-from rlvstab.reporting.demo import synthetic_results
+from fixtures.report_results import synthetic_results
 from rlvstab.reporting.figures import EmptyFigureError, fig_to_svg, require_unit
 from rlvstab.reporting.figures.family import family_curves
 from rlvstab.reporting.figures.statistics import (covariance_ellipse, histogram,
@@ -385,15 +386,15 @@ def test_interrupted_write_leaves_no_partial_file(tmp_path, monkeypatch):
 
     def interrupted(src, dst):
         raise KeyboardInterrupt
-    monkeypatch.setattr(render.os, "replace", interrupted)
+    monkeypatch.setattr(io_utils.os, "replace", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        render.atomic_write_bytes(target, b"new report, half written")
+        io_utils.atomic_write_bytes(target, b"new report, half written")
     assert target.read_text() == "old report"
     assert [p.name for p in tmp_path.iterdir()] == ["r.html"]
 
 
 def test_written_files_get_the_usual_permissions(tmp_path):
-    p = render.atomic_write_bytes(tmp_path / "x.html", b"x")
+    p = io_utils.atomic_write_bytes(tmp_path / "x.html", b"x")
     mask = os.umask(0)
     os.umask(mask)
     assert (p.stat().st_mode & 0o777) == (0o666 & ~mask)
@@ -441,3 +442,19 @@ def test_montecarlo_section_reads_the_summary_json_interval():
     cells = [str(c) for t in sec.content if type(t).__name__ == "Table" for r in t.rows
              for c in r]
     assert any("83.9" in c and "100.0" in c for c in cells)
+
+
+def test_save_figure_formats_atomic_and_bad_extension(tmp_path):
+    from rlvstab.errors import ConfigError
+    from rlvstab.reporting.figures import save_figure
+    fig = time_history_panels([{"ylabel": "x (m)", "series": [([0, 1, 2], [1, 2, 3], None,
+                                                                None)]}])
+    heads = {"png": b"\x89PNG", "svg": b"<?xml", "pdf": b"%PDF-"}
+    for ext, head in heads.items():
+        p = save_figure(fig, tmp_path / "sub" / f"f.{ext}")
+        assert p.read_bytes().startswith(head)
+    assert (tmp_path / "sub" / "f.svg").read_bytes() == save_figure(
+        fig, tmp_path / "g.svg").read_bytes()                       # no date: deterministic
+    with pytest.raises(ConfigError, match="--plot"):
+        save_figure(fig, tmp_path / "f.jpg")
+    assert sorted(p.name for p in (tmp_path / "sub").iterdir()) == ["f.pdf", "f.png", "f.svg"]

@@ -15,7 +15,11 @@ report; the section builders catch it and mark the section).
 Families (one module each): :mod:`.timehistory` (time histories with flight phases),
 :mod:`.xy` (curves in any plane), :mod:`.statistics` (scatter with covariance ellipse,
 histogram), :mod:`.trim` (trim curves of Eq. 56), :mod:`.family` (curve families over a
-parameter, e.g. the Q-alpha wind sweep), :mod:`.stability` (s-plane pole maps).
+parameter, e.g. the Q-alpha wind sweep), :mod:`.stability` (s-plane pole maps),
+:mod:`.montecarlo` (the campaign figures of Fig. 12 that ``rlvstab montecarlo`` writes).
+
+Files: :func:`save_figure` is the one way a figure reaches a file (every command that
+writes a plot uses it: format from the extension, atomic write).
 """
 
 from __future__ import annotations
@@ -23,14 +27,18 @@ from __future__ import annotations
 import functools
 import io
 import re
+from pathlib import Path
 
 import matplotlib
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from rlvstab.errors import ConfigError
+from rlvstab.io_utils import atomic_write_bytes
+
 __all__ = ["STYLE", "TEXT_WIDTH_IN", "COLOURS", "EmptyFigureError", "styled", "new_figure",
-           "fig_to_svg", "require_unit", "finite_xy", "masked_xy", "apply_grid", "line_kwargs"]
+           "fig_to_svg", "FIGURE_FORMATS", "figure_format", "save_figure", "require_unit", "finite_xy", "masked_xy", "apply_grid", "line_kwargs"]
 
 #: Width of the A4 text block (210 mm - 2 x 17 mm margins = 176 mm), inches.
 TEXT_WIDTH_IN = 6.7
@@ -113,6 +121,60 @@ def fig_to_svg(fig: Figure) -> str:
     with matplotlib.rc_context(STYLE):
         fig.savefig(buf, format="svg", metadata={"Date": None})
     return buf.getvalue()
+
+
+#: File formats :func:`save_figure` writes (from the file name's extension).
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+
+def figure_format(path, flag: str = "--plot") -> str:
+    """The format of a figure file from its extension; ConfigError if not supported.
+
+    Parameters
+    ----------
+    path : path-like
+        Figure file name.
+    flag : str
+        Command-line flag named in the error message.
+
+    Returns
+    -------
+    str
+        One of :data:`FIGURE_FORMATS`.
+    """
+    ext = Path(path).suffix.lower().lstrip(".")
+    if ext not in FIGURE_FORMATS:
+        raise ConfigError("figure file must end in .png, .svg or .pdf", source=flag,
+                          value=str(path))
+    return ext
+
+
+def save_figure(fig: Figure, path, flag: str = "--plot", dpi: int = 150) -> Path:
+    """Write a figure to a file atomically, the format from the extension.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Figure to write.
+    path : path-like
+        ``.png`` (at ``dpi``), ``.svg`` (no date, salted ids: deterministic) or ``.pdf``; the folder
+        is created if needed.
+    flag : str
+        Command-line flag named when the extension is not supported.
+    dpi : int
+        Resolution of PNG files.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    ext = figure_format(path, flag)
+    kw = {"png": {"dpi": dpi}, "svg": {"metadata": {"Date": None}}, "pdf": {}}[ext]
+    buf = io.BytesIO()
+    with matplotlib.rc_context({"svg.hashsalt": STYLE["svg.hashsalt"]}):  # stable ids
+        fig.savefig(buf, format=ext, **kw)
+    return atomic_write_bytes(path, buf.getvalue())
 
 
 _UNIT = re.compile(r"\(([^()]*)\)\s*$|\[[^\[\]]*\]\s*$")

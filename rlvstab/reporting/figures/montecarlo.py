@@ -18,6 +18,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Ellipse
 
+from rlvstab.reporting.figures import save_figure
+
 __all__ = ["plot_landing_trajectories", "plot_touchdown_dispersion",
            "plot_touchdown_speed_histogram", "save_campaign_figures", "FIGURE_NAMES"]
 
@@ -162,10 +164,5 @@ def save_campaign_figures(records: Sequence[Mapping], summary: Mapping, out_dir,
         plot_landing_trajectories(records),
         plot_touchdown_dispersion(records, summary),
         plot_touchdown_speed_histogram(records, thr))))
-    paths = []
-    for name, fig in figs.items():
-        for fmt in formats:
-            p = out / f"{name}.{fmt}"
-            fig.savefig(p, dpi=dpi)
-            paths.append(p)
-    return paths
+    return [save_figure(fig, out / f"{name}.{fmt}", flag="--out", dpi=dpi)
+            for name, fig in figs.items() for fmt in formats]
