@@ -531,12 +531,12 @@ def _attitude_columns(setup, rec, ctl) -> dict:
     t = rec.t
     q = np.column_stack([ctl["q1"], ctl["q2"], ctl["q3"], ctl["q4"]])
     C_b_i = frames.quat_to_dcm(q)
-    C_b_l = np.einsum("nij,nkj,lk->nil", C_b_i, frames.C_e_i(t), setup.C_l_e)
+    C_b_l = np.einsum("nij,nkj,lk->nil", C_b_i, frames.C_e_i(t), np.asarray(setup.C_l_e))
     phi, theta, psi = frames.euler_from_C_b_l(C_b_l)
     v_e = rec.state[:, 3:6]
     w_e = (rec.wind_ne[:, :1] * np.asarray(setup.wind_n_e)
            + rec.wind_ne[:, 1:2] * np.asarray(setup.wind_e_e))
-    v_air_l = (v_e - w_e) @ setup.C_l_e.T
+    v_air_l = (v_e - w_e) @ np.asarray(setup.C_l_e).T
     vb = np.einsum("nij,nj->ni", C_b_l, v_air_l)
     speed = np.linalg.norm(vb, axis=1)
     alpha = np.arctan2(vb[:, 2], vb[:, 0])
@@ -569,8 +569,8 @@ def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_
     fins = vehicle.fins
     x_pvp = vehicle.engine.x_pvp_m
     x_thr, t_thr = vehicle.thrusters.x_thr_m, vehicle.thrusters.thrust_n
-    Cle = setup.C_l_e
-    L = [[float(Cle[i, j]) for j in range(3)] for i in range(3)]
+    Cle = np.asarray(setup.C_l_e)
+    L = setup.C_l_e
     meco, sep = mission.meco_s, mission.separation_s
 
     def rhs(t, s, T, ty, tz, f1, f2, f3, f4, hy, hz, wex, wey, wez, grx, gry, grz, payload,
@@ -668,7 +668,7 @@ def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_
     n_steps = int(math.ceil(t_end / dt - 1e-9))
     C_r = setup.C_r_e
     rp = setup.r_pad_e
-    up_r = (float(C_r[2, 0]), float(C_r[2, 1]), float(C_r[2, 2]))
+    up_r = C_r[2]
     filt = ReferenceFilter(sigma_d_s, dt)
     limiter = None
     if use_limiter:
@@ -688,7 +688,7 @@ def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_
     t_min = setup.thrust_min_n
     x_cmd = None  # rate-limited reference direction (optional)
 
-    up_pad_e = (float(C_r[2, 0]), float(C_r[2, 1]), float(C_r[2, 2]))
+    up_pad_e = C_r[2]
     # touchdown when the pad-frame height reaches the mission's gear stroke, as under
     # perfect attitude (flight.fly): a stage brought to rest a centimetre above the deck
     # has landed (with z = 0 it would climb away on the held hover thrust)

@@ -44,8 +44,12 @@ class FlightSetup:
         Has ``wind_ne(t_s, altitude_m, airspeed_mps) -> (north, east)``.
     wind_n_e, wind_e_e : tuple of float
         ECEF vectors multiplying the North and East wind components (Eq. 6).
-    C_l_e, C_r_e : numpy.ndarray
-        Launch- and recovery-pad DCMs; ``r_pad_e`` the recovery pad origin (ECEF, m).
+    C_l_e, C_r_e : tuple of tuple of float
+        Launch- and recovery-pad DCMs (rows, plain floats: the step loop multiplies their
+        elements, and numpy scalars there would turn the whole state into numpy scalars);
+        ``np.asarray`` gives the matrix.
+    r_launch_e, r_pad_e : tuple of float
+        Launch- and recovery-pad origins (ECEF, m).
     """
 
     env: Environment
@@ -56,10 +60,10 @@ class FlightSetup:
     wind: object
     wind_n_e: tuple
     wind_e_e: tuple
-    C_l_e: np.ndarray
-    r_launch_e: np.ndarray
-    C_r_e: np.ndarray
-    r_pad_e: np.ndarray
+    C_l_e: tuple
+    r_launch_e: tuple
+    C_r_e: tuple
+    r_pad_e: tuple
     m_dry_kg: float
     m_payload_kg: float
     thrust_min_n: float
@@ -89,21 +93,21 @@ def _body_axis_e(setup, theta, psi):
     ct = math.cos(theta)
     xl = (ct * math.cos(psi), ct * math.sin(psi), math.sin(theta))
     C = setup.C_l_e
-    return (C[0, 0] * xl[0] + C[1, 0] * xl[1] + C[2, 0] * xl[2],
-            C[0, 1] * xl[0] + C[1, 1] * xl[1] + C[2, 1] * xl[2],
-            C[0, 2] * xl[0] + C[1, 2] * xl[1] + C[2, 2] * xl[2])
+    return (C[0][0] * xl[0] + C[1][0] * xl[1] + C[2][0] * xl[2],
+            C[0][1] * xl[0] + C[1][1] * xl[1] + C[2][1] * xl[2],
+            C[0][2] * xl[0] + C[1][2] * xl[1] + C[2][2] * xl[2])
 
 
 def _to_frame(C, v):
-    return (C[0, 0] * v[0] + C[0, 1] * v[1] + C[0, 2] * v[2],
-            C[1, 0] * v[0] + C[1, 1] * v[1] + C[1, 2] * v[2],
-            C[2, 0] * v[0] + C[2, 1] * v[1] + C[2, 2] * v[2])
+    return (C[0][0] * v[0] + C[0][1] * v[1] + C[0][2] * v[2],
+            C[1][0] * v[0] + C[1][1] * v[1] + C[1][2] * v[2],
+            C[2][0] * v[0] + C[2][1] * v[1] + C[2][2] * v[2])
 
 
 def _from_frame(C, v):
-    return (C[0, 0] * v[0] + C[1, 0] * v[1] + C[2, 0] * v[2],
-            C[0, 1] * v[0] + C[1, 1] * v[1] + C[2, 1] * v[2],
-            C[0, 2] * v[0] + C[1, 2] * v[1] + C[2, 2] * v[2])
+    return (C[0][0] * v[0] + C[1][0] * v[1] + C[2][0] * v[2],
+            C[0][1] * v[0] + C[1][1] * v[1] + C[2][1] * v[2],
+            C[0][2] * v[0] + C[1][2] * v[1] + C[2][2] * v[2])
 
 
 class _Sequencer:
@@ -165,8 +169,8 @@ class _Sequencer:
         rec = m.recovery
         if self.phase != RECOVERY:
             h = altitude_fast(s[0], s[1], s[2], self.s.env.a_m, self.s.env.b_m)
-            v_up = (s[3] * self.s.C_r_e[2, 0] + s[4] * self.s.C_r_e[2, 1]
-                    + s[5] * self.s.C_r_e[2, 2])
+            up = self.s.C_r_e[2]
+            v_up = s[3] * up[0] + s[4] * up[1] + s[5] * up[2]
             if not (self.burn_recovery and h <= rec.ignition_altitude_m and v_up < 0.0):
                 th, ps, thrust, ph = self._post_separation_attitude(t)
                 return thrust, th, ps, ph
@@ -416,7 +420,7 @@ def fly(setup: FlightSetup, state0, t0: float, *, burn_recovery=True, burn_boost
     t_end = rec.t_final_s + m.overrun_s if t_stop is None else t_stop
     C_r = setup.C_r_e
     rp = setup.r_pad_e
-    up_r = (C_r[2, 0], C_r[2, 1], C_r[2, 2])
+    up_r = C_r[2]
     contact_m = m.landing_contact_m
 
     def z_pad(s):

@@ -68,7 +68,7 @@ def derive_columns(vehicle, setup, record) -> dict:
     r_r, v_r = frames.pad_state_from_ecef(r_e, v_e, setup.C_r_e, setup.r_pad_e)
     w_e = (record.wind_ne[:, :1] * np.asarray(setup.wind_n_e)
            + record.wind_ne[:, 1:2] * np.asarray(setup.wind_e_e))
-    v_air_l = (v_e - w_e) @ setup.C_l_e.T
+    v_air_l = (v_e - w_e) @ np.asarray(setup.C_l_e).T
     x_b, y_b, z_b = _body_rows(record.theta_rad, record.psi_rad)
     vb = np.stack([np.sum(x_b * v_air_l, 1), np.sum(y_b * v_air_l, 1),
                    np.sum(z_b * v_air_l, 1)], -1)
@@ -206,7 +206,8 @@ def build_result(vehicle, mission, setup, record, *, attitude, wind, seed, pad, 
             start = i
     events = {k: float(v) for k, v in record.events.items()}
     events.update(meco=float(mission.meco_s), apogee=ind["events"]["apogee_s"])
-    r_launch_to_pad = setup.C_l_e @ (setup.r_pad_e - setup.r_launch_e)
+    r_launch_to_pad = np.asarray(setup.C_l_e) @ (np.asarray(setup.r_pad_e)
+                                               - np.asarray(setup.r_launch_e))
     pad_info = {"latitude_deg": math.degrees(pad.latitude_rad),
                 "longitude_deg": math.degrees(pad.longitude_rad), "altitude_m": pad.altitude_m,
                 "mode": mission.pad.mode,

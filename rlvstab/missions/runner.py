@@ -107,10 +107,16 @@ def build_setup(vehicle, mission: MissionConfig, wind=None, pad: Pad | None = No
         stage_coefficients=vehicle.aero.first_stage.coefficients,
         gravity_residual=residual, gravity_update_s=mission.gravity_update_s,
         wind=wind if wind is not None else wind_models.NoWind(),
-        wind_n_e=w_n_e, wind_e_e=w_e_e, C_l_e=C_l_e, r_launch_e=r_launch, C_r_e=C_r_e,
-        r_pad_e=r_pad, m_dry_kg=vehicle.dry.mass_kg, m_payload_kg=vehicle.payload.mass_kg,
+        wind_n_e=w_n_e, wind_e_e=w_e_e, C_l_e=_floats(C_l_e), r_launch_e=_floats(r_launch),
+        C_r_e=_floats(C_r_e), r_pad_e=_floats(r_pad), m_dry_kg=vehicle.dry.mass_kg, m_payload_kg=vehicle.payload.mass_kg,
         thrust_min_n=vehicle.engine.thrust_min_n, thrust_max_n=vehicle.engine.thrust_max_n,
         mission=mission)
+
+
+def _floats(a) -> tuple:
+    """A vector or matrix as (nested) tuples of plain floats, for the scalar step loop."""
+    a = np.asarray(a, dtype=float)
+    return tuple(float(v) for v in a) if a.ndim == 1 else tuple(_floats(r) for r in a)
 
 
 def initial_state(vehicle, setup: FlightSetup):
@@ -132,7 +138,7 @@ def _base_first_pitch(setup, record, altitude_m):
     h = np.array([altitude_fast(*s[:3], env.a_m, env.b_m) for s in record.state])
     after = np.nonzero((record.t > setup.mission.separation_s) & (h <= altitude_m))[0]
     i = int(after[0]) if after.size else len(h) - 1
-    v_l = setup.C_l_e @ record.state[i, 3:6]
+    v_l = np.asarray(setup.C_l_e) @ record.state[i, 3:6]
     theta, _ = thrust_direction_angles(*(-v_l))
     return theta
 
