@@ -102,6 +102,7 @@ def thrust_direction_angles(ux, uy, uz):
     ux, uy, uz = ux / n, uy / n, uz / n
     horiz = math.hypot(ux, uy)
     if ux >= 0.0:
-        return math.atan2(uz, horiz), math.atan2(uy, ux)
+        # abs(): ux = -0.0 is the nose-first branch too (atan2(0, -0) would give pi)
+        return math.atan2(uz, horiz), math.atan2(uy, abs(ux))
     # theta' = pi - theta, psi' = psi + pi  (same pointing direction)
     return math.pi - math.atan2(uz, horiz), math.atan2(-uy, -ux)
