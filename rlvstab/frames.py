@@ -40,7 +40,7 @@ __all__ = [
     "quat_derivative", "quat_derivative_scalar", "quat_rotate_i_to_b_scalar",
     "quat_rotate_b_to_i_scalar",
     "quat_b_i_from_pad_euler", "pad_euler_from_quat",
-    "C_v_b", "aero_angles", "aero_angles_scalar", "wind_ecef",
+    "C_v_b", "wind_ecef",
 ]
 
 # --------------------------------------------------------------------------- constants
@@ -616,41 +616,6 @@ def C_v_b(alpha_rad: float, beta_rad: float) -> np.ndarray:
     ca, sa = math.cos(alpha_rad), math.sin(alpha_rad)
     cb, sb = math.cos(beta_rad), math.sin(beta_rad)
     return np.array([[ca * cb, sb, sa * cb], [-ca * sb, cb, -sa * sb], [-sa, 0.0, ca]])
-
-
-def aero_angles(v_air_b):
-    """Angle of attack, sideslip (Eq. 12) and effective angle of attack (Eq. 14).
-
-    ``alpha = atan2(v_z, v_x)``, ``beta = asin(v_y/|v|)``, ``alpha_eff = arccos(cos(alpha)
-    cos(beta))`` in ``[0, pi]`` (computed as ``atan2(hypot(v_y, v_z), v_x)``, the same
-    angle without the loss of precision of ``arccos`` near 0 and pi).  Zero air speed
-    gives zeros.  Broadcasts over leading axes of ``v_air_b`` (``(..., 3)``).
-
-    Returns
-    -------
-    alpha_rad, beta_rad, alpha_eff_rad : numpy.ndarray or float
-    """
-    v = np.asarray(v_air_b, dtype=float)
-    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
-    speed = np.sqrt(vx * vx + vy * vy + vz * vz)
-    alpha = np.arctan2(vz, vx)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        beta = np.where(speed > 0.0, np.arcsin(np.clip(vy / np.where(speed > 0, speed, 1.0),
-                                                       -1.0, 1.0)), 0.0)
-    alpha_eff = np.arctan2(np.hypot(vy, vz), vx)
-    if np.ndim(alpha) == 0:
-        return float(alpha), float(beta), float(alpha_eff)
-    return alpha, beta, alpha_eff
-
-
-def aero_angles_scalar(vx: float, vy: float, vz: float) -> tuple[float, float, float]:
-    """Scalar version of :func:`aero_angles`: ``(alpha, beta, alpha_eff)`` rad."""
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-    if speed == 0.0:
-        return 0.0, 0.0, 0.0
-    s = vy / speed
-    s = 1.0 if s > 1.0 else (-1.0 if s < -1.0 else s)
-    return math.atan2(vz, vx), math.asin(s), math.atan2(math.hypot(vy, vz), vx)
 
 
 def wind_ecef(w_north, w_east, C_e_l_mat, azimuth_rad: float) -> np.ndarray:

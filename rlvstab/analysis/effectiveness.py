@@ -40,6 +40,10 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from rlvstab.vehicle.fins import mu_f_array as mu_f          # Eq. (32), the one owner
+from rlvstab.vehicle.thrusters import mu_t                   # Eq. (36), floats or arrays
+from rlvstab.vehicle.tvc import mu_c                         # Eq. (24), floats or arrays
+
 __all__ = [
     "EffectorGeometry", "EffectivenessHistory",
     "mu_alpha", "fin_angle_of_attack_pitch", "fin_angle_of_attack_yaw", "c_fin_alpha",
@@ -145,48 +149,9 @@ def c_fin_alpha(c_fin_max, alpha_fin_rad):
     return c_fin_max * np.cos(alpha_fin_rad)
 
 
-def mu_f(x_fin_m, x_cg_m, q_pa, s_fin_m2, c_fin_max, alpha_fin_rad, j_n_kgm2):
-    """Fin effectiveness mu_f, Eq. (32), 1/s^2 (two fins per plane).
-
-    ``mu_f = 2 (x_fin - x_CG) Q S_fin C_fin_max cos(alpha_fin) / J_N``.
-
-    Parameters
-    ----------
-    x_fin_m, x_cg_m : array_like
-        Fin and CG stations, m.
-    q_pa : array_like
-        Dynamic pressure, Pa.
-    s_fin_m2 : array_like
-        Area of one fin, m^2.
-    c_fin_max : array_like
-        Maximum fin normal-force coefficient (Eq. 27).
-    alpha_fin_rad : array_like
-        Fin angle of attack from Eq. (28) (pitch) or Eq. (29) (yaw), rad.  The sign reversal
-        after the flip-over comes from this angle (see the module docstring).
-    j_n_kgm2 : array_like
-        Lateral moment of inertia, kg m^2.
-
-    Returns
-    -------
-    numpy.ndarray
-    """
-    return (2.0 * (np.asarray(x_fin_m, float) - x_cg_m) * q_pa * s_fin_m2
-            * c_fin_alpha(c_fin_max, alpha_fin_rad) / j_n_kgm2)
-
-
 def mu_alpha_prime(mu_alpha_per_s2, mu_f_per_s2):
     """Generalised load-proneness ``mu_alpha' = mu_alpha + mu_f``, Eq. (33)."""
     return np.asarray(mu_alpha_per_s2, float) + mu_f_per_s2
-
-
-def mu_c(x_cg_m, x_pvp_m, thrust_n, j_n_kgm2):
-    """TVC effectiveness ``mu_c = (x_CG - x_PVP) T_ref / J_N``, Eq. (24), 1/s^2."""
-    return (np.asarray(x_cg_m, float) - x_pvp_m) * thrust_n / j_n_kgm2
-
-
-def mu_t(x_thr_m, x_cg_m, thruster_thrust_n, j_n_kgm2):
-    """Cold-gas thruster effectiveness ``mu_t = (x_thr - x_CG) T_thr / J_N``, Eq. (36)."""
-    return (np.asarray(x_thr_m, float) - x_cg_m) * thruster_thrust_n / j_n_kgm2
 
 
 def alpha_first_quadrant(alpha_eff_rad):

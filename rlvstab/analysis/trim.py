@@ -54,6 +54,8 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from rlvstab.errors import ConfigError
+from rlvstab.vehicle.angles import alpha_eff_from_angles
+from rlvstab.vehicle.fins import fin_term_m3
 
 __all__ = [
     "FlightCondition", "TrimCurves", "KeyPoints", "CornerCase", "TrimAnalysis",
@@ -187,9 +189,9 @@ class FlightCondition:
 
     @property
     def fin_coefficient_m3(self) -> float:
-        """``mu_f_scale 2 S_fin (x_fin - x_CG) C_fin_max``, m^3."""
-        return self.mu_f_scale * 2.0 * self.s_fin_m2 * (self.x_fin_m - self.x_cg_m) \
-            * self.c_fin_max
+        """``mu_f_scale 2 S_fin (x_fin - x_CG) C_fin_max`` (the fin term of Eq. 56), m^3."""
+        return self.mu_f_scale * fin_term_m3(self.s_fin_m2, self.c_fin_max, self.x_fin_m,
+                                             self.x_cg_m)
 
     def to_dict(self) -> dict:
         """The ``condition`` block of ``rlvstab trim --json`` (degrees for alpha0)."""
@@ -882,7 +884,7 @@ def q_alpha_wind_sweep(t_s, q_pa, alpha_rad, airspeed_mps, wind_mps, split_time_
     t = np.asarray(t_s, float)
     v = np.maximum(np.asarray(airspeed_mps, float), 1e-9)
     a = perturbed_alpha(np.asarray(alpha_rad, float)[None, :], v[None, :], w[:, None])
-    aeff = np.arccos(np.clip(np.cos(a) * np.cos(np.asarray(beta_rad, float)), -1.0, 1.0))
+    aeff = alpha_eff_from_angles(a, beta_rad)
     qa = q_alpha(np.asarray(q_pa, float)[None, :], aeff)
     peaks = []
     for sel in (t < split_time_s, t >= split_time_s):

@@ -30,6 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rlvstab.errors import ConfigError
+from rlvstab.vehicle.angles import aero_angles  # noqa: F401  (re-exported, Eqs. 12, 14)
 
 __all__ = [
     "AeroTable", "AeroTables", "COLUMNS", "load_aero_table", "default_tables",
@@ -424,33 +425,6 @@ def dynamic_pressure(rho: float, speed: float) -> float:
         Q, Pa.
     """
     return 0.5 * rho * speed * speed
-
-
-def aero_angles(vx: float, vy: float, vz: float) -> tuple[float, float, float]:
-    """Angle of attack, sideslip and effective angle of attack (Eqs. 12 and 14).
-
-    Parameters
-    ----------
-    vx, vy, vz : float
-        Body-frame air-relative velocity v_air (Eq. 11), m/s.
-
-    Returns
-    -------
-    alpha_rad, beta_rad, alpha_eff_rad : float
-        alpha = atan2(v_z, v_x) in (-pi, pi], beta = asin(v_y/|v|) in [-pi/2, pi/2],
-        alpha_eff = arccos(cos(alpha) cos(beta)) = arccos(v_x/|v|) in [0, pi], computed as
-        atan2(v_perp, v_x) for accuracy near 0 and pi.  All zero at zero speed.
-    """
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-    if speed == 0.0:
-        return 0.0, 0.0, 0.0
-    s = vy / speed
-    if s > 1.0:
-        s = 1.0
-    elif s < -1.0:
-        s = -1.0
-    return (math.atan2(vz, vx), math.asin(s),
-            math.atan2(math.sqrt(vy * vy + vz * vz), vx))
 
 
 def aero_force_body(q: float, s_ref: float, cd: float, cl: float, alpha_eff: float,

@@ -32,7 +32,10 @@ def mass_flow_kg_s(thrust_n, isp_s):
 
 
 def clamp_thrust(thrust_n: float, engine, engine_on: bool = True) -> float:
-    """Recovery-engine thrust actually delivered for a commanded thrust.
+    """Recovery-engine thrust actually delivered for a commanded thrust (Sec. II.D).
+
+    The one owner of the throttle-range clamp: every loop that limits a thrust command to
+    the engine's range calls this function.
 
     A lit deep-throttling engine cannot go below its floor nor above its maximum, so a
     command is clamped to [``engine.thrust_min_n``, ``engine.thrust_max_n``]; an engine that
