@@ -1,0 +1,312 @@
+"""Successive convexification of the powered descent with drag (penalised trust region).
+
+Each iteration linearises the drag of the stage flown base first (and the optional
+dynamic-pressure ceiling) about the last iterate (:func:`linearise`), solves the convex
+subproblem of :class:`~rlvstab.guidance.convex.problem.DescentSOCP` and takes its solution
+as the next reference.  A virtual control on the velocity dynamics keeps every subproblem
+feasible; the iteration has converged when the virtual control is negligible (the plan
+obeys the nonlinear drag to that tolerance) and the iterate no longer moves (Mao, Szmuk &
+Açıkmeşe 2016; Malyuta et al. 2022).  :func:`plan_descent` runs it for one time of flight,
+:func:`plan_free_time` adds the 1-D search on the time of flight.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rlvstab.guidance.convex.problem import DescentSOCP
+
+__all__ = ["DescentPlan", "linearise", "dynamics_defect", "plan_descent", "plan_free_time", "initial_guess"]
+
+#: Scale of the dynamic-pressure rows of the subproblem, Pa.
+Q_SCALE_PA = 1.0e4
+_DH_M = 50.0
+
+
+@dataclass
+class DescentPlan:
+    """A planned descent (pad frame, SI).
+
+    Attributes
+    ----------
+    t_s : numpy.ndarray
+        Node times from the plan's start, s.
+    r_m, v_mps, u_mps2 : numpy.ndarray, shape (n, 3)
+        Position, velocity and thrust acceleration at the nodes.
+    m_kg, sigma_mps2 : numpy.ndarray, shape (n,)
+        Mass and thrust-acceleration slack.
+    converged : bool
+        Virtual control below tolerance and iterate settled.
+    status : str
+        ``"converged"``, ``"max-iterations"`` or the solver's failure status.
+    iterations : int
+        Convex subproblems solved.
+    max_virtual_mps : float
+        Largest velocity defect of the last iterate against the nonlinear drag
+        (:func:`dynamics_defect`), m/s.
+    solve_times_s : list of float
+        Solver time of each subproblem, s.
+    """
+
+    t_s: np.ndarray
+    r_m: np.ndarray
+    v_mps: np.ndarray
+    u_mps2: np.ndarray
+    m_kg: np.ndarray
+    sigma_mps2: np.ndarray
+    converged: bool
+    status: str
+    iterations: int
+    max_virtual_mps: float
+    solve_times_s: list = field(default_factory=list)
+    wall_time_s: float = 0.0
+
+    @property
+    def thrust_n(self) -> np.ndarray:
+        """Thrust magnitude at the nodes, N."""
+        return self.m_kg * np.linalg.norm(self.u_mps2, axis=1)
+
+    @property
+    def propellant_kg(self) -> float:
+        """Propellant the plan burns, kg."""
+        return float(self.m_kg[0] - self.m_kg[-1])
+
+
+def _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind):
+    """Base-first drag ``D = -(rho S C_D / 2 m)|v_a| v_a`` and its derivatives at nodes."""
+    n = len(m)
+    va = v - wind
+    d = np.zeros((n, 3))
+    d_v = np.zeros((n, 3, 3))
+    d_h = np.zeros((n, 3))
+    q = np.zeros(n)
+    q_v = np.zeros((n, 3))
+    q_h = np.zeros(n)
+    for k in range(n):
+        h = float(r[k, 2])
+        rho, a_snd = atmosphere(h)
+        rho_hi, _ = atmosphere(h + _DH_M)
+        rho_lo, _ = atmosphere(h - _DH_M)
+        drho = (rho_hi - rho_lo) / (2.0 * _DH_M)
+        sp = float(np.linalg.norm(va[k]))
+        q[k] = 0.5 * rho * sp * sp
+        q_v[k] = rho * va[k]
+        q_h[k] = 0.5 * sp * sp * drho
+        if rho <= 0.0 or sp == 0.0:
+            continue
+        kk = 0.5 * rho * spec.s_ref_m2 * cd_of_mach(sp / a_snd) / m[k]
+        d[k] = -kk * sp * va[k]
+        d_v[k] = -kk * (sp * np.eye(3) + np.outer(va[k], va[k]) / sp)
+        d_h[k] = d[k] * (drho / rho)
+    return d, d_v, d_h, q, q_v, q_h
+
+
+def linearise(ref: dict, spec, atmosphere, cd_of_mach, wind_mps=(0.0, 0.0, 0.0)) -> dict:
+    """Drag, pointing and dynamic-pressure data of a reference trajectory.
+
+    Parameters
+    ----------
+    ref : dict
+        ``{"r", "v", "m"}`` at the nodes (SI; ``r[:, 2]`` the height above the pad).
+    spec : DescentSpec
+    atmosphere : callable
+        ``altitude_m -> (density_kgpm3, speed_of_sound_mps)``.
+    cd_of_mach : callable
+        ``mach -> C_D`` of the stage flown base first.
+    wind_mps : array_like, shape (3,)
+        Wind assumed over the descent (pad frame), m/s.
+
+    Returns
+    -------
+    dict
+        ``d_const, d_v, d_z, d_h`` (the affine drag model ``D ~ d_const + d_v v + d_z z +
+        d_h r_z`` per node), ``axis, cos_k`` (pointing cone per node), ``q_v, q_h, q_rhs``
+        (linearised dynamic-pressure ceiling, scaled by :data:`Q_SCALE_PA`).
+    """
+    r, v, m = ref["r"], ref["v"], ref["m"]
+    wind = np.asarray(wind_mps, dtype=float)
+    z = np.log(m)
+    d, d_v, d_h, q, q_v, q_h = _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind)
+    d_z = -d
+    d_const = (d - np.einsum("kij,kj->ki", d_v, v) - d_z * z[:, None]
+               - d_h * r[:, 2:3])
+    va = v - wind
+    speed = np.linalg.norm(va, axis=1)
+    active = speed > spec.pointing_speed_mps
+    axis = np.zeros_like(v)
+    axis[:, 2] = 1.0
+    axis[active] = -va[active] / speed[active, None]
+    cos_k = np.where(active, math.cos(spec.pointing_half_angle_rad), -1.0)
+    q_rhs = (spec.q_max_pa - q + np.einsum("ki,ki->k", q_v, v) + q_h * r[:, 2]) \
+        if math.isfinite(spec.q_max_pa) else np.full(len(m), 1e9)
+    return {"d_const": d_const, "d_v": d_v, "d_z": d_z, "d_h": d_h, "axis": axis,
+            "cos_k": cos_k, "q_v": q_v / Q_SCALE_PA, "q_h": q_h / Q_SCALE_PA,
+            "q_rhs": q_rhs / Q_SCALE_PA if math.isfinite(spec.q_max_pa) else q_rhs,
+            "q_pa": q}
+
+
+def dynamics_defect(plan_r, plan_v, plan_u, plan_m, t_flight_s, g_mps2, spec, atmosphere,
+                    cd_of_mach, wind_mps=(0.0, 0.0, 0.0)) -> float:
+    """Largest velocity defect of a trajectory against the nonlinear drag, m/s.
+
+    The trapezoidal velocity update with the true drag at the nodes, ``v[k+1] - v[k] -
+    dt/2 (u[k] + u[k+1] + 2 g + D[k] + D[k+1])``: how far a plan built on the
+    linearised drag is from obeying the nonlinear model.
+    """
+    n = len(plan_m)
+    dt = t_flight_s / (n - 1)
+    d = _drag_terms(plan_r, plan_v, plan_m, spec, atmosphere, cd_of_mach,
+                    np.asarray(wind_mps, dtype=float))[0]
+    acc = plan_u + np.asarray(g_mps2, dtype=float) + d
+    res = plan_v[1:] - plan_v[:-1] - 0.5 * dt * (acc[:-1] + acc[1:])
+    return float(np.max(np.abs(res)))
+
+
+def initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, spec) -> dict:
+    """A straight-line first reference: position and velocity linear to zero.
+
+    The mass falls linearly by the propellant of a mid-range thrust burn.
+    """
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    r = (1.0 - s) * np.asarray(r0_m, float)
+    v = (1.0 - s) * np.asarray(v0_mps, float)
+    burn = 0.5 * (spec.thrust_min_n + spec.thrust_max_n) * spec.alpha_spm * t_flight_s
+    m_end = max(m0_kg - 0.25 * burn, spec.dry_mass_kg)
+    m = m0_kg + (m_end - m0_kg) * s[:, 0]
+    return {"r": r, "v": v, "m": m}
+
+
+def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atmosphere,
+                 cd_of_mach, *, wind_mps=(0.0, 0.0, 0.0), ref=None, max_iter: int = 40,
+                 tol_defect_mps: float = 0.05, tol_propellant: float = 1e-3
+                 ) -> DescentPlan:
+    """Fuel-optimal descent for a fixed time of flight by successive convexification.
+
+    Parameters
+    ----------
+    socp : DescentSOCP
+        The parametrised subproblem (built once, reused).
+    r0_m, v0_mps : array_like, shape (3,)
+        Initial position and velocity, pad frame.
+    m0_kg : float
+        Initial mass.
+    t_flight_s : float
+        Time of flight.
+    g_mps2 : array_like, shape (3,)
+        Uniform gravity in the pad frame.
+    atmosphere, cd_of_mach : callable
+        As for :func:`linearise`.
+    wind_mps : array_like
+        Wind assumed over the descent.
+    ref : dict, optional
+        First reference ``{"r", "v", "m"}`` (default :func:`initial_guess`), e.g. the
+        previous plan shifted in time (warm start).
+    max_iter : int
+        Most subproblems solved.
+    tol_defect_mps : float
+        Convergence: the iterate obeys the nonlinear drag model to this velocity defect
+        per node (:func:`dynamics_defect`), m/s ...
+    tol_propellant : float
+        ... and its propellant changed by less than this fraction of the initial mass
+        since the last iterate.
+
+    Returns
+    -------
+    DescentPlan
+    """
+    wall0 = time.perf_counter()
+    n = socp.n
+    if ref is None:
+        ref = initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, socp.spec)
+    times, status, sol, it = [], "max-iterations", None, 0
+    converged = False
+    vc = math.inf
+    for it in range(1, max_iter + 1):
+        lin = linearise(ref, socp.spec, atmosphere, cd_of_mach, wind_mps)
+        out = socp.solve(r0_m=r0_m, v0_mps=v0_mps, m0_kg=m0_kg, t_flight_s=t_flight_s,
+                         g_mps2=g_mps2, ref=ref, lin=lin)
+        if "r" not in out:
+            status = str(out["status"])
+            break
+        times.append(float(out.get("solve_time_s") or 0.0))
+        vc = dynamics_defect(out["r"], out["v"], out["u"], out["m"], t_flight_s, g_mps2,
+                             socp.spec, atmosphere, cd_of_mach, wind_mps)
+        d_prop = abs(float(out["m"][-1] - ref["m"][-1])) / m0_kg
+        sol = out
+        ref = {"r": out["r"], "v": out["v"], "m": out["m"]}
+        if vc < tol_defect_mps and d_prop < tol_propellant:
+            converged, status = True, "converged"
+            break
+    if sol is None:
+        empty = np.zeros((0, 3))
+        return DescentPlan(np.zeros(0), empty, empty, empty, np.zeros(0), np.zeros(0),
+                           False, status, it, math.inf, times,
+                           time.perf_counter() - wall0)
+    return DescentPlan(sol["t"], sol["r"], sol["v"], sol["u"], sol["m"], sol["sigma"],
+                       converged, status, it, vc, times, time.perf_counter() - wall0)
+
+
+def _scaled_ref(plan: DescentPlan, n: int) -> dict:
+    """A converged plan resampled to ``n`` nodes, as the reference of another solve."""
+    s_old = np.linspace(0.0, 1.0, len(plan.t_s))
+    s_new = np.linspace(0.0, 1.0, n)
+    return {"r": np.column_stack([np.interp(s_new, s_old, plan.r_m[:, i]) for i in range(3)]),
+            "v": np.column_stack([np.interp(s_new, s_old, plan.v_mps[:, i])
+                                  for i in range(3)]),
+            "m": np.interp(s_new, s_old, plan.m_kg)}
+
+
+def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, cd_of_mach,
+                   *, t_bounds_s=(30.0, 200.0), n_scan: int = 7, n_refine: int = 8,
+                   wind_mps=(0.0, 0.0, 0.0), max_iter: int = 40) -> tuple:
+    """Minimum-propellant time of flight: a scan then a golden-section refinement.
+
+    Returns
+    -------
+    (DescentPlan, list)
+        The best converged plan (``None`` when no time of flight converges: the start is
+        infeasible) and the ``(t_flight_s, propellant_kg or inf)`` pairs tried.
+    """
+    tried: list = []
+    best: list = [None]
+
+    def fuel(tf: float) -> float:
+        ref = _scaled_ref(best[0], socp.n) if best[0] is not None else None
+        p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
+                         wind_mps=wind_mps, ref=ref, max_iter=max_iter)
+        if not p.converged and ref is not None:  # retry from the straight line
+            p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
+                             wind_mps=wind_mps, max_iter=max_iter)
+        f = p.propellant_kg if p.converged and p.m_kg[-1] >= socp.spec.dry_mass_kg \
+            else math.inf
+        tried.append((tf, f))
+        if math.isfinite(f) and (best[0] is None or f < best[0].propellant_kg):
+            best[0] = p
+            best[0].t_flight_s = tf
+        return f
+
+    lo, hi = (float(x) for x in t_bounds_s)
+    grid = np.linspace(lo, hi, n_scan)
+    vals = [fuel(float(tf)) for tf in grid]
+    i = int(np.argmin(vals))
+    if not math.isfinite(vals[i]):
+        return None, tried
+    a = grid[max(i - 1, 0)]
+    b = grid[min(i + 1, n_scan - 1)]
+    gr = 0.5 * (math.sqrt(5.0) - 1.0)
+    c, d = b - gr * (b - a), a + gr * (b - a)
+    fc, fd = fuel(c), fuel(d)
+    for _ in range(max(0, n_refine - 2)):
+        if fc <= fd:
+            b, d, fd = d, c, fc
+            c = b - gr * (b - a)
+            fc = fuel(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + gr * (b - a)
+            fd = fuel(d)
+    return best[0], tried

@@ -1,0 +1,164 @@
+"""Convex powered-descent planner (lossless convexification + successive convexification).
+
+Checks: an independent fine-grid direct transcription (scipy SLSQP) of a drag-free
+vertical landing gives the same propellant; every plan satisfies its own constraints;
+the relaxation is lossless (|u| = sigma wherever the engine burns); the planner is
+deterministic; an impossible start is reported, not raised; bad data names its key.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("cvxpy")
+
+from scipy.optimize import minimize  # noqa: E402
+
+from rlvstab.errors import ConfigError  # noqa: E402
+from rlvstab.guidance.convex import (DescentSOCP, DescentSpec, dynamics_defect,  # noqa: E402
+                                     plan_descent, plan_free_time)
+
+G = np.array([0.0, 0.0, -9.80665])
+ISP, TMIN, TMAX, MDRY = 282.0, 10.0e3, 800.0e3, 2750.0
+
+
+def _no_air(_h):
+    return 0.0, 340.0
+
+
+def _exp_air(h):
+    return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
+
+
+def _spec(**kw):
+    base = dict(isp_s=ISP, thrust_min_n=TMIN, thrust_max_n=TMAX, dry_mass_kg=MDRY,
+                s_ref_m2=7.07)
+    base.update(kw)
+    return DescentSpec(**base)
+
+
+def _slsqp_vertical(h0, v0, m0, tf, n=60):
+    """Fuel-optimal vertical landing by direct transcription: piecewise-constant thrust on
+    ``n`` intervals, each arc integrated exactly (rocket equation), SLSQP.  Independent
+    of the SOCP's transcription (log-mass, trapezoidal nodes, conic solver)."""
+    al, g = 1.0 / (ISP * 9.80665), 9.80665
+    dt = tf / n
+
+    def fly(T):
+        h, v, m = h0, v0, m0
+        for k in range(n):
+            c = al * T[k] / m
+            w = 1.0 - c * dt
+            h += v * dt - 0.5 * g * dt * dt + ((w * math.log(w)) + c * dt) / (al * c)
+            v += -g * dt - math.log(w) / al
+            m -= al * T[k] * dt
+        return h, v, m
+
+    scale = 1e5
+    x0 = np.full(n, m0 * 9.80665 * 1.2 / scale)
+    res = minimize(lambda x: float(np.sum(x)) * scale * dt * al, x0, method="SLSQP",
+                   jac=lambda x: np.full(n, scale * dt * al),
+                   bounds=[(TMIN / scale, TMAX / scale)] * n,
+                   constraints=[{"type": "eq", "fun": lambda x: np.array(fly(x * scale)[:2])
+                                 / np.array([10.0, 1.0])}],
+                   options={"maxiter": 300, "ftol": 1e-10})
+    assert res.success, res.message
+    return m0 - fly(res.x * scale)[2]
+
+
+def test_drag_free_vertical_landing_matches_direct_transcription():
+    h0, v0, m0, tf = 1500.0, -120.0, 11700.0, 18.0
+    spec = _spec(s_ref_m2=0.0, pointing_speed_mps=1e6, glide_slope_rad=0.0,
+                 tilt_max_rad=math.radians(5.0))
+    socp = DescentSOCP(spec, n_nodes=60)
+    plan = plan_descent(socp, [0.0, 0.0, h0], [0.0, 0.0, v0], m0, tf, G, _no_air,
+                        lambda M: 0.0)
+    assert plan.converged
+    ref_kg = _slsqp_vertical(h0, v0, m0, tf)
+    assert plan.propellant_kg == pytest.approx(ref_kg, rel=2e-3)
+    assert np.allclose(plan.r_m[:, :2], 0.0, atol=1e-3)
+
+
+@pytest.fixture(scope="module")
+def descent():
+    """A base-first descent from a re-ignition-like state, with every constraint on."""
+    spec = _spec(q_max_pa=41.5e3)
+    socp = DescentSOCP(spec, n_nodes=40)
+    r0, v0, m0, tf = [-6000.0, 0.0, 25000.0], [350.0, 0.0, -1370.0], 11700.0, 100.0
+    plan = plan_descent(socp, r0, v0, m0, tf, G, _exp_air, lambda M: 1.2)
+    return spec, plan, (r0, v0, m0, tf)
+
+
+def test_plan_satisfies_its_constraints(descent):
+    spec, plan, (r0, v0, m0, tf) = descent
+    assert plan.converged, plan.status
+    u_n = np.linalg.norm(plan.u_mps2, axis=1)
+    thrust = plan.m_kg * plan.sigma_mps2
+    assert np.all(u_n <= plan.sigma_mps2 * (1 + 1e-6) + 1e-6)
+    assert np.all(thrust >= spec.thrust_min_n * (1 - 1e-3))
+    assert np.all(thrust <= spec.thrust_max_n * (1 + 1e-3))
+    speed = np.linalg.norm(plan.v_mps, axis=1)
+    fast = speed > spec.pointing_speed_mps
+    cos_off = np.einsum("ki,ki->k", plan.u_mps2[fast], -plan.v_mps[fast]) / (
+        u_n[fast] * speed[fast])
+    # the cone is imposed about the last reference's -v; at convergence that is the plan's
+    assert np.degrees(np.arccos(np.clip(cos_off, -1, 1))).max() <= 20.0 + 0.5
+    assert np.all(plan.r_m[:, 2] >= math.tan(spec.glide_slope_rad)
+                  * np.linalg.norm(plan.r_m[:, :2], axis=1) - 1e-3)
+    assert np.allclose(plan.r_m[-1], 0.0, atol=1e-6)
+    assert np.allclose(plan.v_mps[-1], 0.0, atol=1e-6)
+    tilt = np.degrees(np.arccos(plan.u_mps2[-3:, 2] / u_n[-3:]))
+    assert tilt.max() <= math.degrees(spec.tilt_max_rad) + 1e-3
+    assert plan.m_kg[-1] >= spec.dry_mass_kg
+    q = 0.5 * np.array([_exp_air(h)[0] for h in plan.r_m[:, 2]]) * speed ** 2
+    assert q.max() <= 41.5e3 * 1.01   # linearised ceiling, exact at convergence
+    assert dynamics_defect(plan.r_m, plan.v_mps, plan.u_mps2, plan.m_kg, tf, G, spec,
+                           _exp_air, lambda M: 1.2) < 0.05
+
+
+def test_relaxation_is_lossless(descent):
+    """|u| = sigma at the optimum (Açıkmeşe & Ploen 2007): the slack is never loose."""
+    _, plan, _ = descent
+    u_n = np.linalg.norm(plan.u_mps2, axis=1)
+    assert np.max(plan.sigma_mps2 - u_n) <= 1e-3 * np.max(plan.sigma_mps2)
+
+
+def test_mass_follows_the_rocket_equation(descent):
+    """dm/dt = -T / (Isp g0) (Eq. 26), trapezoidal at the nodes."""
+    spec, plan, (_, _, m0, tf) = descent
+    dt = tf / (len(plan.m_kg) - 1)
+    thrust = plan.m_kg * plan.sigma_mps2
+    burnt = np.sum(0.5 * dt * (thrust[:-1] + thrust[1:])) * spec.alpha_spm
+    assert plan.propellant_kg == pytest.approx(burnt, rel=0.02)
+
+
+def test_planning_is_deterministic():
+    spec = _spec()
+    args = ([-4000.0, 500.0, 20000.0], [300.0, -20.0, -1100.0], 11000.0, 90.0, G, _exp_air,
+            lambda M: 1.2)
+    a = plan_descent(DescentSOCP(spec, n_nodes=30), *args)
+    b = plan_descent(DescentSOCP(spec, n_nodes=30), *args)
+    assert a.iterations == b.iterations
+    assert np.array_equal(a.u_mps2, b.u_mps2) and np.array_equal(a.r_m, b.r_m)
+
+
+def test_impossible_start_is_reported_not_raised():
+    """50 m above the pad at 400 m/s: no time of flight lands it."""
+    socp = DescentSOCP(_spec(), n_nodes=20)
+    plan, tried = plan_free_time(socp, [0.0, 0.0, 50.0], [0.0, 0.0, -400.0], 11000.0, G,
+                                 _exp_air, lambda M: 1.2, t_bounds_s=(2.0, 20.0), n_scan=4,
+                                 max_iter=10)
+    assert plan is None
+    assert tried and all(not math.isfinite(f) for _, f in tried)
+
+
+@pytest.mark.parametrize("key, value", [("pointing_half_angle_rad", 0.0),
+                                        ("pointing_half_angle_rad", math.pi / 2),
+                                        ("thrust_max_n", TMIN), ("isp_s", -1.0)])
+def test_bad_spec_names_the_key(key, value):
+    with pytest.raises(ConfigError) as err:
+        _spec(**{key: value})
+    assert key in str(err.value)
