@@ -12,14 +12,11 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import minimize
 
-pytest.importorskip("cvxpy")
-
-from scipy.optimize import minimize  # noqa: E402
-
-from rlvstab.errors import ConfigError  # noqa: E402
-from rlvstab.guidance.convex import (DescentSOCP, DescentSpec, dynamics_defect,  # noqa: E402
-                                     plan_descent, plan_free_time)
+from rlvstab.errors import ConfigError
+from rlvstab.guidance.convex import (DescentSOCP, DescentSpec, dynamics_defect, plan_descent,
+                                     plan_free_time)
 
 G = np.array([0.0, 0.0, -9.80665])
 ISP, TMIN, TMAX, MDRY = 282.0, 10.0e3, 800.0e3, 2750.0
