@@ -137,6 +137,10 @@ def linearise(ref: dict, spec, atmosphere, cd_of_mach, wind_mps=(0.0, 0.0, 0.0))
     va = v - wind
     speed = np.linalg.norm(va, axis=1)
     active = speed > spec.pointing_speed_mps
+    # the last nodes carry the tilt limit instead (the reference's speed there is small at
+    # convergence, but a first straight-line guess would pit the two cones against each
+    # other and make the subproblem infeasible)
+    active[len(m) - spec.terminal_tilt_nodes:] = False
     axis = np.zeros_like(v)
     axis[:, 2] = 1.0
     axis[active] = -va[active] / speed[active, None]
