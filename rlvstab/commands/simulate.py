@@ -31,20 +31,18 @@ def add_arguments(p):
 def run_simulation(args):
     """Run the simulation the arguments describe; returns the MissionResult."""
     from rlvstab.config.loader import load_vehicle
-    vehicle = load_vehicle(args.vehicle)
-    if args.attitude == "closed-loop":
-        from rlvstab.missions.closed_loop import simulate_closed_loop
-        return simulate_closed_loop(vehicle=vehicle, mission=args.mission, wind=args.wind,
-                                    seed=args.seed)
-    from rlvstab.missions import simulate_mission
-    seed = args.seed if args.wind == "none" or args.seed is not None else 0
-    return simulate_mission(vehicle=vehicle, mission=args.mission, wind=args.wind, seed=seed)
+    from rlvstab.studies.flights import fly
+    seed = args.seed
+    if args.attitude == "perfect" and args.wind != "none" and seed is None:
+        seed = 0
+    return fly(load_vehicle(args.vehicle), args.mission, attitude=args.attitude,
+               wind=args.wind, seed=seed)
 
 
 def run(args) -> int:
     """Entry point."""
     from rlvstab.io_utils import write_json
-    from rlvstab.missions.summary import summary_table
+    from rlvstab.validation.summary import summary_table
     result = run_simulation(args)
     print(summary_table(result))
     if args.json:

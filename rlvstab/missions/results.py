@@ -18,20 +18,7 @@ from rlvstab.missions.flight import PHASES
 from rlvstab.sim.trajectory import Trajectory
 from rlvstab.vehicle.mass import mass_properties
 
-__all__ = ["MissionResult", "build_result", "derive_columns", "indicators", "PAPER_TABLE4"]
-
-#: The paper's Table 4 (heat flux in kW/m^2: the table's "kW/cm^2" is a typo).
-PAPER_TABLE4 = {
-    "launch": {"propellant_burnt_pct": 90.3, "max_q_kpa": 53.0, "max_heat_flux_kw_m2": 51.7},
-    "drl": {"propellant_burnt_pct": 4.98, "max_q_kpa": 44.8, "max_heat_flux_kw_m2": 89.1,
-            "touchdown_vz_mps": 0.39, "touchdown_vxy_mps": 1.24, "touchdown_rxy_m": 0.01,
-            "propellant_margin_pct": 4.7},
-    "rtls": {"propellant_burnt_pct": 9.60, "max_q_kpa": 11.2, "max_heat_flux_kw_m2": 15.3,
-             "touchdown_vz_mps": 1.34, "touchdown_vxy_mps": 1.19, "touchdown_rxy_m": 0.08,
-             "propellant_margin_pct": 0.1},
-    "events": {"separation_altitude_m": 51e3, "apogee_altitude_m": 74e3, "apogee_mach": 5.3,
-               "reignition_s": 288.0},
-}
+__all__ = ["MissionResult", "build_result", "derive_columns", "indicators"]
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,11 @@
-"""Readable text summaries of mission results (Table 4 beside the paper's values)."""
+"""Readable text summaries of mission results (Table 4 beside the paper's values).
+
+Used by ``rlvstab simulate``; the paper's values come from :mod:`rlvstab.validation.paper`.
+"""
 
 from __future__ import annotations
 
-from rlvstab.missions.results import PAPER_TABLE4
+from rlvstab.validation.paper import TABLE4
 
 __all__ = ["table4_rows", "summary_table"]
 
@@ -23,11 +26,11 @@ def _fmt(fmt, v):
 
 def table4_rows(indicators: dict, mission_kind: str):
     """Rows ``(label, paper_launch, ours_launch, paper_recovery, ours_recovery)``."""
-    paper_rec = PAPER_TABLE4.get(mission_kind, {})
+    paper_rec = TABLE4.get(mission_kind, {})
     rows = []
     for label, key, fmt in _ROWS:
         rows.append((label,
-                     _fmt(fmt, PAPER_TABLE4["launch"].get(key)),
+                     _fmt(fmt, TABLE4["launch"].get(key)),
                      _fmt(fmt, indicators["launch"].get(key)),
                      _fmt(fmt, paper_rec.get(key)),
                      _fmt(fmt, indicators["recovery"].get(key))))

@@ -3,11 +3,9 @@ numbers beside the paper's Fig. 8a/8b statements, the closed-loop facts of Sec. 
 trim key points of Figs. 15b/16 (Eqs. 56-57).
 
 Every number is computed here from simulations (never typed in): the perfect-attitude DRL
-of the validation cache (``cache.mission("drl")``) and, when the simulator exists, the
-closed-loop DRL (:func:`rlvstab.cache.cached_mission` with ``attitude='closed-loop'``).
-Blocks follow :class:`rlvstab.validation.Block`; register them in
-:data:`rlvstab.validation.BLOCKS` as ``"control": control_block`` and
-``"trim": trim_block``.
+of the validation context (``ctx.mission("drl")``) and, when the simulator exists, the
+closed-loop DRL (``ctx.closed_loop()``); the paper's values come from
+:mod:`rlvstab.validation.paper`.
 """
 
 from __future__ import annotations
@@ -16,42 +14,11 @@ import math
 
 import numpy as np
 
-__all__ = ["control_block", "gains_block", "trim_block", "PAPER_TRIM"]
+from rlvstab.validation import paper
+from rlvstab.validation.model import Block
+from rlvstab.validation.model import fmt_value as _f
 
-#: The paper's trim key points at maximum recovery Q-alpha (335 s, Fig. 15b) and corners.
-PAPER_TRIM = {"fin_only_no_wind_deg": 22.0, "split_tvc_deg": 10.0, "split_fin_deg": 16.4,
-              "max_wind_fins_only_mps": 16.0, "max_wind_fixed_fin_tvc_mps": 12.0,
-              "max_wind_both_mps": 29.0}
-PAPER_CORNERS = {(1.0, 0.7): {"max_wind_both_mps": 25.0, "max_wind_fixed_fin_tvc_mps": 15.0},
-                 (1.3, 1.0): {"max_wind_both_mps": 23.0}}
-
-_CL_MEMO: dict = {}
-
-
-def _block(*args, **kw):
-    from rlvstab.validation import Block
-    return Block(*args, **kw)
-
-
-def _f(v, fmt="{:.2f}"):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "-"
-    return fmt.format(v)
-
-
-def _closed_loop(cache):
-    """The closed-loop DRL (cached on disk and per validation cache), or None."""
-    from rlvstab.commands.gains import closed_loop_available
-    if not closed_loop_available():
-        return None
-    key = id(cache)
-    if key not in _CL_MEMO:
-        from rlvstab.cache import cached_mission
-        # simulated afresh: the disk cache is keyed on the inputs, not on the simulator code
-        _CL_MEMO[key] = cached_mission(cache.vehicle, "drl", attitude="closed-loop",
-                                       use_cache=False)
-    return _CL_MEMO[key]
-
+__all__ = ["control_block", "trim_block"]
 
 def _intervals(t, mask, min_len_s=1.0):
     """Contiguous intervals of ``mask`` at least ``min_len_s`` long, as text."""
@@ -116,39 +83,36 @@ def _fig8_facts(ga) -> dict:
     }
 
 
-#: (fact key, quantity, the paper's statement).
+#: (fact key, quantity); the paper's statements are :data:`rlvstab.validation.paper.FIG8`.
 _FIG8_ROWS = (
     ("unstable_first_half", "mu_alpha > 0 (unstable without fins) in the first half, % of "
-     "atmospheric time", "open-loop unstable until theta > 90 deg (~200 s)"),
-    ("marginal", "second-half intervals with mu_alpha <= 0 (marginal stability), s",
-     "[200, 270] and [320, 350]"),
-    ("fin_launch", "fin effect in launch: max abs(mu_f / mu_alpha)",
-     "very little impact during launch"),
-    ("ratio", "recovery: median mu_alpha' / mu_alpha", "mu_alpha' << mu_alpha (fins stabilise)"),
-    ("mf_pos", "recovery: share of time with mu_f > 0 (fins ahead of the CG, destabilising)",
-     "mu_f < 0 after the flip"),
+     "atmospheric time"),
+    ("marginal", "second-half intervals with mu_alpha <= 0 (marginal stability), s"),
+    ("fin_launch", "fin effect in launch: max abs(mu_f / mu_alpha)"),
+    ("ratio", "recovery: median mu_alpha' / mu_alpha"),
+    ("mf_pos", "recovery: share of time with mu_f > 0 (fins ahead of the CG, destabilising)"),
     ("cover", "abs(mu_alpha') < max(abs(mu_c), abs(mu_f)) after separation (atmospheric), "
-     "% of time", "always, except exo-atmospheric"),
-    ("worst_gm", "hardest region: min abs(GM) (phase, time)", "~300 s (re-entry, re-ignition)"),
-    ("worst_pm", "hardest region: min abs(PM) (phase, time)", "~300 s"),
-    ("flags", "flagged regions (abs(GM) < 6 dB, abs(PM) < 30 deg or unstable), s", "-"),
-    ("kd", "k_d (Fig. 8b, 2 zeta w_n), 1/s", "constant"),
-    ("kp_peak", "k_p peak (Fig. 8b), 1/s^2 (time, s)", "-"),
-    ("unstable", "unstable design points (closed form)", "none"),
+     "% of time"),
+    ("worst_gm", "hardest region: min abs(GM) (phase, time)"),
+    ("worst_pm", "hardest region: min abs(PM) (phase, time)"),
+    ("flags", "flagged regions (abs(GM) < 6 dB, abs(PM) < 30 deg or unstable), s"),
+    ("kd", "k_d (Fig. 8b, 2 zeta w_n), 1/s"),
+    ("kp_peak", "k_p peak (Fig. 8b), 1/s^2 (time, s)"),
+    ("unstable", "unstable design points (closed form)"),
 )
 
 
-def control_block(cache):
+def control_block(ctx):
     """Fig. 8a/8b behaviour on the perfect-attitude and closed-loop DRL, and the closed-loop
     facts of Sec. V.B (issue 5 acceptance)."""
     from rlvstab.commands.gains import analyse
 
-    veh = cache.vehicle
-    ga = analyse(veh, cache.mission("drl"), trajectory="drl perfect attitude")
+    veh = ctx.vehicle
+    ga = analyse(veh, ctx.mission("drl"), trajectory="drl perfect attitude")
     fp = _fig8_facts(ga)
-    cl = _closed_loop(cache)
+    cl = ctx.closed_loop()
     fc = _fig8_facts(analyse(veh, cl, trajectory="drl closed loop")) if cl is not None else {}
-    rows = [(q, paper, fp[k], fc.get(k, "-")) for k, q, paper in _FIG8_ROWS]
+    rows = [(q, paper.FIG8[k], fp[k], fc.get(k, "-")) for k, q in _FIG8_ROWS]
     notes = ["DRL without wind, fins undeflected in Eq. (28); schedule w_n = 4 rad/s, zeta = "
              "0.8, sigma_d = 0.2 s designed on each trajectory's own mu_alpha'.  A gain margin "
              "below 1 (negative dB) is a gain-reduction margin: the plant is open-loop "
@@ -174,20 +138,23 @@ def control_block(cache):
                 return math.nan
             return math.degrees(float(np.interp(ts, tc, tr["beta_fin_1_rad"])))
 
+        pc = paper.CLOSED_LOOP
+        t_paper = paper.TRIM_TIMES_S["max_recovery_q_alpha_s"]
+        fin_paper = pc["fin_at_max_recovery_q_alpha_deg"]
         seq = " > ".join(f"{m['mode']}@{m['t_s']:.0f}" for m in ind.get("mode_sequence", [])[:8])
         rows += [
-            ("closed loop: TVC peak in ascent, deg", "2", "-",
+            ("closed loop: TVC peak in ascent, deg", f"{pc['tvc_peak_ascent_deg']:g}", "-",
              _f(ind.get("tvc_peak_ascent_deg"))),
-            ("closed loop: pointing error peak in ascent, deg", "small", "-",
-             _f(ind.get("pointing_error_peak_ascent_deg"))),
-            ("closed loop: pitch fin deflection at 335 s, deg", "~22 (trim, Fig. 13)", "-",
-             _f(fin_at(335.0), "{:.1f}")),
-            ("closed loop: pitch fin deflection at its max recovery Q-alpha, deg (time)", "~22",
-             "-", f"{_f(fin_at(t_qa), '{:.1f}')} ({_f(t_qa, '{:.1f}')} s)"),
-            ("closed loop: fin peak after separation, deg", "< 35 (Table 3)", "-",
+            ("closed loop: pointing error peak in ascent, deg", pc["pointing_error_ascent"],
+             "-", _f(ind.get("pointing_error_peak_ascent_deg"))),
+            (f"closed loop: pitch fin deflection at {t_paper:g} s, deg",
+             f"~{fin_paper:g} (trim, Fig. 13)", "-", _f(fin_at(t_paper), "{:.1f}")),
+            ("closed loop: pitch fin deflection at its max recovery Q-alpha, deg (time)",
+             f"~{fin_paper:g}", "-", f"{_f(fin_at(t_qa), '{:.1f}')} ({_f(t_qa, '{:.1f}')} s)"),
+            ("closed loop: fin peak after separation, deg",
+             f"< {pc['fin_peak_limit_deg']:g} (Table 3)", "-",
              _f(ind.get("fin_peak_deg"), "{:.1f}")),
-            ("closed loop: mode sequence (Table 3)", "TVC, open loop, fins+thr, thr, fins/TVC",
-             "-", seq or "-"),
+            ("closed loop: mode sequence (Table 3)", pc["mode_sequence"], "-", seq or "-"),
             ("closed loop: landed (outcome)", "yes", "-",
              f"{'yes' if cl.landed else 'no'} ({cl.meta.get('outcome', '?')})"),
         ]
@@ -196,15 +163,15 @@ def control_block(cache):
                          "progress): its touchdown rows are not comparable with the paper.")
     else:
         notes.append("The closed-loop simulator is not available: closed-loop column empty.")
-    return _block("control", "Attitude control: Fig. 8a/8b behaviour and closed-loop facts",
+    return Block("control", "Attitude control: Fig. 8a/8b behaviour and closed-loop facts",
                   ["quantity", "paper", "rlvstab perfect attitude", "rlvstab closed loop"],
                   rows, notes)
 
 
 def _kp_cells(kp):
-    """Key-point texts in the order of :data:`PAPER_TRIM`."""
+    """Key-point texts in the order of :data:`paper.TRIM_335S`."""
     out = []
-    for k in PAPER_TRIM:
+    for k in paper.TRIM_335S:
         v = kp.get(k)
         if v is None:
             out.append("not trimmable")
@@ -215,21 +182,23 @@ def _kp_cells(kp):
     return out
 
 
-def trim_block(cache):
+def trim_block(ctx):
     """Trim key points (Figs. 15b, 16) beside the paper's at 288 s, 335 s, rlvstab's own
     re-ignition and maximum recovery Q-alpha times (issue 6 acceptance)."""
     from rlvstab.commands.gains import trajectory_columns
     from rlvstab.commands.trim import run_trim, trajectory_times
     from rlvstab.errors import ConfigError
 
-    veh = cache.vehicle
+    veh = ctx.vehicle
     winds = np.arange(-15.0, 46.0, 5.0)
     cases = []
-    res = cache.mission("drl")
+    res = ctx.mission("drl")
     cols = trajectory_columns(res.trajectory)
     ev = dict(res.trajectory.events)
     tt = trajectory_times(cols, ev)
-    times = [("288 s", 288.0), ("335 s", 335.0),
+    t_re = paper.TRIM_TIMES_S["reignition_s"]
+    t_qa = paper.TRIM_TIMES_S["max_recovery_q_alpha_s"]
+    times = [(f"{t_re:g} s", t_re), (f"{t_qa:g} s", t_qa),
              (f"re-ignition {tt['reignition_s']:.1f} s", tt["reignition_s"]),
              (f"max rec. Q-alpha {tt['max_recovery_q_alpha_s']:.1f} s",
               tt["max_recovery_q_alpha_s"])]
@@ -241,12 +210,12 @@ def trim_block(cache):
             cases.append((f"perfect, {lab}", an))
         except ConfigError as e:
             cases.append((f"perfect, {lab}", str(e)))
-    cl = _closed_loop(cache)
+    cl = ctx.closed_loop()
     if cl is not None:
         ccols = trajectory_columns(cl.trajectory)
         cev = dict(cl.trajectory.events)
         ctt = trajectory_times(ccols, cev)
-        for lab, ts in (("335 s", 335.0),
+        for lab, ts in ((f"{t_qa:g} s", t_qa),
                         (f"max rec. Q-alpha {ctt['max_recovery_q_alpha_s'] or float('nan'):.1f} s",
                          ctt["max_recovery_q_alpha_s"])):
             if ts is None:
@@ -260,7 +229,7 @@ def trim_block(cache):
               "(3) max wind, fins alone (30 deg), m/s",
               "(4) max wind, fins fixed at (2) + TVC, m/s",
               "(5) max wind, fins + TVC (30/15 deg), m/s"]
-    cols_out = ["quantity", "paper (335 s)"] + [c[0] for c in cases]
+    cols_out = ["quantity", f"paper ({t_qa:g} s)"] + [c[0] for c in cases]
     rows = []
     cond_rows = [("Q, kPa", lambda c: f"{c.q_pa / 1e3:.1f}"),
                  ("alpha0, deg", lambda c: f"{math.degrees(c.alpha0_rad):.1f}"),
@@ -271,12 +240,12 @@ def trim_block(cache):
                                    for _, a in cases])
     kp_cells = [(_kp_cells(a.key_points.to_dict()) if not isinstance(a, str) else None)
                 for _, a in cases]
-    for i, (lab, k) in enumerate(zip(labels, PAPER_TRIM)):
-        rows.append([lab, f"{PAPER_TRIM[k]:g}"] + [cells[i] if cells else "-"
-                                                  for cells in kp_cells])
-    for (ma, mf), paper in PAPER_CORNERS.items():
-        for k, pv in paper.items():
-            i = list(PAPER_TRIM).index(k)
+    for i, (lab, k) in enumerate(zip(labels, paper.TRIM_335S)):
+        rows.append([lab, f"{paper.TRIM_335S[k]:g}"] + [cells[i] if cells else "-"
+                                                         for cells in kp_cells])
+    for (ma, mf), published in paper.TRIM_CORNERS.items():
+        for k, pv in published.items():
+            i = list(paper.TRIM_335S).index(k)
             row = [f"corner mu_alpha x{ma:g}, mu_f x{mf:g}: {labels[i][:3]}", f"{pv:g}"]
             for _, a in cases:
                 if isinstance(a, str):
@@ -294,7 +263,7 @@ def trim_block(cache):
              f"{tt['reignition_s']:.1f} s, base-first, engine off) the vehicle trims with a fin "
              "deflection under 1 deg, as the paper says of its 288 s; (4) needs thrust.",
              ]
-    a335 = next((a for lab, a in cases if lab == "perfect, 335 s"), None)
+    a335 = next((a for lab, a in cases if lab == f"perfect, {t_qa:g} s"), None)
     if a335 is not None and not isinstance(a335, str) \
             and abs(math.degrees(a335.condition.alpha0_rad)) < 90.0:
         notes.append(
@@ -309,9 +278,7 @@ def trim_block(cache):
     for lab, a in cases:
         if isinstance(a, str):
             notes.append(f"{lab}: {a}")
-    return _block("trim", "Trim key points (Figs. 15b, 16) at the paper's and rlvstab's times",
+    return Block("trim", "Trim key points (Figs. 15b, 16) at the paper's and rlvstab's times",
                   cols_out, rows, notes)
 
 
-#: Alias (the block is about the gain schedule and the closed loop).
-gains_block = control_block

@@ -1,0 +1,29 @@
+"""validation: the paper's numbers in one module, Markdown of the blocks."""
+
+from __future__ import annotations
+
+from rlvstab.validation import Block, merge_blocks, paper, render_markdown
+
+
+def test_table4_printed_and_numeric_forms_agree():
+    cols = {"Launch": "launch", "DRL": "drl", "RTLS": "rtls"}
+    for key, printed in paper.TABLE4_PUBLISHED.items():
+        for col, text in printed.items():
+            assert float(text) == paper.TABLE4[cols[col]][key]
+
+
+def test_launch_facts_agree_with_table4():
+    for k in ("max_q_kpa", "max_heat_flux_kw_m2"):
+        assert paper.LAUNCH[k] == paper.TABLE4["launch"][k]
+    for k in ("separation_altitude_m", "apogee_altitude_m", "apogee_mach", "reignition_s"):
+        assert paper.LAUNCH[k] == paper.TABLE4["events"][k]
+
+
+def test_render_and_merge_replace_only_their_block():
+    b = Block("x", "Title", ["a", "b"], [("1", "2")], ["a note"])
+    md = render_markdown(b)
+    assert md.splitlines()[:4] == ["**Title**", "", "| a | b |", "|---|---|"]
+    doc = ("intro\n<!-- BEGIN GENERATED: x -->\nold\n<!-- END GENERATED: x -->\nkept\n")
+    out = merge_blocks(doc, {"x": md, "y": "new"})
+    assert "old" not in out and "kept" in out and out.count("BEGIN GENERATED") == 2
+    assert b.to_dict()["rows"] == [["1", "2"]]
