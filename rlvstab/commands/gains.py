@@ -3,7 +3,7 @@ stability analysis along a mission trajectory (paper Sec. IV.A, Eqs. 50-52, Fig.
 
 Pipeline (each step is a function of :mod:`rlvstab.analysis`, nothing is re-derived here):
 
-1. trajectory: :func:`rlvstab.cache.cached_mission` (perfect attitude by default, the
+1. trajectory: :func:`rlvstab.studies.flights.fly` (perfect attitude by default, the
    closed-loop DRL with ``--attitude closed-loop``; the on-disk cache is keyed on the input
    hash, so a repeated command does not re-simulate);
 2. effectiveness mu_alpha, mu_f, mu_alpha', mu_c, mu_t (Eqs. 17, 24, 32, 33, 36) about
@@ -35,6 +35,7 @@ import numpy as np
 
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
+from rlvstab.studies import flights
 
 NAME = "gains"
 HELP = "gain schedule by pole placement, effectiveness and stability margins (Fig. 8)"
@@ -96,15 +97,6 @@ def add_arguments(p):
 # Trajectory
 # --------------------------------------------------------------------------------------
 
-def closed_loop_available() -> bool:
-    """True when :func:`rlvstab.missions.closed_loop.simulate_closed_loop` can be imported."""
-    try:
-        from rlvstab.missions import closed_loop
-    except ImportError:
-        return False
-    return hasattr(closed_loop, "simulate_closed_loop")
-
-
 def load_result(vehicle, mission: str, attitude: str = "perfect"):
     """The mission result to analyse, from the cache when possible.
 
@@ -129,16 +121,16 @@ def load_result(vehicle, mission: str, attitude: str = "perfect"):
     SimulationError
         The simulation failed (one line, exit 2 in the CLI).
     """
-    from rlvstab.cache import cached_mission
+    from rlvstab.cache import DiskCache
     from rlvstab.missions import load_mission
 
     m = load_mission(mission)
     note = ""
     used = attitude
-    if attitude == "closed-loop" and not closed_loop_available():
+    if attitude == "closed-loop" and not flights.closed_loop_available():
         used = "perfect"
         note = " (closed-loop simulator not available: perfect attitude used instead)"
-    res = cached_mission(vehicle, m, attitude=used, wind="none", seed=None)
+    res = flights.fly(vehicle, m, attitude=used, disk=DiskCache.from_env())
     tr = getattr(res, "trajectory", None)
     if tr is None or len(tr.time_s) < 2:
         raise ConfigError("the mission has no trajectory to schedule on", source="--mission",
@@ -397,14 +389,13 @@ def _cached_first_flight(vehicle, mission, schedule, fly):
 
     With the default design, the first schedule of the iteration is the closed loop's
     default one (pole placement on the perfect-attitude mu_alpha'), i.e. the flight
-    ``cached_mission(attitude='closed-loop')`` stores; it is reused only if the gains it
+    ``flights.fly(attitude='closed-loop')`` stores; it is reused only if the gains it
     recorded (column ``kp``) are those of ``schedule``, else None (fly it again).
     """
-    from rlvstab.cache import cached_mission
+    from rlvstab.cache import DiskCache
 
     try:
-        res = cached_mission(vehicle, mission, attitude="closed-loop", wind="none", seed=None,
-                             compute=lambda: fly(schedule))
+        res = flights.fly(vehicle, mission, attitude="closed-loop", disk=DiskCache.from_env())
     except (OSError, ValueError):
         return None
     tr = res.trajectory
@@ -440,7 +431,7 @@ def iterate(vehicle, mission: str, wn=4.0, zeta=0.8, sigma_d=0.2, tol=0.02, max_
     from rlvstab.missions import load_mission
 
     check_design(wn, zeta, sigma_d)
-    if not closed_loop_available():
+    if not flights.closed_loop_available():
         raise ConfigError("--iterate needs the closed-loop simulator "
                           "(rlvstab.missions.closed_loop.simulate_closed_loop), which is not "
                           "available in this installation", source="--iterate")

@@ -12,6 +12,7 @@ import pytest
 
 from rlvstab import cli
 from rlvstab.commands import gains as gains_cmd
+from rlvstab.studies import flights
 
 REQUIRED = ("t_s, q_pa, mach, alpha_eff_deg, thrust_n, mass_kg, x_cg_m, x_cp_m, j_n_kgm2, "
             "c_n_alpha_per_rad, mu_alpha, mu_f, mu_alpha_prime, mu_c, mu_t, kp, kd, "
@@ -147,8 +148,8 @@ def test_a_file_that_is_not_a_mission_is_one_line_exit_2(capsys, tmp_path):
 
 
 def test_a_mission_without_trajectory_is_one_line_exit_2(capsys, monkeypatch):
-    from rlvstab import cache
     from rlvstab.sim.trajectory import Trajectory
+    from rlvstab.studies import flights
 
     class Empty:
         trajectory = Trajectory(time_s=np.array([0.0]), columns={}, events={}, phases=[],
@@ -156,37 +157,37 @@ def test_a_mission_without_trajectory_is_one_line_exit_2(capsys, monkeypatch):
         meta = {}
         landed = False
 
-    monkeypatch.setattr(cache, "cached_mission", lambda *a, **k: Empty())
+    monkeypatch.setattr(flights, "fly", lambda *a, **k: Empty())
     rc, _, err = run(capsys)
     assert rc == 2 and len(err.strip().splitlines()) == 1
     assert "no trajectory to schedule on" in err
 
 
 def test_a_failing_simulation_is_one_line_exit_2(capsys, monkeypatch):
-    from rlvstab import cache
     from rlvstab.errors import SimulationError
+    from rlvstab.studies import flights
 
     def boom(*a, **k):
         raise SimulationError("non-finite state at t = 12 s")
 
-    monkeypatch.setattr(cache, "cached_mission", boom)
+    monkeypatch.setattr(flights, "fly", boom)
     rc, _, err = run(capsys)
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "non-finite" in err
 
 
 def test_iterate_without_closed_loop_says_so(capsys, monkeypatch):
-    monkeypatch.setattr(gains_cmd, "closed_loop_available", lambda: False)
+    monkeypatch.setattr(flights, "closed_loop_available", lambda: False)
     rc, _, err = run(capsys, "--iterate")
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "closed-loop" in err
 
 
 def test_closed_loop_attitude_falls_back_when_unavailable(capsys, monkeypatch):
-    monkeypatch.setattr(gains_cmd, "closed_loop_available", lambda: False)
+    monkeypatch.setattr(flights, "closed_loop_available", lambda: False)
     rc, out, _ = run(capsys, "--attitude", "closed-loop")
     assert rc == 0 and "not available: perfect attitude used instead" in out
 
 
-@pytest.mark.skipif(not gains_cmd.closed_loop_available(), reason="no closed-loop simulator")
+@pytest.mark.skipif(not flights.closed_loop_available(), reason="no closed-loop simulator")
 def test_iterate_reports_iterations_and_change(capsys, tmp_path):
     rc, out, _ = run(capsys, "--iterate", "--max-iter", "1", "--json", str(tmp_path / "i.json"))
     assert rc in (0, 1)                      # 1: not converged within --max-iter

@@ -1,0 +1,110 @@
+"""Flights: the one place that chooses perfect-attitude or closed-loop and flies a mission.
+
+Every caller that needs a flown mission (the CLI commands, validation, the report) asks
+:func:`fly`.  It picks the simulator for the attitude mode
+(:func:`rlvstab.missions.simulate_mission` for ``'perfect'``,
+:func:`rlvstab.missions.closed_loop.simulate_closed_loop` for ``'closed-loop'``), memoises
+the result in the caller's :class:`~rlvstab.studies.store.Store` and, when given one,
+reads and writes the :class:`~rlvstab.cache.DiskCache`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from rlvstab.errors import ConfigError
+
+__all__ = ["ATTITUDES", "fly", "closed_loop_available", "resolve_inputs"]
+
+#: Attitude modes a mission can be flown in.
+ATTITUDES = ("perfect", "closed-loop")
+
+
+def closed_loop_available() -> bool:
+    """True when :func:`rlvstab.missions.closed_loop.simulate_closed_loop` can be imported."""
+    try:
+        from rlvstab.missions import closed_loop
+    except ImportError:
+        return False
+    return hasattr(closed_loop, "simulate_closed_loop")
+
+
+def resolve_inputs(vehicle=None, mission: Any = "drl"):
+    """``(Vehicle, MissionConfig)``: the embedded booster / a named or TOML mission loaded."""
+    if vehicle is None:
+        from rlvstab.config.loader import load_vehicle
+        vehicle = load_vehicle()
+    if isinstance(mission, str):
+        from rlvstab.missions import load_mission
+        mission = load_mission(mission)
+    return vehicle, mission
+
+
+def _simulate(vehicle, mission, attitude: str, wind, seed, options: Mapping):
+    """Run the simulator of ``attitude`` (no memo, no disk)."""
+    if attitude == "closed-loop":
+        from rlvstab.missions.closed_loop import simulate_closed_loop
+        return simulate_closed_loop(vehicle=vehicle, mission=mission, wind=wind, seed=seed,
+                                    **options)
+    from rlvstab.missions import simulate_mission
+    return simulate_mission(vehicle, mission, attitude=attitude, wind=wind, seed=seed,
+                            **options)
+
+
+def fly(vehicle=None, mission: Any = "drl", attitude: str = "perfect", wind: Any = "none",
+        seed: int | None = None, *, options: Mapping[str, Any] | None = None,
+        store=None, disk=None):
+    """Fly one mission and return its :class:`~rlvstab.missions.results.MissionResult`.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        Default: the embedded reference booster.
+    mission : str or MissionConfig
+        ``'drl'``, ``'rtls'``, a TOML path or a loaded mission.
+    attitude : {'perfect', 'closed-loop'}
+        Perfect attitude (Sec. V.A: attitude = command, moments cancelled) or the
+        attitude dynamics with PD control, allocation and actuators (Sec. V.B).
+    wind : str or object
+        Wind level (``'none'``, ``'light'``, ``'moderate'``, ``'severe'``) or a wind model.
+    seed : int, optional
+        Seed of the gust generator.
+    options : mapping, optional
+        Keyword arguments of the simulator (e.g. ``wn``, ``zeta`` of the closed loop).
+    store : Store, optional
+        In-process memo owned by the caller (keyed on the content of every input).
+    disk : DiskCache, optional
+        On-disk store read before and written after a simulation (only for a wind given
+        by name: a wind model object is not a stored input).
+
+    Returns
+    -------
+    MissionResult
+
+    Raises
+    ------
+    ConfigError
+        For an unknown attitude mode.
+    """
+    if attitude not in ATTITUDES:
+        raise ConfigError(f"attitude mode '{attitude}' is unknown; allowed: "
+                          f"{', '.join(ATTITUDES)}", key="--attitude", value=attitude)
+    vehicle, mission = resolve_inputs(vehicle, mission)
+    opts = dict(options or {})
+
+    def compute():
+        key = None
+        if disk is not None and isinstance(wind, str):
+            key = disk.key("mission", vehicle, mission, attitude, wind, seed, opts)
+            hit = disk.load(key)
+            if hit is not None:
+                return hit
+        result = _simulate(vehicle, mission, attitude, wind, seed, opts)
+        if key is not None:
+            disk.save(key, result)
+        return result
+
+    if store is None or not isinstance(wind, str):
+        return compute()
+    return store.get("flight", (vehicle, mission, attitude, wind, seed, opts), compute)
