@@ -59,17 +59,12 @@ def fly(vehicle=None, mission: Any = "drl", attitude: str = "perfect", wind: Any
 
     Parameters
     ----------
-    vehicle : Vehicle, optional
-        Default: the embedded reference booster.
-    mission : str or MissionConfig
-        ``'drl'``, ``'rtls'``, a TOML path or a loaded mission.
+    vehicle, mission, wind, seed
+        As for :func:`rlvstab.missions.simulate_mission` (default vehicle: the embedded
+        reference booster; the mission by name, TOML path or loaded).
     attitude : {'perfect', 'closed-loop'}
         Perfect attitude (Sec. V.A: attitude = command, moments cancelled) or the
         attitude dynamics with PD control, allocation and actuators (Sec. V.B).
-    wind : str or object
-        Wind level (``'none'``, ``'light'``, ``'moderate'``, ``'severe'``) or a wind model.
-    seed : int, optional
-        Seed of the gust generator.
     options : mapping, optional
         Keyword arguments of the simulator (e.g. ``wn``, ``zeta`` of the closed loop).
     store : Store, optional

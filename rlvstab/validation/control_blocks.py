@@ -182,12 +182,27 @@ def _kp_cells(kp):
     return out
 
 
+def _trim_cases(prefix, veh, cols, ev, times, winds):
+    """``[(label, TrimAnalysis or error text)]`` at each ``(label, t_s)`` of ``times``."""
+    from rlvstab.commands.trim import run_trim
+    from rlvstab.errors import ConfigError
+    cases = []
+    for lab, ts in times:
+        if ts is None:
+            continue
+        try:
+            an, _ = run_trim(veh, cols, ev, ts, winds, corners=True)
+            cases.append((f"{prefix}, {lab}", an))
+        except ConfigError as e:
+            cases.append((f"{prefix}, {lab}", str(e)))
+    return cases
+
+
 def trim_block(ctx):
     """Trim key points (Figs. 15b, 16) beside the paper's at 288 s, 335 s, rlvstab's own
     re-ignition and maximum recovery Q-alpha times (issue 6 acceptance)."""
     from rlvstab.commands.gains import trajectory_columns
-    from rlvstab.commands.trim import run_trim, trajectory_times
-    from rlvstab.errors import ConfigError
+    from rlvstab.commands.trim import trajectory_times
 
     veh = ctx.vehicle
     winds = np.arange(-15.0, 46.0, 5.0)
@@ -202,29 +217,16 @@ def trim_block(ctx):
              (f"re-ignition {tt['reignition_s']:.1f} s", tt["reignition_s"]),
              (f"max rec. Q-alpha {tt['max_recovery_q_alpha_s']:.1f} s",
               tt["max_recovery_q_alpha_s"])]
-    for lab, ts in times:
-        if ts is None:
-            continue
-        try:
-            an, _ = run_trim(veh, cols, ev, ts, winds, corners=True)
-            cases.append((f"perfect, {lab}", an))
-        except ConfigError as e:
-            cases.append((f"perfect, {lab}", str(e)))
+    cases += _trim_cases("perfect", veh, cols, ev, times, winds)
     cl = ctx.closed_loop()
     if cl is not None:
         ccols = trajectory_columns(cl.trajectory)
         cev = dict(cl.trajectory.events)
         ctt = trajectory_times(ccols, cev)
-        for lab, ts in ((f"{t_qa:g} s", t_qa),
-                        (f"max rec. Q-alpha {ctt['max_recovery_q_alpha_s'] or float('nan'):.1f} s",
-                         ctt["max_recovery_q_alpha_s"])):
-            if ts is None:
-                continue
-            try:
-                an, _ = run_trim(veh, ccols, cev, ts, winds, corners=True)
-                cases.append((f"closed loop, {lab}", an))
-            except ConfigError as e:
-                cases.append((f"closed loop, {lab}", str(e)))
+        ctimes = ((f"{t_qa:g} s", t_qa),
+                  (f"max rec. Q-alpha {ctt['max_recovery_q_alpha_s'] or float('nan'):.1f} s",
+                   ctt["max_recovery_q_alpha_s"]))
+        cases += _trim_cases("closed loop", veh, ccols, cev, ctimes, winds)
     labels = ["(1) fin-only, no wind, deg", "(2) split: TVC, deg", "(2) split: fin, deg",
               "(3) max wind, fins alone (30 deg), m/s",
               "(4) max wind, fins fixed at (2) + TVC, m/s",
