@@ -3,7 +3,7 @@
 Prints, in seconds:
 
 * the first call (cold: vehicle load, perfect-attitude pad and gain schedule, closed-loop
-  ballistic pad, then the flight) and the warm call (caches filled: the flight alone,
+  ballistic pad, then the flight) and the warm call (store filled: the flight alone,
   3 900 control steps at 10 Hz, RK4 with 4 right-hand sides of Eqs. (7)-(9) each);
 * for scale, the perfect-attitude DRL (``simulate_mission``) timed in the same process,
   so that the ratio is meaningful on a loaded machine;
@@ -24,7 +24,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from rlvstab.config.loader import load_vehicle  # noqa: E402
 from rlvstab.missions import simulate_mission  # noqa: E402
-from rlvstab.missions.closed_loop import simulate_closed_loop  # noqa: E402
+from rlvstab.studies import Store  # noqa: E402
+from rlvstab.studies.schedules import simulate_closed_loop  # noqa: E402
 
 N_REPEAT = 5
 
@@ -34,18 +35,19 @@ def main() -> None:
           f"Python {platform.python_version()}, load average {os.getloadavg()[0]:.1f}")
     t0 = time.perf_counter()
     vehicle = load_vehicle()
-    res = simulate_closed_loop(vehicle, "drl")
+    store = Store()
+    res = simulate_closed_loop(vehicle, "drl", store=store)
     cold = time.perf_counter() - t0
     print(f"cold closed-loop DRL (load + pads + schedule + flight): {cold:.2f} s, "
           f"landed={res.landed}")
     best_cl = best_fly = best_pa = float("inf")
     for _ in range(N_REPEAT):
         t0 = time.perf_counter()
-        res = simulate_closed_loop(vehicle, "drl")
+        res = simulate_closed_loop(vehicle, "drl", store=store)
         best_cl = min(best_cl, time.perf_counter() - t0)
         best_fly = min(best_fly, res.meta["wall_time_fly_s"])
         t0 = time.perf_counter()
-        simulate_mission(vehicle, "drl")
+        simulate_mission(vehicle, "drl", store=store)
         best_pa = min(best_pa, time.perf_counter() - t0)
     n = len(res.trajectory)
     print(f"warm closed-loop DRL (best of {N_REPEAT}): {best_cl:.3f} s total, "

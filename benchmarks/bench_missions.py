@@ -2,8 +2,8 @@
 """Wall time of the full perfect-attitude missions (issue 4 targets: DRL < 0.5 s, RTLS < 0.7 s).
 
 Prints, for each mission, the best and median of N runs with the recovery pad already
-placed (the pad is computed once per vehicle/mission and cached, as in a Monte-Carlo
-campaign), the cold first run including the pad computation, the number of steps and the
+placed (the pad is computed once per vehicle/mission and kept in a Store, as in a
+Monte-Carlo campaign), the cold first run including the pad computation, the number of steps and the
 real-time factor.  Ratios measured in one run are what to compare on a noisy machine.
 """
 
@@ -14,7 +14,7 @@ import time
 
 from rlvstab import load_vehicle
 from rlvstab.missions import simulate_mission
-from rlvstab.missions.runner import _PAD_CACHE
+from rlvstab.studies import Store
 
 
 def main():
@@ -25,14 +25,14 @@ def main():
     print(f"machine: {platform.processor() or platform.machine()}, python "
           f"{platform.python_version()}")
     for mission in ("drl", "rtls"):
-        _PAD_CACHE.clear()
+        store = Store()
         t = time.perf_counter()
-        res = simulate_mission(vehicle, mission)
+        res = simulate_mission(vehicle, mission, store=store)
         cold = time.perf_counter() - t
         times = []
         for _ in range(args.runs):
             t = time.perf_counter()
-            res = simulate_mission(vehicle, mission)
+            res = simulate_mission(vehicle, mission, store=store)
             times.append(time.perf_counter() - t)
         flight_s = float(res.trajectory.time_s[-1])
         best, med = min(times), statistics.median(times)

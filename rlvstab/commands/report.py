@@ -236,7 +236,7 @@ def _stage_gains(ctx: Context):
 
 
 def _stage_closed_loop(ctx: Context):
-    f = entry_point("rlvstab.missions.closed_loop", "simulate_closed_loop")
+    f = entry_point("rlvstab.studies.schedules", "simulate_closed_loop")
     res = call(f, vehicle=ctx.vehicle, mission=ctx.args.mission, wind="none", seed=None,
                wn=ctx.args.wn, wn_radps=ctx.args.wn, zeta=ctx.args.zeta)
     return mission_outcome(res)

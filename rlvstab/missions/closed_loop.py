@@ -34,67 +34,14 @@ reaches the mission's ``[landing] contact_height_m`` (gear stroke, 2 cm for the 
 
 Gain schedule
 -------------
-Pole placement of :mod:`rlvstab.analysis.gains` (``w_n = 4 rad/s``, ``zeta = 0.8``,
-``sigma_d = 0.2 s``), the same for the pitch and yaw channels (axisymmetric vehicle).  By
-default it is iterated on the closed loop as in Sec. IV.A (design on the perfect-attitude
-``mu_alpha'`` history, fly, redesign on the closed-loop history, ... : 5 iterations to a
-relative change < 1e-4 for the DRL); ``schedule='perfect'`` uses the first design only.
+The flight is given its PD gain schedule (an object with ``at(t) -> (kp, kd)``, ``wn``,
+``zeta``); designing one (pole placement, the closed-loop iteration of Sec. IV.A) is
+design-time analysis and lives in :mod:`rlvstab.studies.schedules`, whose
+``simulate_closed_loop`` takes the strings ``'iterated'``/``'perfect'`` as before.
 
-Design choices beyond the paper (all documented where implemented)
-------------------------------------------------------------------
-The reconstructed first stage can be trimmed (fins +-35 deg, thrusters, TVC) only within
-~10 deg of nose-first or ~45-55 deg of base-first at Q >= 1 kPa
-(:class:`~rlvstab.control.closed_loop_law.TrimLimits`), while the perfect-attitude DRL
-flies the flip-over through alpha_eff 10-130 deg at Q ~ 0.1-1 kPa and is commanded
-nose-first (alpha ~ 14 deg) at Q ~ 40 kPa just after re-ignition by the drag-aware CTV.
-Tracking those references diverges.  Hence, after separation only:
-
-1. **Trim-feasible reference shaping** (:class:`~rlvstab.control.closed_loop_law.
-   AlphaLimiter`): the pointing reference is projected onto the trimmable set; the
-   nose-first -> base-first switch (the flip-over) is taken as soon as the request leaves
-   the nose-first cone (aerodynamically assisted), never back; a request outside the
-   base-first cone is replaced by the zero-lift attitude (base into the air flow, the
-   attitude of the CTV's zero-effort prediction) with the engine off.
-2. **Aero-propulsive inversion** of the CTV request in the recovery burn
-   (:func:`~rlvstab.control.closed_loop_law.aero_propulsive_reference`): base-first, the
-   body's normal force reverses the lateral response to a tilt when ``Q S |C_N_alpha| >
-   T``; the tilt realising the CTV's lateral acceleration is computed with the net gain.
-   Where that aerodynamic gradient is small against the thrust, ``r = Q S |C_N_alpha| /
-   T`` below ``aero_authority_blend = (0.05, 0.2)``, the reference and thrust are blended
-   linearly (in ``r``) back to the guidance's own thrust vector (fully so below 0.05: the
-   last ~40 m of the DRL, Q < ~150 Pa).  The inversion is built about the air-relative
-   velocity, whose direction near touchdown (airspeed a few m/s) is set by the gusts
-   rather than by the flight path, while the normal force it compensates is there a few
-   percent of the thrust; without the blend a ground-level gust of 3-5 m/s tilted the
-   reference by tens of degrees, the engine was switched off (``a_req . w <= 0`` against
-   a sideways ``w``) metres above the pad, and the landings under gusts failed.
-3. **Slew-rate-limited PD** in the exo-atmospheric modes 2-3 (3 deg/s).
-4. **Terminal hold** of the guidance command over the last 1 s before ``t_f``, and a
-   **terminal tilt cap**: over the last 3 s the thrust axis is kept within 4 deg of the
-   pad vertical (the vertical thrust component of the command kept).  There the CTV's
-   ``1/t_go`` and ``1/t_go^2`` terms turn decimetre-level lateral errors into tilts of
-   8-10 deg that the 4 rad/s attitude loop follows late and that the hold then freezes
-   for a second (g tan(8 deg) ~ 1.4 m/s^2 of lateral acceleration: touchdown ``|v_xy|``
-   of 1.9-2.2 m/s under severe gusts).  The cap (g tan(4 deg) ~ 0.7 m/s^2) is reached
-   only in those cases; the nominal landing is unchanged.
-5. **Closed-loop DRL pad**: the un-propelled impact site of the attitude-controlled stage
-   (:func:`closed_loop_ballistic_pad`) instead of the perfect-attitude one, which glides
-   at angles of attack the stage cannot trim (~20 km further).
-6. **Mode logic on the fins' authority** ``|mu_f|`` at ``alpha_fin = 0`` (a function of Q)
-   with thresholds from the vehicle (fins weaker than thrusters) when the TOML has no
-   ``[control_allocation]`` thresholds.
-
-Sensitivity (Dryden gusts, measured 2026-12-14): before the blend of item 2 and the
-contact height, light gusts landed 3 of 6 seeds (1-6), moderate and severe none, and 0 of
-18 for seeds 7-12 (the contact height alone changes nothing; the blend alone lands 16 of
-18 on seeds 1-6, the others coming to rest < 1 cm above the deck and climbing away on the
-held thrust).  With the blend, the contact height and the tilt cap of item 4 every seed
-1-40 lands at every level (severe: |v_xy| <= 1.93 m/s, |r_xy| <= 0.66 m, |v_z| <= 1.2
-m/s; without the cap severe seed 21 misses with |v_xy| = 2.23 m/s).  The blend is
-insensitive within (0.02, 0.1)-(0.1, 0.3); the terminal hold works for 0.9-1.2 s but not
-for 0.5 s or 2 s (even without wind): the end of the burn still relies on it.  The Table
-3 mode sequence holds in every run; the ascent TVC peak (unchanged by these items) is
-1.75 deg without wind and 1.4-2.8 deg with gusts.
+Design choices beyond the paper (trim-feasible reference shaping, aero-propulsive
+inversion, slew-rate-limited PD, terminal hold and tilt cap, closed-loop DRL pad, mode
+logic on the fins' authority) and the measurements behind them: ``docs/closed-loop-design.md``.
 """
 
 from __future__ import annotations
@@ -117,13 +64,11 @@ from rlvstab.errors import ConfigError, SimulationError
 from rlvstab.missions.config import MissionConfig, load_mission
 from rlvstab.missions.flight import (PHASES, RECOVERY, FlightRecord, _hermite_root,
                                      _hermite_state, _Sequencer, update_wind)
-from rlvstab.missions.runner import (apply_pad_offset, build_setup, make_wind, mission_key,
-                                     recovery_pad)
+from rlvstab.missions.runner import apply_pad_offset, build_setup, make_wind, recovery_pad
 from rlvstab.vehicle.actuators import make_booster_model
 from rlvstab.vehicle.mass import mass_model
 
-__all__ = ["simulate_closed_loop", "default_schedule", "iterated_schedule",
-           "closed_loop_ballistic_pad", "closed_loop_mu_history",
+__all__ = ["simulate_closed_loop", "closed_loop_ballistic_pad",
            "CONTROL_COLUMNS"]
 
 #: Columns added to the mission trajectory by the closed loop.
@@ -136,96 +81,10 @@ CONTROL_COLUMNS = (
     "p_radps", "q_radps", "r_radps", "q_ref_radps", "r_ref_radps",
     "q1", "q2", "q3", "q4")
 
-_SCHEDULE_CACHE: dict = {}
-
-
-def default_schedule(vehicle, mission: MissionConfig, wn: float = 4.0, zeta: float = 0.8,
-                     sigma_d: float = 0.2):
-    """Gain schedule from the perfect-attitude trajectory's mu_alpha' (Sec. IV.A, Fig. 8b).
-
-    Cached per (vehicle input hash, mission, design parameters).
-
-    Returns
-    -------
-    GainSchedule
-    """
-    from rlvstab.analysis.effectiveness import effectiveness_history
-    from rlvstab.analysis.gains import gain_schedule
-    from rlvstab.missions.runner import simulate_mission
-
-    key = (mission_key(vehicle, mission), float(wn), float(zeta), float(sigma_d))
-    if key in _SCHEDULE_CACHE:
-        return _SCHEDULE_CACHE[key]
-    res = simulate_mission(vehicle, mission)
-    tr = res.trajectory
-    cols = {k: tr[k] for k in tr.names}
-    cols["t_s"] = tr.time_s
-    stage = tr["configuration"] > 0.5
-    ae, ma = tr["alpha_eff_rad"], tr["mach"]
-    cna = np.where(stage, vehicle.aero.first_stage.c_n_alpha(ae, ma),
-                   vehicle.aero.full_vehicle.c_n_alpha(ae, ma))
-    hist = effectiveness_history(cols, vehicle, cna)
-    # a time may repeat at the touchdown row; keep strictly increasing knots
-    t = tr.time_s
-    keep = np.concatenate([[True], np.diff(t) > 0])
-    sched = gain_schedule(t[keep], hist.mu_alpha_prime[keep], wn, zeta, sigma_d,
-                          verify_points=8)
-    _SCHEDULE_CACHE[key] = sched
-    return sched
-
-
-_ITER_CACHE: dict = {}
-
-
-def _schedule_key(schedule) -> str:
-    """Content hash of a gain schedule (a cache key; ``id()`` would be reused)."""
-    import hashlib
-    h = hashlib.sha256()
-    for a in (schedule.t_s, schedule.kp, schedule.kd):
-        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
-    return h.hexdigest()
-
-
-def iterated_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
-                      sigma_d: float = 0.2, tol: float = 1e-3, max_iter: int = 6):
-    """Gain schedule iterated on the closed loop (Sec. IV.A: "obtained in an iterative
-    manner"), starting from the perfect-attitude one; cached.
-
-    Each iteration designs the schedule from the last closed-loop ``mu_alpha'`` history
-    (:func:`closed_loop_mu_history`, undeflected fins) and flies the closed loop with it
-    (:func:`rlvstab.analysis.gains.iterate_schedule`).
-
-    Returns
-    -------
-    (GainSchedule, ScheduleIteration)
-    """
-    from rlvstab.analysis.gains import iterate_schedule
-    key = (mission_key(vehicle, mission), float(wn), float(zeta), float(sigma_d), tol,
-           max_iter)
-    if key in _ITER_CACHE:
-        return _ITER_CACHE[key]
-    s0 = default_schedule(vehicle, mission, wn, zeta, sigma_d)
-
-    def simulate(sched):
-        res = simulate_closed_loop(vehicle, mission, schedule=sched, wn=wn, zeta=zeta,
-                                   sigma_d_s=sigma_d)
-        h = closed_loop_mu_history(vehicle, res)
-        t = res.trajectory.time_s
-        keep = np.concatenate([[True], np.diff(t) > 0])
-        return t[keep], h.mu_alpha_prime[keep]
-
-    it = iterate_schedule(simulate, s0.t_s, s0.mu_alpha_prime, tol=tol, max_iter=max_iter,
-                          wn=wn, zeta=zeta, sigma_d=sigma_d)
-    _ITER_CACHE[key] = (it.schedule, it)
-    return _ITER_CACHE[key]
-
-
-_PAD_CACHE: dict = {}
-
-
 def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigma_d_s=0.2,
                               k_phi_s=0.1, control_rate_hz=None, alpha_limiter=True,
-                              trim_margin=0.8, slew_rate_radps=math.radians(3.0)):
+                              trim_margin=0.8, slew_rate_radps=math.radians(3.0), *,
+                              store=None):
     """Un-propelled impact site of the attitude-controlled stage (closed-loop DRL pad).
 
     The DRL pad is the stage's un-propelled impact site (Sec. III.A).  Under perfect
@@ -233,7 +92,8 @@ def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigm
     at angles of attack it could not trim; with the attitude dynamics and the limiter the
     stage comes down base-first, tens of km shorter.  This flies the closed loop without
     the recovery burn (no wind, nominal vehicle) and returns the impact point as a fixed
-    pad, with the mission's pad offsets applied.  Cached per input hash and settings.
+    pad, with the mission's pad offsets applied.  Memoised in ``store`` (if given) on the
+    content of every input.
 
     Returns
     -------
@@ -241,13 +101,17 @@ def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigm
         The pad and a summary ``{"latitude_rad", "longitude_rad", "impact_s",
         "mode": "closed-loop"}``.
     """
+    args = (vehicle, mission, theta_end, schedule, alloc, sigma_d_s, k_phi_s,
+            control_rate_hz, alpha_limiter, trim_margin, slew_rate_radps)
+    if store is None:
+        return _closed_loop_ballistic_pad(*args)
+    return store.get("closed-loop-pad", args, lambda: _closed_loop_ballistic_pad(*args))
+
+
+def _closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigma_d_s,
+                               k_phi_s, control_rate_hz, alpha_limiter, trim_margin,
+                               slew_rate_radps):
     from rlvstab.missions.config import Pad
-    key = (mission_key(vehicle, mission), _schedule_key(schedule), repr(alloc),
-           float(sigma_d_s),
-           float(k_phi_s), control_rate_hz, bool(alpha_limiter), float(trim_margin),
-           slew_rate_radps)
-    if key in _PAD_CACHE:
-        return _PAD_CACHE[key]
     setup = build_setup(vehicle, mission, wind=None, pad=None)
     rec, _ = _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc,
                               sigma_d_s, k_phi_s, control_rate_hz, None, alpha_limiter,
@@ -259,11 +123,9 @@ def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigm
                           source=mission.source, key="pad.mode")
     lat, lon, _ = frames.ecef_to_geodetic_scalar(*rec.state[-1, :3])
     lat, lon = apply_pad_offset(lat, lon, vehicle.site.azimuth_rad, mission.pad)
-    out = (Pad("fixed", lat, lon, 0.0),
-           {"latitude_rad": lat, "longitude_rad": lon, "impact_s": rec.events["impact"],
-            "flip_end_theta_rad": theta_end, "mode": "closed-loop"})
-    _PAD_CACHE[key] = out
-    return out
+    return (Pad("fixed", lat, lon, 0.0),
+            {"latitude_rad": lat, "longitude_rad": lon, "impact_s": rec.events["impact"],
+             "flip_end_theta_rad": theta_end, "mode": "closed-loop"})
 
 
 def _allocation_config(vehicle, allocation):
@@ -304,7 +166,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                          terminal_hold_s: float = 1.0,
                          aero_authority_blend: tuple | None = (0.05, 0.2),
                          terminal_tilt_window_s: float = 3.0,
-                         terminal_tilt_max_rad: float = math.radians(4.0)):
+                         terminal_tilt_max_rad: float = math.radians(4.0), store=None):
     """Fly a mission with the attitude dynamics and the attitude control in the loop.
 
     Parameters
@@ -317,17 +179,14 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         Wind level (``'none'``, ``'light'``, ``'moderate'``, ``'severe'``) or a wind model.
     seed : int, optional
         Seed of the gust generator.
-    schedule : GainSchedule or {'iterated', 'perfect'}, optional
-        PD gains vs time for both channels.  ``None``/``'iterated'`` (default): the design
-        -> closed-loop simulation -> redesign iteration of Sec. IV.A started from the
-        perfect-attitude design (:func:`iterated_schedule`, converges in 5 iterations for
-        the DRL); ``'perfect'``: designed once on the perfect-attitude trajectory
-        (:func:`default_schedule`).  The perfect-attitude trajectory is nose-first in the
-        recovery (mu_alpha' up to ~180 1/s^2) while the closed loop flies base-first
-        (~3-20 1/s^2): with that schedule the 10 Hz loop limit-cycles (body rates ~150
-        deg/s, fins and TVC bang-bang) although it still lands.
-    wn, zeta, sigma_d_s : float
-        Design of the default schedule (Eq. 52) and the reference-rate filter time constant.
+    schedule : GainSchedule
+        PD gains vs time for both channels (required: ``at(t) -> (kp, kd)``, ``wn``,
+        ``zeta``).  :func:`rlvstab.studies.schedules.simulate_closed_loop` takes
+        ``'iterated'`` (default) or ``'perfect'`` and designs it.
+    wn, zeta : float
+        Accepted for the callers that pass the design; the schedule carries its own.
+    sigma_d_s : float
+        Time constant of the reference-rate filter, s (Eq. 52's ``sigma_d``).
     k_phi_s : float
         Roll-rate damping gain of Eq. (53), s.
     control_rate_hz : float, optional
@@ -384,6 +243,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         (:func:`closed_loop_ballistic_pad`, default), or where the perfect-attitude stage
         does (the pad of :func:`rlvstab.missions.simulate_mission`).  Ignored when ``pad``
         is given or the mission's pad is fixed.
+    store : rlvstab.studies.Store, optional
+        Memo of the pads (the ballistic runs), owned by the caller.
 
     Returns
     -------
@@ -391,7 +252,6 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         Same shape as :func:`rlvstab.missions.simulate_mission` (``indicators["attitude"]
         == "closed-loop"``) with the extra columns :data:`CONTROL_COLUMNS`.
     """
-    from rlvstab.analysis.gains import check_design
     from rlvstab.missions.results import build_result
     from rlvstab.sim.trajectory import Trajectory
     from rlvstab.missions.results import MissionResult
@@ -402,7 +262,9 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         vehicle = load_vehicle()
     if not isinstance(mission, MissionConfig):
         mission = load_mission(mission)
-    check_design(wn, zeta, sigma_d_s)
+    if not (math.isfinite(sigma_d_s) and sigma_d_s > 0.0):
+        raise ConfigError(f"sigma_d must be a finite number > 0 s, got {sigma_d_s!r}",
+                          key="sigma_d_s", value=sigma_d_s)
     if not (math.isfinite(k_phi_s) and k_phi_s >= 0):
         raise ConfigError(f"k_phi must be a finite number >= 0 s, got {k_phi_s!r}",
                           key="k_phi_s", value=k_phi_s)
@@ -425,17 +287,13 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                               f"{terminal_tilt_max_rad!r}", key="terminal_tilt_max_rad",
                               value=terminal_tilt_max_rad)
         tilt_cap = (float(terminal_tilt_window_s), float(terminal_tilt_max_rad))
-    if schedule is None:
-        schedule = "iterated"
-    if isinstance(schedule, str) and schedule == "perfect":
-        schedule = default_schedule(vehicle, mission, wn, zeta, sigma_d_s)
-    elif isinstance(schedule, str):
-        if schedule != "iterated":
-            raise ConfigError("schedule must be a GainSchedule, 'perfect' or 'iterated'",
-                              key="schedule", value=schedule)
-        schedule = iterated_schedule(vehicle, mission, wn, zeta, sigma_d_s)[0]
+    if not callable(getattr(schedule, "at", None)):
+        raise ConfigError("the closed-loop flight needs a gain schedule object (design one "
+                          "with rlvstab.studies.schedules, or call its simulate_closed_loop "
+                          "with schedule='iterated' or 'perfect')", key="schedule",
+                          value=repr(schedule))
     wind_name = wind if isinstance(wind, str) else type(wind).__name__
-    pad_c, theta_end, bal = recovery_pad(vehicle, mission)
+    pad_c, theta_end, bal = recovery_pad(vehicle, mission, store)
     pad_given = pad
     if pad is None:
         pad = pad_c
@@ -443,7 +301,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
             pad, bal = closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc,
                                                  sigma_d_s, k_phi_s, control_rate_hz,
                                                  alpha_limiter, trim_margin,
-                                                 slew_rate_radps)
+                                                 slew_rate_radps, store=store)
     elif pad_mode not in ("closed-loop", "perfect"):
         raise ConfigError("pad_mode must be 'closed-loop' or 'perfect'", key="pad_mode",
                           value=pad_mode)
@@ -952,22 +810,3 @@ def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_
     for i, n in enumerate(("q1", "q2", "q3", "q4")):
         ctl[n] = si[:, 6 + i]
     return record, ctl
-
-
-
-def closed_loop_mu_history(vehicle, result):
-    """mu_alpha' (Eq. 33) along a (closed-loop) mission result, undeflected fins.
-
-    Returns
-    -------
-    EffectivenessHistory
-    """
-    from rlvstab.analysis.effectiveness import effectiveness_history
-    tr = result.trajectory
-    cols = {k: tr[k] for k in tr.names}
-    cols["t_s"] = tr.time_s
-    stage = tr["configuration"] > 0.5
-    ae, ma = tr["alpha_eff_rad"], tr["mach"]
-    cna = np.where(stage, vehicle.aero.first_stage.c_n_alpha(ae, ma),
-                   vehicle.aero.full_vehicle.c_n_alpha(ae, ma))
-    return effectiveness_history(cols, vehicle, cna)

@@ -52,7 +52,7 @@ def montecarlo_run(inputs: dict) -> dict:
                                 inputs.get("dispersions"))
     mission, wind, seed = inputs["mission"], inputs["wind"], int(inputs["wind_seed"])
     if inputs.get("attitude", "perfect") == "closed-loop":
-        from rlvstab.missions.closed_loop import simulate_closed_loop
+        from rlvstab.studies.schedules import simulate_closed_loop
         d = inputs.get("dispersions") or {}
         res = simulate_closed_loop(vehicle=vehicle, mission=mission, wind=wind, seed=seed,
                                    **{k: d[k] for k in ("mu_alpha_scale", "mu_f_scale")

@@ -10,6 +10,7 @@ the boostback), flies the mission and returns a
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from rlvstab.missions.config import MissionConfig, Pad, load_mission
 from rlvstab.missions.flight import FlightSetup, fly
 
 __all__ = ["build_setup", "initial_state", "ballistic_impact", "apply_pad_offset",
-           "simulate_mission",
+           "simulate_mission", "RecoveryPlan", "plan_recovery", "recovery_pad",
            "make_wind", "WIND_LEVELS"]
 
 #: Wind options of ``rlvstab simulate --wind``.
@@ -198,8 +199,6 @@ def ballistic_impact(vehicle, mission: MissionConfig, wind=None,
             "impact_s": rec.events["impact"], "record": rec}
 
 
-_PAD_CACHE: dict = {}
-
 #: Largest distance between a given (fixed) pad and the stage's natural impact point that
 #: the recovery guidance is asked to fly, m (CTV has no range constraint of its own).
 MAX_PAD_OFFSET_M = 50e3
@@ -244,18 +243,26 @@ def mission_key(vehicle, mission: MissionConfig) -> str:
     return h.hexdigest()
 
 
-def recovery_pad(vehicle, mission: MissionConfig):
-    """Recovery pad and end pitch of the flip-over for a mission (cached per input hash).
+class RecoveryPlan(NamedTuple):
+    """Where the stage is to land and how it turns over (planned before launch).
 
-    Returns
-    -------
-    tuple
-        ``(Pad, flip_end_theta_rad, ballistic)`` where ``ballistic`` is the impact-site
-        computation (dict) or ``None`` for a fixed pad with a given flip-over.
+    Attributes
+    ----------
+    pad : Pad
+        Recovery pad with a known position (``mode == 'fixed'``).
+    flip_end_theta_rad : float
+        Pitch at the end of the (last) flip-over, rad.
+    ballistic : dict or None
+        The un-propelled impact-site computation (without its flight record).
     """
-    key = mission_key(vehicle, mission)
-    if key in _PAD_CACHE:
-        return _PAD_CACHE[key]
+
+    pad: Pad
+    flip_end_theta_rad: float
+    ballistic: dict | None
+
+
+def plan_recovery(vehicle, mission: MissionConfig) -> RecoveryPlan:
+    """Recovery pad and end pitch of the flip-over for a mission (computed, no memo)."""
     pad = mission.pad
     full = ballistic_impact(vehicle, mission, boostback=mission.kind == "rtls")
     bal = {k: v for k, v in full.items() if k != "record"}
@@ -266,12 +273,29 @@ def recovery_pad(vehicle, mission: MissionConfig):
     theta_end = mission.flip_end_theta_rad
     if math.isnan(theta_end):
         theta_end = bal["flip_end_theta_rad"]
-    _PAD_CACHE[key] = (pad, theta_end, bal)
-    return _PAD_CACHE[key]
+    return RecoveryPlan(pad, theta_end, bal)
+
+
+def recovery_pad(vehicle, mission: MissionConfig, store=None) -> RecoveryPlan:
+    """:func:`plan_recovery`, memoised in ``store`` when one is given.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its content is the key: a dispersed vehicle gets its own plan).
+    mission : MissionConfig
+        Mission definition (content key too).
+    store : rlvstab.studies.Store, optional
+        Memo owned by the caller; ``None`` computes every time.
+    """
+    if store is None:
+        return plan_recovery(vehicle, mission)
+    return store.get("recovery-plan", (vehicle, mission),
+                     lambda: plan_recovery(vehicle, mission))
 
 
 def simulate_mission(vehicle=None, mission="drl", attitude="perfect", wind="none",
-                     seed=None, pad=None):
+                     seed=None, pad=None, *, plan: RecoveryPlan | None = None, store=None):
     """Fly a mission under perfect attitude control and compute its indicators.
 
     Parameters
@@ -288,6 +312,11 @@ def simulate_mission(vehicle=None, mission="drl", attitude="perfect", wind="none
         Seed of the gust generator.
     pad : Pad, optional
         Overrides the mission's recovery pad.
+    plan : RecoveryPlan, optional
+        Pad and flip-over planned beforehand (e.g. on the nominal vehicle of a
+        Monte-Carlo campaign); default: :func:`recovery_pad` of this vehicle.
+    store : rlvstab.studies.Store, optional
+        Memo of the recovery plan (the ballistic runs), owned by the caller.
 
     Returns
     -------
@@ -304,7 +333,7 @@ def simulate_mission(vehicle=None, mission="drl", attitude="perfect", wind="none
                           key="--attitude", value=attitude)
     wind_name = wind if isinstance(wind, str) else type(wind).__name__
     # the pad is placed from the nominal (no-wind) flight, as it would be before launch
-    pad_c, theta_end, bal = recovery_pad(vehicle, mission)
+    pad_c, theta_end, bal = plan if plan is not None else recovery_pad(vehicle, mission, store)
     if pad is None:
         pad = pad_c
     wind_model = make_wind(wind, seed, mission.dt_s) if isinstance(wind, str) else wind

@@ -3,7 +3,7 @@
 Every caller that needs a flown mission (the CLI commands, validation, the report) asks
 :func:`fly`.  It picks the simulator for the attitude mode
 (:func:`rlvstab.missions.simulate_mission` for ``'perfect'``,
-:func:`rlvstab.missions.closed_loop.simulate_closed_loop` for ``'closed-loop'``), memoises
+:func:`rlvstab.studies.schedules.simulate_closed_loop` for ``'closed-loop'``), memoises
 the result in the caller's :class:`~rlvstab.studies.store.Store` and, when given one,
 reads and writes the :class:`~rlvstab.cache.DiskCache`.
 """
@@ -41,15 +41,15 @@ def resolve_inputs(vehicle=None, mission: Any = "drl"):
     return vehicle, mission
 
 
-def _simulate(vehicle, mission, attitude: str, wind, seed, options: Mapping):
-    """Run the simulator of ``attitude`` (no memo, no disk)."""
+def _simulate(vehicle, mission, attitude: str, wind, seed, options: Mapping, store=None):
+    """Run the simulator of ``attitude`` (no disk; ``store`` memoises schedules and pads)."""
     if attitude == "closed-loop":
-        from rlvstab.missions.closed_loop import simulate_closed_loop
+        from rlvstab.studies.schedules import simulate_closed_loop
         return simulate_closed_loop(vehicle=vehicle, mission=mission, wind=wind, seed=seed,
-                                    **options)
+                                    store=store, **options)
     from rlvstab.missions import simulate_mission
     return simulate_mission(vehicle, mission, attitude=attitude, wind=wind, seed=seed,
-                            **options)
+                            store=store, **options)
 
 
 def fly(vehicle=None, mission: Any = "drl", attitude: str = "perfect", wind: Any = "none",
@@ -95,7 +95,7 @@ def fly(vehicle=None, mission: Any = "drl", attitude: str = "perfect", wind: Any
             hit = disk.load(key)
             if hit is not None:
                 return hit
-        result = _simulate(vehicle, mission, attitude, wind, seed, opts)
+        result = _simulate(vehicle, mission, attitude, wind, seed, opts, store)
         if key is not None:
             disk.save(key, result)
         return result

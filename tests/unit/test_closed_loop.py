@@ -15,8 +15,12 @@ from rlvstab.control.allocation import Mode
 from rlvstab.control.closed_loop_law import (ReferenceFilter, TrimLimits,
                                              aero_propulsive_reference, direction_l,
                                              pointing_error)
+from rlvstab.studies import Store
 
 SIGMA_D = 0.2
+
+#: One memo for the closed-loop runs of this module (schedules and pads).
+STORE = Store()
 
 
 def _pitch_axes(theta):
@@ -192,8 +196,8 @@ def vehicle():
 
 @pytest.fixture(scope="module")
 def drl(vehicle):
-    from rlvstab.missions.closed_loop import simulate_closed_loop
-    return simulate_closed_loop(vehicle, "drl")
+    from rlvstab.studies.schedules import simulate_closed_loop
+    return simulate_closed_loop(vehicle, "drl", store=STORE)
 
 
 @pytest.mark.slow
@@ -251,8 +255,8 @@ def test_roll_damping_differential_is_tiny(drl):
 def test_gain_iteration_converges(vehicle, drl):
     """Sec. IV.A: design -> closed loop -> redesign converges (the default schedule)."""
     from rlvstab.missions import load_mission
-    from rlvstab.missions.closed_loop import iterated_schedule
-    sched, it = iterated_schedule(vehicle, load_mission("drl"))
+    from rlvstab.studies.schedules import iterated_schedule
+    sched, it = iterated_schedule(vehicle, load_mission("drl"), store=STORE)
     assert it.converged and it.final_change < 1e-3
     # the converged design reproduces the requested poles on the closed-loop mu history
     p = sched.closed_loop_poles()
@@ -268,9 +272,9 @@ def test_closed_loop_drl_lands_in_moderate_gusts(vehicle, drl):
     still meets the landing criteria.  Seeds 1 and 5 missed by 13 m/s and 10 m/s vertical
     before the reference near touchdown reverted to the guidance's thrust vector where the
     aerodynamic normal force is negligible (aero_authority_blend)."""
-    from rlvstab.missions.closed_loop import simulate_closed_loop
+    from rlvstab.studies.schedules import simulate_closed_loop
     for seed in (1, 5):
-        res = simulate_closed_loop(vehicle, "drl", wind="moderate", seed=seed)
+        res = simulate_closed_loop(vehicle, "drl", wind="moderate", seed=seed, store=STORE)
         rec = res.indicators["recovery"]
         assert res.indicators["landed"], (seed, rec)
         assert rec["touchdown_vz_mps"] <= 2.0 and rec["touchdown_vxy_mps"] <= 2.0
@@ -281,7 +285,7 @@ def test_closed_loop_drl_lands_in_moderate_gusts(vehicle, drl):
         assert np.max(np.hypot(tr["wind_north_mps"][near], tr["wind_east_mps"][near])) > 1.0
     # with the inversion kept down to touchdown (the previous design) seed 1 misses
     old = simulate_closed_loop(vehicle, "drl", wind="moderate", seed=1,
-                               aero_authority_blend=None)
+                               aero_authority_blend=None, store=STORE)
     assert not old.indicators["landed"]
 
 
@@ -297,3 +301,10 @@ def test_terminal_tilt_cap_is_validated():
     from rlvstab.missions.closed_loop import simulate_closed_loop
     with pytest.raises(ConfigError, match="terminal_tilt_max_rad"):
         simulate_closed_loop(None, "drl", terminal_tilt_max_rad=2.0)
+
+
+def test_closed_loop_flight_needs_a_schedule_object():
+    from rlvstab.errors import ConfigError
+    from rlvstab.missions.closed_loop import simulate_closed_loop
+    with pytest.raises(ConfigError, match="gain schedule"):
+        simulate_closed_loop(None, "drl", schedule="iterated")

@@ -12,9 +12,13 @@ from rlvstab.guidance.flip import flip_duration_s, flip_pitch
 from rlvstab.missions import load_mission, simulate_mission
 from rlvstab.missions.flight import fly
 from rlvstab.missions.results import indicators
-from rlvstab.missions.runner import build_setup
+from rlvstab.missions.runner import build_setup, recovery_pad
+from rlvstab.studies import Store
 
 MU = 3.986004415e14
+
+#: One memo for the recovery pads of this module.
+STORE = Store()
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +28,7 @@ def vehicle():
 
 @pytest.fixture(scope="module")
 def drl(vehicle):
-    return simulate_mission(vehicle, "drl")
+    return simulate_mission(vehicle, "drl", store=STORE)
 
 
 def kepler_range_angle(r0, v0, radius):
@@ -131,6 +135,24 @@ def test_drl_lands_and_meets_the_launch_facts(drl):
 
 
 @pytest.mark.slow
+def test_recovery_plan_is_memoised_on_the_vehicle_content(vehicle, drl):
+    """The pad memo is keyed on what the vehicle is, not on a hash it carries: a dispersed
+    dry mass (same input_hash) gets its own plan, whatever was computed first."""
+    import dataclasses
+    mission = load_mission("drl")
+    nominal = recovery_pad(vehicle, mission, STORE)
+    heavy = dataclasses.replace(vehicle, dry=dataclasses.replace(
+        vehicle.dry, mass_kg=vehicle.dry.mass_kg + 300.0))
+    assert getattr(heavy, "input_hash", None) == getattr(vehicle, "input_hash", None)
+    fresh = Store()
+    first_heavy = recovery_pad(heavy, mission, fresh)
+    assert recovery_pad(vehicle, mission, fresh) == nominal        # order does not matter
+    assert first_heavy.pad != nominal.pad
+    assert recovery_pad(heavy, mission, fresh) is first_heavy       # memoised
+    assert recovery_pad(heavy, mission) == first_heavy              # no store: same value
+
+
+@pytest.mark.slow
 def test_rtls_lands_near_the_launch_site(vehicle):
     res = simulate_mission(vehicle, "rtls")
     assert res.indicators["landed"]
@@ -142,7 +164,7 @@ def test_rtls_lands_near_the_launch_site(vehicle):
 @pytest.mark.slow
 @pytest.mark.parametrize("level", ["light", "moderate", "severe"])
 def test_drl_lands_in_gusts(vehicle, level):
-    res = simulate_mission(vehicle, "drl", wind=level, seed=7)
+    res = simulate_mission(vehicle, "drl", wind=level, seed=7, store=STORE)
     assert res.indicators["landed"]
     assert np.any(res.trajectory["wind_north_mps"] != 0.0)
 

@@ -1,0 +1,187 @@
+"""Gain-schedule design for the closed-loop flight, and the closed loop run by name.
+
+Design-time analysis (Sec. IV.A) that the flight itself must not depend on: the pole
+placement of :mod:`rlvstab.analysis.gains` on a trajectory's ``mu_alpha'`` history
+(:mod:`rlvstab.analysis.effectiveness`), designed once on the perfect-attitude flight
+(:func:`default_schedule`) or iterated on the closed loop (:func:`iterated_schedule`:
+design, fly, redesign on the closed-loop history, ...; 5 iterations to a relative change
+< 1e-4 for the DRL).  :func:`simulate_closed_loop` takes the arguments of
+:func:`rlvstab.missions.closed_loop.simulate_closed_loop` with ``schedule='iterated'``
+(default) or ``'perfect'`` and designs the schedule before flying.
+
+Every memo is a :class:`~rlvstab.studies.store.Store` passed in by the caller (keys: the
+content of the vehicle, the mission and the design parameters); without one, a function
+computes everything it needs afresh (a call of :func:`simulate_closed_loop` without a
+store still shares the pads between the flights of its own iteration).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rlvstab.analysis.effectiveness import effectiveness_history
+from rlvstab.analysis.gains import check_design, gain_schedule, iterate_schedule
+from rlvstab.errors import ConfigError
+from rlvstab.missions import closed_loop as _closed_loop
+from rlvstab.missions.config import MissionConfig, load_mission
+from rlvstab.missions.runner import simulate_mission
+from rlvstab.studies.store import Store
+
+__all__ = ["mu_alpha_history", "default_schedule", "iterated_schedule", "resolve_schedule",
+           "simulate_closed_loop"]
+
+
+def _inputs(vehicle, mission):
+    if vehicle is None:
+        from rlvstab.config.loader import load_vehicle
+        vehicle = load_vehicle()
+    if not isinstance(mission, MissionConfig):
+        mission = load_mission(mission)
+    return vehicle, mission
+
+
+def mu_alpha_history(vehicle, result):
+    """mu_alpha' (Eq. 33) along a mission result (perfect or closed loop), fins undeflected.
+
+    Returns
+    -------
+    EffectivenessHistory
+    """
+    tr = result.trajectory
+    cols = {k: tr[k] for k in tr.names}
+    cols["t_s"] = tr.time_s
+    stage = tr["configuration"] > 0.5
+    ae, ma = tr["alpha_eff_rad"], tr["mach"]
+    cna = np.where(stage, vehicle.aero.first_stage.c_n_alpha(ae, ma),
+                   vehicle.aero.full_vehicle.c_n_alpha(ae, ma))
+    return effectiveness_history(cols, vehicle, cna)
+
+
+def _knots(result, mu):
+    """Strictly increasing times (a time repeats at the touchdown row) and their mu."""
+    t = result.trajectory.time_s
+    keep = np.concatenate([[True], np.diff(t) > 0])
+    return t[keep], mu[keep]
+
+
+def _design_on_perfect(vehicle, mission, wn, zeta, sigma_d, store):
+    res = simulate_mission(vehicle, mission, store=store)
+    t, mu = _knots(res, mu_alpha_history(vehicle, res).mu_alpha_prime)
+    return gain_schedule(t, mu, wn, zeta, sigma_d, verify_points=8)
+
+
+def default_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
+                     sigma_d: float = 0.2, *, store: Store | None = None):
+    """Gain schedule from the perfect-attitude trajectory's mu_alpha' (Sec. IV.A, Fig. 8b).
+
+    Parameters
+    ----------
+    vehicle : Vehicle or None
+        Default: the embedded reference booster.
+    mission : str or MissionConfig
+        Mission.
+    wn, zeta, sigma_d : float
+        Pole-placement design (Eq. 52).
+    store : Store, optional
+        Memo (the schedule and the recovery pad).
+
+    Returns
+    -------
+    GainSchedule
+    """
+    vehicle, mission = _inputs(vehicle, mission)
+    args = (vehicle, mission, float(wn), float(zeta), float(sigma_d))
+    if store is None:
+        return _design_on_perfect(*args, None)
+    return store.get("schedule-perfect", args, lambda: _design_on_perfect(*args, store))
+
+
+def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, store):
+    s0 = default_schedule(vehicle, mission, wn, zeta, sigma_d, store=store)
+
+    def simulate(sched):
+        res = _closed_loop.simulate_closed_loop(vehicle, mission, schedule=sched,
+                                                sigma_d_s=sigma_d, store=store)
+        return _knots(res, mu_alpha_history(vehicle, res).mu_alpha_prime)
+
+    it = iterate_schedule(simulate, s0.t_s, s0.mu_alpha_prime, tol=tol, max_iter=max_iter,
+                          wn=wn, zeta=zeta, sigma_d=sigma_d)
+    return it.schedule, it
+
+
+def iterated_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
+                      sigma_d: float = 0.2, tol: float = 1e-3, max_iter: int = 6, *,
+                      store: Store | None = None):
+    """Gain schedule iterated on the closed loop (Sec. IV.A: "obtained in an iterative
+    manner"), starting from :func:`default_schedule`.
+
+    Each iteration designs the schedule from the last closed-loop ``mu_alpha'`` history
+    (:func:`mu_alpha_history`, undeflected fins) and flies the closed loop with it
+    (:func:`rlvstab.analysis.gains.iterate_schedule`).
+
+    Returns
+    -------
+    (GainSchedule, ScheduleIteration)
+    """
+    vehicle, mission = _inputs(vehicle, mission)
+    store = store if store is not None else Store()
+    args = (vehicle, mission, float(wn), float(zeta), float(sigma_d), float(tol),
+            int(max_iter))
+    return store.get("schedule-iterated", args, lambda: _iterate(*args, store))
+
+
+def resolve_schedule(vehicle, mission, schedule=None, wn: float = 4.0, zeta: float = 0.8,
+                     sigma_d: float = 0.2, *, store: Store | None = None):
+    """A gain schedule object for ``schedule``: itself, or designed for a name.
+
+    Parameters
+    ----------
+    schedule : GainSchedule or {'iterated', 'perfect'} or None
+        ``None``/``'iterated'``: :func:`iterated_schedule`; ``'perfect'``:
+        :func:`default_schedule`.  The perfect-attitude trajectory is nose-first in the
+        recovery (mu_alpha' up to ~180 1/s^2) while the closed loop flies base-first
+        (~3-20 1/s^2): with that schedule the 10 Hz loop limit-cycles (body rates ~150
+        deg/s, fins and TVC bang-bang) although it still lands.
+    """
+    if schedule is None:
+        schedule = "iterated"
+    if not isinstance(schedule, str):
+        return schedule
+    if schedule == "perfect":
+        return default_schedule(vehicle, mission, wn, zeta, sigma_d, store=store)
+    if schedule != "iterated":
+        raise ConfigError("schedule must be a GainSchedule, 'perfect' or 'iterated'",
+                          key="schedule", value=schedule)
+    return iterated_schedule(vehicle, mission, wn, zeta, sigma_d, store=store)[0]
+
+
+def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, schedule=None,
+                         *, wn: float = 4.0, zeta: float = 0.8, sigma_d_s: float = 0.2,
+                         store: Store | None = None, **options):
+    """Closed-loop flight with a schedule given or designed by name (``'iterated'``).
+
+    Parameters
+    ----------
+    vehicle, mission, wind, seed
+        As :func:`rlvstab.missions.closed_loop.simulate_closed_loop`.
+    schedule : GainSchedule or {'iterated', 'perfect'} or None
+        See :func:`resolve_schedule`.
+    wn, zeta, sigma_d_s : float
+        Design of the schedule (Eq. 52) and the reference-rate filter time constant.
+    store : Store, optional
+        Memo of the schedules and pads; pass one to share them between flights (a
+        campaign, the wind levels of a validation).
+    **options
+        Passed on to :func:`rlvstab.missions.closed_loop.simulate_closed_loop`.
+
+    Returns
+    -------
+    MissionResult
+    """
+    check_design(wn, zeta, sigma_d_s)
+    vehicle, mission = _inputs(vehicle, mission)
+    store = store if store is not None else Store()
+    sched = resolve_schedule(vehicle, mission, schedule, wn, zeta, sigma_d_s, store=store)
+    return _closed_loop.simulate_closed_loop(vehicle, mission, wind, seed, sched, wn=wn,
+                                             zeta=zeta, sigma_d_s=sigma_d_s, store=store,
+                                             **options)
