@@ -69,7 +69,8 @@ def _slsqp_vertical(h0, v0, m0, tf, n=60):
 def test_drag_free_vertical_landing_matches_direct_transcription():
     h0, v0, m0, tf = 1500.0, -120.0, 11700.0, 18.0
     spec = _spec(s_ref_m2=0.0, pointing_speed_mps=1e6, glide_slope_rad=0.0,
-                 tilt_max_rad=math.radians(5.0))
+                 tilt_max_rad=math.radians(5.0), thrust_plan_fraction=1.0,
+                 approach_time_s=math.inf)
     socp = DescentSOCP(spec, n_nodes=60)
     plan = plan_descent(socp, [0.0, 0.0, h0], [0.0, 0.0, v0], m0, tf, G, _no_air,
                         lambda M: 0.0)
@@ -82,7 +83,7 @@ def test_drag_free_vertical_landing_matches_direct_transcription():
 @pytest.fixture(scope="module")
 def descent():
     """A base-first descent from a re-ignition-like state, with every constraint on."""
-    spec = _spec(q_max_pa=41.5e3)
+    spec = _spec(q_max_pa=41.5e3, thrust_plan_fraction=1.0)
     socp = DescentSOCP(spec, n_nodes=40)
     r0, v0, m0, tf = [-6000.0, 0.0, 25000.0], [350.0, 0.0, -1370.0], 11700.0, 100.0
     plan = plan_descent(socp, r0, v0, m0, tf, G, _exp_air, lambda M: 1.2)

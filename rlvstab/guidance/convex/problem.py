@@ -23,7 +23,8 @@ quadratic trust-region penalty (the penalised trust region of Malyuta et al., IE
 Control Systems 2022).  Further constraints: the thrust within ``kappa`` of ``-v``
 (base first: the engine faces the flow) while the speed is above a threshold, a glide
 slope over the pad, a tilt limit from the vertical in the last nodes, an optional
-dynamic-pressure ceiling (linearised) and the terminal state ``r = v = 0`` with a
+dynamic-pressure ceiling (linearised), a landing-approach limit on the descent rate, a
+thrust margin left to the follower, and the terminal state ``r = v = 0`` with a
 vertical thrust.
 
 The problem is built once per node count with cvxpy parameters (disciplined parametrised
@@ -34,6 +35,7 @@ Variables are scaled (length ``L``, speed ``V``, time ``L / V``).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -74,6 +76,14 @@ class DescentSpec:
         Number of final nodes with the tilt limit.
     q_max_pa : float
         Dynamic-pressure ceiling, Pa (``inf``: none).
+    thrust_plan_fraction : float
+        The plan uses at most this fraction of ``thrust_max_n``, in (0, 1]: the rest is
+        the follower's authority to correct deviations from the plan (a plan that needs
+        full thrust in its final burn leaves none).
+    approach_time_s, approach_speed_mps : float
+        Landing-approach limit on the descent rate, ``-v_z <= approach_speed_mps + z /
+        approach_time_s`` (``approach_time_s = inf``: none): the final braking starts
+        high enough to be followed, instead of a full-thrust burn in the last seconds.
     """
 
     isp_s: float
@@ -83,10 +93,13 @@ class DescentSpec:
     s_ref_m2: float
     pointing_half_angle_rad: float = math.radians(20.0)
     pointing_speed_mps: float = 30.0
-    glide_slope_rad: float = math.radians(2.0)
+    glide_slope_rad: float = math.radians(30.0)
     tilt_max_rad: float = math.radians(10.0)
     terminal_tilt_nodes: int = 3
     q_max_pa: float = math.inf
+    thrust_plan_fraction: float = 0.8
+    approach_time_s: float = 4.0
+    approach_speed_mps: float = 3.0
 
     def __post_init__(self):
         checks = (
@@ -105,6 +118,11 @@ class DescentSpec:
              "an angle in (0, 90] deg"),
             ("terminal_tilt_nodes", self.terminal_tilt_nodes >= 1, "an integer >= 1"),
             ("q_max_pa", self.q_max_pa > 0.0, "a pressure > 0 (inf: no ceiling)"),
+            ("thrust_plan_fraction", 0.0 < self.thrust_plan_fraction <= 1.0
+             and self.thrust_plan_fraction * self.thrust_max_n > self.thrust_min_n,
+             "a fraction in (0, 1] leaving the planned maximum above thrust_min_n"),
+            ("approach_time_s", self.approach_time_s > 0.0, "a time > 0 s (inf: none)"),
+            ("approach_speed_mps", self.approach_speed_mps >= 0.0, "a speed >= 0"),
         )
         for key, ok, allowed in checks:
             value = getattr(self, key)
@@ -188,6 +206,9 @@ class DescentSOCP:
             cons.append(r[:, 2] >= 0)
         m_t = self.spec.terminal_tilt_nodes
         cons.append(u[n - m_t:, 2] >= math.cos(self.spec.tilt_max_rad) * s[n - m_t:])
+        if math.isfinite(self.spec.approach_time_s):
+            cons.append(-v[:, 2] <= self.spec.approach_speed_mps / self.V
+                        + r[:, 2] * (self.L / self.V) / self.spec.approach_time_s)
         if math.isfinite(self.spec.q_max_pa):
             cons.append(cp.sum(cp.multiply(p["q_lin_v"], v), axis=1)
                         + cp.multiply(p["q_lin_h"], r[:, 2]) <= p["q_rhs"])
@@ -229,7 +250,8 @@ class DescentSOCP:
         dt_s = t_flight_s / (n - 1)
         t = np.linspace(0.0, t_flight_s, n)
         al = spec.alpha_spm
-        m_low = np.maximum(m0_kg - al * spec.thrust_max_n * t, spec.dry_mass_kg)
+        t_hi = spec.thrust_plan_fraction * spec.thrust_max_n
+        m_low = np.maximum(m0_kg - al * t_hi * t, spec.dry_mass_kg)
         m_high = np.maximum(m0_kg - al * spec.thrust_min_n * t, spec.dry_mass_kg)
         zref = np.log(ref["m"])
         p = self.p
@@ -243,7 +265,7 @@ class DescentSOCP:
         p["zmin"].value = np.log(m_low)
         p["zmax"].value = np.log(m_high)
         p["mu1"].value = spec.thrust_min_n * np.exp(-zref) / A
-        p["mu2"].value = spec.thrust_max_n * np.exp(-zref) / A
+        p["mu2"].value = spec.thrust_plan_fraction * spec.thrust_max_n * np.exp(-zref) / A
         h = dt_s / T
         p["dcst_dt"].value = lin["d_const"] / A * h
         p["dz_dt"].value = lin["d_z"] / A * h
@@ -258,7 +280,9 @@ class DescentSOCP:
         p["q_lin_h"].value = lin["q_h"] * L
         p["q_rhs"].value = lin["q_rhs"]
         try:
-            self.problem.solve(solver=cp.CLARABEL, warm_start=True)
+            with warnings.catch_warnings():  # an inaccurate solve is reported by status
+                warnings.simplefilter("ignore", UserWarning)
+                self.problem.solve(solver=cp.CLARABEL, warm_start=True)
         except cp.error.SolverError as exc:
             return {"status": f"solver error: {exc}"}
         status = self.problem.status

@@ -42,7 +42,10 @@ class DescentPlan:
     converged : bool
         Virtual control below tolerance and iterate settled.
     status : str
-        ``"converged"``, ``"max-iterations"`` or the solver's failure status.
+        ``"converged"``, ``"max-iterations"`` (defect below 1 m/s but not settled),
+        ``"infeasible (virtual control ...)"`` (the nonlinear problem has no solution
+        near the iterate: the virtual control could not be driven out) or the solver's
+        failure status.
     iterations : int
         Convex subproblems solved.
     max_virtual_mps : float
@@ -245,6 +248,8 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
         if vc < tol_defect_mps and d_prop < tol_propellant:
             converged, status = True, "converged"
             break
+    if not converged and sol is not None and vc > 1.0:
+        status = f"infeasible (virtual control {vc:.1f} m/s after {it} iterations)"
     if sol is None:
         empty = np.zeros((0, 3))
         return DescentPlan(np.zeros(0), empty, empty, empty, np.zeros(0), np.zeros(0),
