@@ -1,6 +1,7 @@
-"""Vehicle configuration: schema (frozen dataclasses) and validating TOML loader."""
+"""Vehicle configuration: schema (frozen dataclasses), the one TOML validator and the loaders."""
 
-from rlvstab.config.loader import default_vehicle_path, load_toml, load_vehicle
+from rlvstab.config.fields import load_toml
+from rlvstab.config.loader import default_vehicle_path, load_vehicle
 from rlvstab.config.schema import (
     OPTIONAL_SECTIONS, Aero, Engine, Fins, RigidMass, Site, Tanks, Thrusters, Vehicle,
 )

@@ -8,8 +8,10 @@ finiteness, sign and range, then cross-field consistency (tanks inside the stage
 overlapping, tank radius inside the body, Table 1 ratios against the masses and tank
 geometry, inertia triangle inequality, thrust range), then the aero tables.
 
-Public helpers reusable for mission/campaign files: :func:`load_toml`, :class:`Field`,
-:func:`read_section`.
+The generic validator (:class:`~rlvstab.config.fields.Field`,
+:func:`~rlvstab.config.fields.read_section`, :func:`~rlvstab.config.fields.read_toml`) is
+:mod:`rlvstab.config.fields`, shared with the mission, campaign and allocation files; the
+optional ``[control_allocation]`` table is read by :mod:`rlvstab.config.allocation` (SI).
 """
 
 from __future__ import annotations
@@ -17,222 +19,19 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import tomllib
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Mapping
 
+from rlvstab.config.allocation import read_allocation_section
+from rlvstab.config.fields import Field, read_section, read_toml
 from rlvstab.config.schema import (
     OPTIONAL_SECTIONS, Aero, Engine, Fins, RigidMass, Site, Tanks, Thrusters, Vehicle,
 )
 from rlvstab.errors import ConfigError
-from rlvstab.units import DEG
 
-__all__ = ["load_vehicle", "load_toml", "read_toml", "Field", "read_section",
-           "default_vehicle_path", "VEHICLE_SPEC"]
-
-_MISSING = object()
-
-
-# --------------------------------------------------------------------------- generic TOML
-
-def read_toml(path, label: str = "configuration file") -> tuple[dict, bytes]:
-    """Read and parse a TOML file, returning its content and its raw bytes.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        File to read.
-    label : str
-        What the file is ("vehicle file", "mission file"), used in error messages.
-
-    Returns
-    -------
-    (dict, bytes)
-        Parsed TOML document and the file's bytes (for hashing).
-
-    Raises
-    ------
-    ConfigError
-        File missing/unreadable, not UTF-8, or malformed TOML (message gives line/column).
-    """
-    p = Path(path)
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError(f"{label} not found", source=str(path)) from None
-    except IsADirectoryError:
-        raise ConfigError(f"{label} is a directory; a TOML file is expected",
-                          source=str(path)) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read {label}: {exc.strerror}", source=str(path)) from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{label} is not UTF-8 text (byte {exc.start}); TOML must be UTF-8",
-                          source=str(path)) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"malformed TOML in {label}: {exc}", source=str(path)) from None
-    return data, raw
-
-
-def load_toml(path, label: str = "configuration file") -> dict:
-    """Parse a TOML file into a dict, raising :class:`ConfigError` on any problem.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        File to read.
-    label : str
-        What the file is, for error messages.
-
-    Returns
-    -------
-    dict
-        Parsed document.
-    """
-    return read_toml(path, label)[0]
-
-
-@dataclass(frozen=True)
-class Field:
-    """Declarative description of one TOML key.
-
-    Parameters
-    ----------
-    key : str
-        TOML key (``*_deg`` keys are converted to radians).
-    kind : {"number", "string"}
-        Expected type. Integers are accepted as numbers, booleans are not.
-    lo, hi : float, optional
-        Range bounds (SI or degrees, as written in the file).
-    lo_open, hi_open : bool
-        Whether the bounds are exclusive.
-    unit : str
-        Unit shown in messages.
-    default : object
-        Value used when the key is absent; absent and no default is an error.
-    """
-
-    key: str
-    kind: str = "number"
-    lo: float | None = None
-    hi: float | None = None
-    lo_open: bool = False
-    hi_open: bool = False
-    unit: str = ""
-    default: Any = _MISSING
-
-    def allowed(self) -> str:
-        """Human-readable description of the allowed values."""
-        if self.kind == "string":
-            return "a non-empty string"
-        u = f" {self.unit}" if self.unit else ""
-        if self.lo is not None and self.hi is not None:
-            lb = "(" if self.lo_open else "["
-            rb = ")" if self.hi_open else "]"
-            return f"a finite number in {lb}{self.lo:g}, {self.hi:g}{rb}{u}"
-        if self.lo is not None:
-            op = ">" if self.lo_open else ">="
-            return f"a finite number {op} {self.lo:g}{u}"
-        if self.hi is not None:
-            op = "<" if self.hi_open else "<="
-            return f"a finite number {op} {self.hi:g}{u}"
-        return f"a finite number{(' in' + u) if u else ''}"
-
-    def check(self, value, source: str, dotted: str):
-        """Validate one value; return it (float for numbers, radians for ``*_deg``)."""
-        if self.kind == "string":
-            if not isinstance(value, str) or not value.strip():
-                raise ConfigError(f"wrong type {type(value).__name__} = {value!r}; "
-                                  f"allowed: {self.allowed()}", source=source, key=dotted,
-                                  value=value)
-            return value
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"wrong type {type(value).__name__} = {value!r}; "
-                              f"allowed: {self.allowed()}", source=source, key=dotted,
-                              value=value)
-        x = float(value)
-        if not math.isfinite(x):
-            raise ConfigError(f"value {value!r} is not finite; allowed: {self.allowed()}",
-                              source=source, key=dotted, value=value)
-        bad = False
-        if self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo):
-            bad = True
-        if self.hi is not None and (x >= self.hi if self.hi_open else x > self.hi):
-            bad = True
-        if bad:
-            raise ConfigError(f"value {value!r} out of range; allowed: {self.allowed()}",
-                              source=source, key=dotted, value=value)
-        return x * DEG if self.key.endswith("_deg") else x
-
-
-def read_section(doc: Mapping, section: str, fields: list[Field], source: str,
-                 *, required: bool = True) -> dict:
-    """Validate one TOML table against its field list.
-
-    Parameters
-    ----------
-    doc : Mapping
-        Parsed TOML document.
-    section : str
-        Table name (``""`` for top-level keys, which are then not checked for unknowns).
-    fields : list of Field
-        Allowed keys.
-    source : str
-        File name for error messages.
-    required : bool
-        Whether a missing table is an error.
-
-    Returns
-    -------
-    dict
-        ``{key_without__deg_suffix_converted: value}``: ``*_deg`` keys become ``*_rad``.
-
-    Raises
-    ------
-    ConfigError
-        Unknown key (checked first, listing the allowed keys), missing key, bad value.
-    """
-    if section:
-        table = doc.get(section, _MISSING)
-        if table is _MISSING:
-            if not required:
-                table = {}
-            else:
-                raise ConfigError(f"missing section [{section}]; required keys: "
-                                  f"{', '.join(f.key for f in fields)}", source=source,
-                                  key=section)
-        if not isinstance(table, dict):
-            raise ConfigError(f"must be a table [{section}], got {type(table).__name__}",
-                              source=source, key=section, value=table)
-        allowed = [f.key for f in fields]
-        for key in table:
-            if key not in allowed:
-                raise ConfigError(f"unknown key {key!r} in [{section}]; allowed: "
-                                  f"{', '.join(allowed)}", source=source,
-                                  key=f"{section}.{key}", value=table[key])
-    else:
-        table = doc
-    out = {}
-    for f in fields:
-        dotted = f"{section}.{f.key}" if section else f.key
-        if f.key in table:
-            val = f.check(table[f.key], source, dotted)
-        elif f.default is not _MISSING:
-            val = f.default
-        else:
-            where = f"[{section}]" if section else "the top level"
-            raise ConfigError(f"missing key {f.key!r} in {where}; expected "
-                              f"{f.allowed()}", source=source, key=dotted)
-        name = f.key[:-4] + "_rad" if f.key.endswith("_deg") else f.key
-        out[name] = val
-    return out
-
+__all__ = ["load_vehicle", "default_vehicle_path", "VEHICLE_SPEC"]
 
 # --------------------------------------------------------------------------- vehicle spec
 
@@ -327,26 +126,6 @@ def _load_aero_table(path: Path):
     except ImportError:  # pragma: no cover - aero module not written yet
         return None
     return load_aero_table(path)
-
-
-#: Parsed aero tables keyed by (resolved path, sha256 of the bytes); AeroTable is frozen,
-#: so sharing one instance between vehicles is safe.  Repeated loads (Monte-Carlo workers,
-#: every CLI command) then skip the CSV parsing.
-_TABLE_CACHE: dict = {}
-_TABLE_CACHE_MAX = 32
-
-
-def _cached_aero_table(path: Path, raw: bytes):
-    """:func:`_load_aero_table` memoised on the file's path and content."""
-    key = (str(path.resolve()), hashlib.sha256(raw).hexdigest())
-    table = _TABLE_CACHE.get(key)
-    if table is None:
-        table = _load_aero_table(path)
-        if table is not None:
-            if len(_TABLE_CACHE) >= _TABLE_CACHE_MAX:
-                _TABLE_CACHE.pop(next(iter(_TABLE_CACHE)))
-            _TABLE_CACHE[key] = table
-    return table
 
 
 def _aero_module_available() -> bool:
@@ -464,7 +243,7 @@ def load_vehicle(path=None) -> Vehicle:
     for key, val in doc.items():
         if isinstance(val, dict):
             if key in OPTIONAL_SECTIONS:
-                options[key] = MappingProxyType(dict(val))
+                options[key] = MappingProxyType(read_allocation_section(val, source))
             elif key not in VEHICLE_SPEC:
                 raise ConfigError(f"unknown section [{key}]; allowed: "
                                   f"{', '.join(allowed_sections)}", source=source, key=key)
@@ -493,7 +272,7 @@ def load_vehicle(path=None) -> Vehicle:
         table_bytes = tpath.read_bytes()
         digest.update(b"\0" + table_bytes)
         try:
-            tables[key] = _cached_aero_table(tpath, table_bytes)
+            tables[key] = _load_aero_table(tpath)
         except ConfigError as exc:  # name the vehicle file and key as well as the table
             raise ConfigError(str(exc), source=source, key=f"aero.{key}", value=rel) from None
         paths[key] = str(tpath.resolve())

@@ -25,9 +25,9 @@ __all__ = [
     "OPTIONAL_SECTIONS",
 ]
 
-#: Optional top-level TOML sections that the loader accepts without interpreting them; their
-#: content is passed through (read-only) in ``Vehicle.options[section]`` for the module that
-#: owns it.  Keys: section name; value: who reads it.
+#: Optional top-level TOML sections; the loader validates them and stores their content
+#: (read-only, SI: ``*_deg`` keys converted to ``*_rad``) in ``Vehicle.options[section]``
+#: for the module that uses it.  Keys: section name; value: who reads it.
 OPTIONAL_SECTIONS: Mapping[str, str] = MappingProxyType({
     "control_allocation": "rlvstab.control.allocation (mode thresholds, effector authorities)",
 })
@@ -234,12 +234,14 @@ class Vehicle:
     engine, tanks, dry, payload, fins, thrusters, aero, site
         Sub-configurations (see their classes).
     input_hash : str
-        sha256 (hex) of the TOML bytes followed by the bytes of both aero tables: a cache key
-        that changes whenever any input file changes.  ``dataclasses.replace`` keeps it, so
-        code that perturbs a loaded vehicle (Monte-Carlo) must set a new ``input_hash``
-        (e.g. the hash plus the perturbation's seed) before using it as a cache key.
+        sha256 (hex) of the TOML bytes followed by the bytes of both aero tables: it changes
+        whenever any input file changes.  ``dataclasses.replace`` keeps it, so code that
+        perturbs a loaded vehicle must set a new one
+        (:func:`rlvstab.campaign.run.apply_dispersions` does); caches should rather key on
+        the content itself (:func:`rlvstab.studies.store.content_key`).
     options : Mapping[str, Mapping]
-        Read-only content of the optional sections (:data:`OPTIONAL_SECTIONS`) present.
+        Read-only, validated content (SI) of the optional sections
+        (:data:`OPTIONAL_SECTIONS`) present.
     """
 
     name: str

@@ -122,69 +122,71 @@ class AllocationConfig:
     mu_eps: float = 1e-9
 
     def __post_init__(self):
+        key = "control_allocation."
         for f in fields(self):
             v = getattr(self, f.name)
             if f.name == "clip_secondary":
                 continue
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ConfigError(f"must be a finite number >= 0, got {v!r}",
-                                  key=f"control_allocation.{f.name}", value=v)
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)
+                                           and v >= 0):
+                raise ConfigError(f"value {v!r} is not a finite number >= 0; allowed: a "
+                                  "finite number >= 0", key=key + f.name, value=v)
         if self.mu_f_recover_per_s2 < self.mu_f_low_per_s2:
             raise ConfigError(
-                f"mu_f_recover_per_s2 ({self.mu_f_recover_per_s2}) must be >= "
-                f"mu_f_low_per_s2 ({self.mu_f_low_per_s2}) (hysteresis)",
-                key="control_allocation.mu_f_recover_per_s2", value=self.mu_f_recover_per_s2)
+                f"value {self.mu_f_recover_per_s2!r} is below mu_f_low_per_s2 = "
+                f"{self.mu_f_low_per_s2!r}; allowed: >= mu_f_low_per_s2 (hysteresis)",
+                key=key + "mu_f_recover_per_s2", value=self.mu_f_recover_per_s2)
         if self.thrust_hysteresis_n > self.high_thrust_n:
-            raise ConfigError("thrust_hysteresis_n must not exceed high_thrust_n",
-                              key="control_allocation.thrust_hysteresis_n",
-                              value=self.thrust_hysteresis_n)
+            raise ConfigError(
+                f"value {self.thrust_hysteresis_n!r} exceeds high_thrust_n = "
+                f"{self.high_thrust_n!r}; allowed: <= high_thrust_n (hysteresis)",
+                key=key + "thrust_hysteresis_n", value=self.thrust_hysteresis_n)
 
     @classmethod
     def from_mapping(cls, section: Mapping[str, Any] | None,
                      source: str | None = None) -> "AllocationConfig":
-        """Build from the TOML ``[control_allocation]`` table (keys ``*_deg`` in degrees).
+        """Build from a mapping of field names to values in SI (radians).
 
-        Accepted keys: the field names, with every ``*_rad`` field given as ``*_deg``
-        instead (e.g. ``fin_primary_max_deg = 35``).  Unknown keys raise ConfigError.
+        The vehicle file's ``[control_allocation]`` table (``*_deg`` keys) is read and
+        converted once, when the vehicle is loaded, by :mod:`rlvstab.config.allocation`;
+        ``vehicle.options["control_allocation"]`` holds that SI mapping.
 
         Parameters
         ----------
         section : Mapping or None
-            The table (``None`` or empty: defaults).
+            ``{field name: value}`` (``None`` or empty: defaults).
         source : str, optional
             File path for error messages.
 
         Returns
         -------
         AllocationConfig
+
+        Raises
+        ------
+        ConfigError
+            Unknown key, negative or non-finite value, inconsistent thresholds.
         """
-        kw: dict = {}
-        names = {f.name for f in fields(cls)}
-        for key, val in dict(section or {}).items():
-            name = key
-            if key.endswith("_deg") and key[:-4] + "_rad" in names:
-                name = key[:-4] + "_rad"
-                if not isinstance(val, (int, float)) or isinstance(val, bool):
-                    raise ConfigError(f"must be a number (degrees), got {val!r}", source=source,
-                                      key=f"control_allocation.{key}", value=val)
-                val = math.radians(float(val))
-            elif key.endswith("_rad") or key not in names:
-                allowed = sorted(n[:-4] + "_deg" if n.endswith("_rad") else n for n in names)
-                raise ConfigError(f"unknown key; allowed: {', '.join(allowed)}", source=source,
+        names = [f.name for f in fields(cls)]
+        section = dict(section or {})
+        for key, val in section.items():
+            if key not in names:
+                raise ConfigError(f"unknown key {key!r} in [control_allocation]; allowed: "
+                                  f"{', '.join(names)} (SI, radians)", source=source,
                                   key=f"control_allocation.{key}", value=val)
-            kw[name] = val
         try:
-            return cls(**kw)
+            return cls(**section)
         except ConfigError as e:
-            raise ConfigError(str(e), source=source, key=e.key, value=e.value) from None
+            message = str(e).removeprefix(f"{e.key}: ")
+            raise ConfigError(message, source=source, key=e.key, value=e.value) from None
 
     @classmethod
     def from_vehicle(cls, vehicle: Any) -> "AllocationConfig":
         """Configuration of a loaded vehicle: its ``[control_allocation]`` section (in
-        ``vehicle.options``), with the physical limits not given there taken from the
-        vehicle (``engine.tvc_max_rad`` -> ``tvc_max_rad``, ``fins.max_deflection_rad`` ->
-        ``fin_max_rad`` and a cap on ``fin_primary_max_rad``, ``thrusters.max_command`` ->
-        ``thruster_max``).
+        ``vehicle.options``, SI, only the keys the file gives), with the physical limits
+        not given there taken from the vehicle (``engine.tvc_max_rad`` ->
+        ``tvc_max_rad``, ``fins.max_deflection_rad`` -> ``fin_max_rad`` and a cap on
+        ``fin_primary_max_rad``, ``thrusters.max_command`` -> ``thruster_max``).
 
         Parameters
         ----------
@@ -199,7 +201,7 @@ class AllocationConfig:
         options = getattr(vehicle, "options", {}) or {}
         section = dict(options.get("control_allocation", {}) or {})
         cfg = cls.from_mapping(section, source=getattr(vehicle, "source", None))
-        given = {k[:-4] + "_rad" if k.endswith("_deg") else k for k in section}
+        given = set(section)
         kw = {}
         tvc = getattr(getattr(vehicle, "engine", None), "tvc_max_rad", None)
         if tvc is not None and "tvc_max_rad" not in given:

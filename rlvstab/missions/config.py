@@ -1,30 +1,27 @@
 """Mission definitions (DRL, RTLS) loaded from TOML data files.
 
 Every number of the mission lives in ``rlvstab/data/missions/<name>.toml``; SI inside,
-degrees only in keys ending ``_deg``.  ``load_mission(name_or_path)`` validates each value
-and raises :class:`~rlvstab.errors.ConfigError` naming the file, key, value and what is
-allowed.
+degrees only in keys with the unit ``deg``.  ``load_mission(name_or_path)`` validates each
+value with the one TOML validator (:mod:`rlvstab.config.fields`, table :data:`MISSION_SPEC`:
+ranges and defaults written once, degrees converted at load) and raises
+:class:`~rlvstab.errors.ConfigError` naming the file, key, value and what is allowed.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
+from rlvstab.config.fields import Field, bad_value, check_keys, load_toml, read_section, table
 from rlvstab.errors import ConfigError
 from rlvstab.guidance.ascent import AscentProfile
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
-
 __all__ = ["MissionConfig", "Boostback", "Recovery", "Pad", "load_mission", "MISSIONS",
-           "load_ascent_profile"]
+           "load_ascent_profile", "MISSION_SPEC"]
 
 #: Names of the embedded missions.
 MISSIONS = ("drl", "rtls")
@@ -54,7 +51,7 @@ class Recovery:
     terminal_window_s: float
     terminal_step_s: float
     terminal_law: str
-    retro_cone_rad: float = 0.0
+    retro_cone_rad: float
 
 
 @dataclass(frozen=True)
@@ -98,7 +95,7 @@ class MissionConfig:
     landing_vz_max_mps: float
     landing_vxy_max_mps: float
     landing_rxy_max_m: float
-    landing_contact_m: float = 0.1
+    landing_contact_m: float
 
     def replace(self, **changes) -> "MissionConfig":
         """Copy with some fields changed (``dataclasses.replace``)."""
@@ -106,70 +103,62 @@ class MissionConfig:
         return dataclasses.replace(self, **changes)
 
 
-class _Reader:
-    """Typed access to a TOML table with errors naming the file and key."""
-
-    def __init__(self, data: dict, source: str, prefix: str = ""):
-        self.data = data
-        self.source = source
-        self.prefix = prefix
-
-    def table(self, key: str, required: bool = True) -> "_Reader | None":
-        v = self.data.get(key)
-        if v is None:
-            if required:
-                raise ConfigError("missing section", source=self.source, key=self.prefix + key)
-            return None
-        if not isinstance(v, dict):
-            raise ConfigError("must be a table", source=self.source, key=self.prefix + key,
-                              value=v)
-        return _Reader(v, self.source, f"{self.prefix}{key}.")
-
-    def number(self, key: str, lo=-math.inf, hi=math.inf, default=None, lo_open=False):
-        full = self.prefix + key
-        if key not in self.data:
-            if default is not None:
-                return float(default)
-            raise ConfigError("missing key", source=self.source, key=full)
-        v = self.data[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ConfigError(f"must be a number, got {v!r}", source=self.source, key=full,
-                              value=v)
-        v = float(v)
-        bad = (not math.isfinite(v)) or v > hi or (v <= lo if lo_open else v < lo)
-        if bad:
-            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-            raise ConfigError(f"value {v:g} out of range; allowed {rng}", source=self.source,
-                              key=full, value=v)
-        return v
-
-    def string(self, key: str, allowed=None, default=None):
-        full = self.prefix + key
-        v = self.data.get(key, default)
-        if v is None:
-            raise ConfigError("missing key", source=self.source, key=full)
-        if not isinstance(v, str):
-            raise ConfigError(f"must be a string, got {v!r}", source=self.source, key=full)
-        if allowed and v not in allowed:
-            raise ConfigError(f"'{v}' not allowed; allowed: {', '.join(allowed)}",
-                              source=self.source, key=full, value=v)
-        return v
-
-    def check_keys(self, allowed):
-        for k in self.data:
-            if k not in allowed:
-                raise ConfigError(f"unknown key; allowed: {', '.join(sorted(allowed))}",
-                                  source=self.source, key=self.prefix + k)
+_POS = dict(lo=0.0, lo_open=True)
+#: Allowed keys of each mission table, with type, range and default (as written in the file).
+#: Ranges that depend on another key (separation after MECO, t_f after separation, gravity
+#: order <= degree) are checked after reading.
+MISSION_SPEC = MappingProxyType({
+    "timing": (Field("dt_s", hi=1.0, unit="s", **_POS),
+               Field("meco_s", hi=1000.0, unit="s", **_POS),
+               Field("separation_s", hi=1000.0, unit="s", **_POS),
+               Field("overrun_s", lo=0.0, hi=1000.0, unit="s", default=30.0)),
+    "ascent": (Field("profile", kind="string"),),
+    "flip": (Field("delay_s", lo=0.0, hi=1000.0, unit="s"),
+             Field("rate_deg_s", hi=90.0, unit="deg/s", **_POS),
+             Field("end_theta_deg", lo=0.0, hi=270.0, unit="deg (or \"auto\")",
+                   default=float("nan"))),
+    "boostback": (Field("flip_rate_deg_s", hi=90.0, unit="deg/s", **_POS),
+                  Field("theta_deg", lo=0.0, hi=360.0, unit="deg"),
+                  Field("psi_deg", lo=-180.0, hi=180.0, unit="deg"),
+                  Field("thrust_n", hi=1e8, unit="N", **_POS),
+                  Field("duration_s", hi=1000.0, unit="s", **_POS)),
+    "recovery": (Field("ignition_altitude_m", hi=200e3, unit="m", **_POS),
+                 Field("t_final_s", hi=5000.0, unit="s", **_POS),
+                 # CTV gains of Eq. (47); default: the energy-optimal pair (6, -2)
+                 Field("k_r", hi=100.0, default=6.0, **_POS),
+                 Field("k_v", lo=-100.0, hi=0.0, hi_open=True, default=-2.0),
+                 Field("cutoff_before_tf_s", hi=60.0, unit="s", **_POS),
+                 Field("guidance_rate_hz", hi=1000.0, unit="Hz", **_POS),
+                 Field("terminal_window_s", lo=0.0, hi=100.0, unit="s", default=0.0),
+                 Field("terminal_step_s", hi=1.0, unit="s (default: timing.dt_s)",
+                       default=None, **_POS),
+                 Field("terminal_law", kind="choice", choices=("ctv", "ctv-drag"),
+                       default="ctv"),
+                 Field("retro_cone_deg", lo=0.0, hi=180.0, unit="deg", default=0.0)),
+    "pad": (Field("mode", kind="choice", choices=("ballistic", "fixed")),
+            Field("latitude_deg", lo=-90.0, hi=90.0, unit="deg", default=None),
+            Field("longitude_deg", lo=-180.0, hi=360.0, unit="deg", default=None),
+            Field("altitude_m", lo=-500.0, hi=9000.0, unit="m", default=0.0),
+            Field("offset_downrange_m", lo=-1e5, hi=1e5, unit="m", default=0.0),
+            Field("offset_crossrange_m", lo=-1e5, hi=1e5, unit="m", default=0.0)),
+    "gravity": (Field("degree", kind="integer", lo=0, hi=120),
+                Field("order", kind="integer", lo=0, hi=120),
+                Field("update_s", hi=100.0, unit="s", default=1.0, **_POS)),
+    "landing": (Field("vz_max_mps", hi=100.0, unit="m/s", **_POS),
+                Field("vxy_max_mps", hi=100.0, unit="m/s", **_POS),
+                Field("rxy_max_m", hi=1e4, unit="m", **_POS),
+                Field("contact_height_m", lo=0.0, hi=5.0, unit="m", default=0.1)),
+})
+_TOP = (Field("name", kind="string", default=None),
+        Field("kind", kind="choice", choices=("drl", "rtls")))
 
 
-def _read_toml(path: Path) -> dict:
-    try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError("file not found", source=str(path)) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"malformed TOML: {exc}", source=str(path)) from None
+def _check_order(src: str, key: str, value: float, bound: float, bound_key: str,
+                 allowed: str) -> None:
+    """Raise unless ``value > bound``: a range that depends on another key."""
+    if not value > bound:
+        raise bad_value(src, key, f"value {value:g} is not after {bound_key} = {bound:g}",
+                        allowed, value)
 
 
 def load_ascent_profile(path: Path) -> AscentProfile:
@@ -235,85 +224,64 @@ def load_mission(name_or_path="drl") -> MissionConfig:
     """
     path = _mission_path(name_or_path)
     src = str(path)
-    top = _Reader(_read_toml(path), src)
-    top.check_keys({"name", "kind", "timing", "ascent", "flip", "boostback", "recovery",
-                    "pad", "gravity", "landing"})
-    kind = top.string("kind", allowed=("drl", "rtls"))
-    tim = top.table("timing")
-    tim.check_keys({"dt_s", "meco_s", "separation_s", "overrun_s"})
-    dt = tim.number("dt_s", 0.0, 1.0, lo_open=True)
-    meco = tim.number("meco_s", 0.0, 1000.0, lo_open=True)
-    sep = tim.number("separation_s", meco, 1000.0)
-    asc = top.table("ascent")
-    asc.check_keys({"profile"})
-    prof_path = (path.parent / asc.string("profile")).resolve()
+    doc = load_toml(path, "mission file")
+    check_keys(doc, [f.key for f in _TOP] + list(MISSION_SPEC), src)
+    top = read_section(doc, "", _TOP, src)
+    kind = top["kind"]
+    flip_doc = table(doc, "flip", src, needs="delay_s, rate_deg_s") or {}
+    auto = flip_doc.get("end_theta_deg") == "auto"
+    if auto:
+        doc = dict(doc, flip={k: x for k, x in flip_doc.items() if k != "end_theta_deg"})
+    v = {sec: read_section(doc, sec, fields, src) for sec, fields in MISSION_SPEC.items()
+         if sec != "boostback" or "boostback" in doc or kind == "rtls"}
+    tim, rec, pad_t, grav = v["timing"], v["recovery"], v["pad"], v["gravity"]
+    sep = tim["separation_s"]
+    if sep < tim["meco_s"]:
+        raise bad_value(src, "timing.separation_s", f"value {sep:g} is before meco_s = "
+                        f"{tim['meco_s']:g}", f"[{tim['meco_s']:g}, 1000] s", sep)
+    _check_order(src, "recovery.t_final_s", rec["t_final_s"], sep, "timing.separation_s",
+                 f"({sep:g}, 5000] s (after separation)")
+    if grav["order"] > grav["degree"]:
+        raise bad_value(src, "gravity.order", f"value {grav['order']} exceeds degree = "
+                        f"{grav['degree']}", f"an integer in [0, {grav['degree']}]",
+                        grav["order"])
+    prof_path = (path.parent / v["ascent"]["profile"]).resolve()
     ascent = load_ascent_profile(prof_path)
-    if ascent.time_s[-1] < meco:
-        raise ConfigError(f"ascent profile ends at {ascent.time_s[-1]:g} s, before MECO "
-                          f"({meco:g} s)", source=str(prof_path))
-    flip = top.table("flip")
-    flip.check_keys({"delay_s", "rate_deg_s", "end_theta_deg"})
-    end_theta = flip.data.get("end_theta_deg", "auto")
-    if end_theta == "auto":
-        end_theta_rad = float("nan")
-    else:
-        end_theta_rad = math.radians(flip.number("end_theta_deg", 0.0, 270.0))
-    bb = None
-    btab = top.table("boostback", required=(kind == "rtls"))
-    if btab is not None:
-        btab.check_keys({"flip_rate_deg_s", "theta_deg", "psi_deg", "thrust_n", "duration_s"})
-        bb = Boostback(math.radians(btab.number("flip_rate_deg_s", 0.0, 90.0, lo_open=True)),
-                       math.radians(btab.number("theta_deg", 0.0, 360.0)),
-                       math.radians(btab.number("psi_deg", -180.0, 180.0)),
-                       btab.number("thrust_n", 0.0, 1e8, lo_open=True),
-                       btab.number("duration_s", 0.0, 1000.0, lo_open=True))
-    rec = top.table("recovery")
-    rec.check_keys({"ignition_altitude_m", "t_final_s", "k_r", "k_v", "cutoff_before_tf_s",
-                    "guidance_rate_hz", "terminal_window_s", "terminal_step_s",
-                    "terminal_law", "retro_cone_deg"})
-    t_final = rec.number("t_final_s", -math.inf, 5000.0)
-    if t_final <= sep:
-        raise ConfigError(f"t_final_s = {t_final:g} s must be after separation ({sep:g} s)",
-                          source=src, key="recovery.t_final_s", value=t_final)
-    recovery = Recovery(
-        ignition_altitude_m=rec.number("ignition_altitude_m", 0.0, 200e3, lo_open=True),
-        t_final_s=t_final,
-        k_r=rec.number("k_r", default=6.0), k_v=rec.number("k_v", default=-2.0),
-        cutoff_before_tf_s=rec.number("cutoff_before_tf_s", 0.0, 60.0, lo_open=True),
-        guidance_rate_hz=rec.number("guidance_rate_hz", 0.0, 1000.0, lo_open=True),
-        terminal_window_s=rec.number("terminal_window_s", 0.0, 100.0, default=0.0),
-        terminal_step_s=rec.number("terminal_step_s", 0.0, 1.0, lo_open=True, default=dt),
-        terminal_law=rec.string("terminal_law", allowed=("ctv", "ctv-drag"), default="ctv"),
-        retro_cone_rad=math.radians(rec.number("retro_cone_deg", 0.0, 180.0, default=0.0)))
-    ptab = top.table("pad")
-    ptab.check_keys({"mode", "latitude_deg", "longitude_deg", "altitude_m",
-                     "offset_downrange_m", "offset_crossrange_m"})
-    mode = ptab.string("mode", allowed=("ballistic", "fixed"))
-    if mode == "fixed":
-        pad = Pad("fixed", math.radians(ptab.number("latitude_deg", -90.0, 90.0)),
-                  math.radians(ptab.number("longitude_deg", -180.0, 360.0)),
-                  ptab.number("altitude_m", -500.0, 9000.0, default=0.0))
-    else:
-        pad = Pad("ballistic",
-                  offset_downrange_m=ptab.number("offset_downrange_m", -1e5, 1e5, default=0.0),
-                  offset_crossrange_m=ptab.number("offset_crossrange_m", -1e5, 1e5,
-                                                  default=0.0))
-    grav = top.table("gravity")
-    grav.check_keys({"degree", "order", "update_s"})
-    deg = int(grav.number("degree", 0, 120))
-    order = int(grav.number("order", 0, deg))
-    land = top.table("landing")
-    land.check_keys({"vz_max_mps", "vxy_max_mps", "rxy_max_m", "contact_height_m"})
+    if ascent.time_s[-1] < tim["meco_s"]:
+        raise bad_value(str(prof_path), "t_s", f"the profile ends at {ascent.time_s[-1]:g} "
+                        f"s, before MECO ({tim['meco_s']:g} s)", "a profile up to MECO",
+                        float(ascent.time_s[-1]))
+    if rec["terminal_step_s"] is None:
+        rec = dict(rec, terminal_step_s=tim["dt_s"])
+    flip, land = v["flip"], v["landing"]
     return MissionConfig(
-        name=top.string("name", default=kind), kind=kind, source=src, dt_s=dt, meco_s=meco,
-        separation_s=sep, overrun_s=tim.number("overrun_s", 0.0, 1000.0, default=30.0),
-        ascent=ascent,
-        flip_delay_s=flip.number("delay_s", 0.0, 1000.0),
-        flip_rate_radps=math.radians(flip.number("rate_deg_s", 0.0, 90.0, lo_open=True)),
-        flip_end_theta_rad=end_theta_rad, boostback=bb, recovery=recovery, pad=pad,
-        gravity_degree=deg, gravity_order=order,
-        gravity_update_s=grav.number("update_s", 0.0, 100.0, lo_open=True, default=1.0),
-        landing_vz_max_mps=land.number("vz_max_mps", 0.0, 100.0, lo_open=True),
-        landing_vxy_max_mps=land.number("vxy_max_mps", 0.0, 100.0, lo_open=True),
-        landing_rxy_max_m=land.number("rxy_max_m", 0.0, 1e4, lo_open=True),
-        landing_contact_m=land.number("contact_height_m", 0.0, 5.0, default=0.1))
+        name=top["name"] or kind, kind=kind, source=src, dt_s=tim["dt_s"],
+        meco_s=tim["meco_s"], separation_s=sep, overrun_s=tim["overrun_s"], ascent=ascent,
+        flip_delay_s=flip["delay_s"], flip_rate_radps=flip["rate_rad_s"],
+        flip_end_theta_rad=float("nan") if auto else flip["end_theta_rad"],
+        boostback=_boostback(v.get("boostback")), recovery=Recovery(**rec),
+        pad=_pad(pad_t, src), gravity_degree=grav["degree"], gravity_order=grav["order"],
+        gravity_update_s=grav["update_s"],
+        landing_vz_max_mps=land["vz_max_mps"], landing_vxy_max_mps=land["vxy_max_mps"],
+        landing_rxy_max_m=land["rxy_max_m"], landing_contact_m=land["contact_height_m"])
+
+
+def _boostback(b: dict | None) -> Boostback | None:
+    """The RTLS boostback of the validated ``[boostback]`` table (SI)."""
+    if b is None:
+        return None
+    return Boostback(flip_rate_radps=b["flip_rate_rad_s"], theta_rad=b["theta_rad"],
+                     psi_rad=b["psi_rad"], thrust_n=b["thrust_n"], duration_s=b["duration_s"])
+
+
+def _pad(p: dict, src: str) -> Pad:
+    """The recovery pad of the validated ``[pad]`` table (SI)."""
+    if p["mode"] == "ballistic":
+        return Pad("ballistic", offset_downrange_m=p["offset_downrange_m"],
+                   offset_crossrange_m=p["offset_crossrange_m"])
+    for k in ("latitude_rad", "longitude_rad"):
+        if p[k] is None:
+            key = k.replace("_rad", "_deg")
+            raise bad_value(src, f"pad.{key}", f"missing key {key!r} of a fixed pad",
+                            "a number in degrees")
+    return Pad("fixed", p["latitude_rad"], p["longitude_rad"], p["altitude_m"])

@@ -105,10 +105,18 @@ def test_mode_sequence_follows_table3_with_hysteresis():
 
 
 def test_config_from_toml_mapping():
-    cfg = AllocationConfig.from_mapping({"fin_primary_max_deg": 30, "high_thrust_n": 5e5,
-                                         "mu_f_low_per_s2": 0.02, "mu_f_recover_per_s2": 0.03},
-                                        source="v.toml")
+    from rlvstab.config.allocation import load_allocation
+    cfg = load_allocation({"fin_primary_max_deg": 30, "high_thrust_n": 5e5,
+                           "mu_f_low_per_s2": 0.02, "mu_f_recover_per_s2": 0.03},
+                          source="v.toml")
     assert cfg.fin_primary_max_rad == pytest.approx(D(30.0)) and cfg.high_thrust_n == 5e5
+    assert AllocationConfig.from_mapping({"fin_primary_max_rad": D(30.0)}) == \
+        load_allocation({"fin_primary_max_deg": 30})
+    with pytest.raises(ConfigError, match="v.toml: control_allocation.fin_max_deg: value "
+                                          "-1 out of range; allowed: a finite number in"):
+        load_allocation({"fin_max_deg": -1}, source="v.toml")
+    with pytest.raises(ConfigError, match="v.toml: control_allocation.bogus: unknown key"):
+        load_allocation({"bogus": 1}, source="v.toml")
     with pytest.raises(ConfigError, match="v.toml: control_allocation.bogus: unknown key"):
         AllocationConfig.from_mapping({"bogus": 1}, source="v.toml")
     with pytest.raises(ConfigError, match="hysteresis"):
@@ -135,7 +143,8 @@ def test_config_from_vehicle_takes_physical_limits_unless_overridden():
     veh = SimpleNamespace(engine=SimpleNamespace(tvc_max_rad=D(8.0)),
                           fins=SimpleNamespace(max_deflection_rad=D(30.0)),
                           thrusters=SimpleNamespace(max_command=1.0), source="veh.toml",
-                          options=MappingProxyType({"control_allocation": {"fin_max_deg": 25}}))
+                          options=MappingProxyType({"control_allocation":
+                                                    {"fin_max_rad": D(25.0)}}))
     cfg = AllocationConfig.from_vehicle(veh)
     assert cfg.tvc_max_rad == pytest.approx(D(8.0))
     assert cfg.fin_max_rad == pytest.approx(D(25.0))          # section wins

@@ -117,7 +117,6 @@ def test_input_hash_tracks_every_input_file(tmp_path, vehicle):
     assert h1 != h0
     # an aero-table change changes the key too
     table_before = load_vehicle(path).aero.first_stage
-    assert load_vehicle(path).aero.first_stage is table_before   # parsed once, cached
     csv = tmp_path / "aero" / "first_stage.csv"
     lines = csv.read_text().splitlines()
     cols = lines[1].split(",")
@@ -126,7 +125,8 @@ def test_input_hash_tracks_every_input_file(tmp_path, vehicle):
     csv.write_text("\n".join(lines) + "\n")
     v2 = load_vehicle(path)
     assert v2.input_hash != h1
-    assert v2.aero.first_stage is not table_before                # new content re-parsed
+    assert v2.aero.first_stage.coefficients(0.0, 0.0)[0] != \
+        table_before.coefficients(0.0, 0.0)[0]                     # new content parsed
     assert v2.aero.first_stage.coefficients(0.0, 0.0)[0] == pytest.approx(0.25)
 
 
@@ -142,7 +142,8 @@ def test_optional_section_is_passed_through(tmp_path):
     assert "control_allocation" in OPTIONAL_SECTIONS
     path.write_text(path.read_text() + "\n[control_allocation]\nfin_max_deg = 35.0\n")
     v = load_vehicle(path)
-    assert v.options["control_allocation"]["fin_max_deg"] == 35.0
+    # validated and converted once, at load: SI names and radians, only the keys given
+    assert dict(v.options["control_allocation"]) == {"fin_max_rad": math.radians(35.0)}
 
 
 def test_unknown_key_error_carries_file_key_value(tmp_path):
