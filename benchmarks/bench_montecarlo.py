@@ -24,13 +24,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import mc_fake_physics as fp  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rlvstab.analysis.montecarlo import Campaign, run_campaign  # noqa: E402
-
-
-def real_run_one(inputs: dict) -> dict:
-    """The real physics of a campaign run: ``rlvstab.missions.montecarlo_run``."""
-    from rlvstab.missions import montecarlo_run
-    return montecarlo_run(inputs)
+from rlvstab.campaign import Campaign, load_runs, run_campaign  # noqa: E402
+from rlvstab.campaign.stats import summarize_runs  # noqa: E402
 
 
 def _campaign(tmp: Path, name: str, fn, runs: int, workers: int):
@@ -49,7 +44,7 @@ def main(argv=None) -> int:
     ap.add_argument("--busy-runs", type=int, default=100)
     ap.add_argument("--real", type=int, default=0, metavar="N",
                     help="also time N runs of the real DRL mission (severe wind) on 1 and 2 "
-                         "workers, through rlvstab.missions.montecarlo_run")
+                         "workers, through the mission physics (rlvstab.campaign.run)")
     args = ap.parse_args(argv)
     os.environ["RLVSTAB_FAKE_BUSY_S"] = str(args.busy)
     print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, "
@@ -73,7 +68,7 @@ def main(argv=None) -> int:
                   f"{rates[(label, 2)] / rates[(label, 1)]:.2f}x")
         if args.real:
             for workers in (1, 2):
-                res, wall = _campaign(tmp, f"real-{workers}", real_run_one, args.real, workers)
+                res, wall = _campaign(tmp, f"real-{workers}", None, args.real, workers)
                 rates[("real", workers)] = args.real / wall
                 print(f"{'real DRL':>12s}  workers={workers}  {args.real:5d} runs  {wall:7.2f} s  "
                       f"{args.real / wall:8.2f} runs/s  run_one {1e3 * res.run_time_s:7.1f} ms  "
@@ -83,8 +78,6 @@ def main(argv=None) -> int:
                   f"{rates[('real', 2)] / rates[('real', 1)]:.2f}x; 1000 runs on 2 workers "
                   f"~ {1000 / rates[('real', 2)] / 60:.1f} min")
         # summary and figures of the 1000-run fake campaign
-        from rlvstab.analysis.mc_stats import summarize_runs
-        from rlvstab.analysis.montecarlo import load_runs
         from rlvstab.reporting.figures.montecarlo import save_campaign_figures
         out = tmp / "fake-2"
         recs = load_runs(out)

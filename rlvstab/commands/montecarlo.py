@@ -20,7 +20,7 @@ DESCRIPTION = (
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from rlvstab.cli import add_vehicle_argument
-    from rlvstab.analysis.montecarlo import ATTITUDES, MISSIONS, WIND_LEVELS
+    from rlvstab.campaign.definition import ATTITUDES, MISSIONS, WIND_LEVELS
 
     parser.add_argument("--campaign", metavar="FILE", default=None,
                         help="campaign TOML (default: the packaged default.toml)")
@@ -52,7 +52,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="do not draw the figures")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--run-function", default=None, metavar="MODULE:FUNC", dest="run_function",
-                        help="physics of one run (default rlvstab.missions:montecarlo_run)")
+                        help="physics of one run (default: the mission, its files loaded once)")
     add_vehicle_argument(parser)
 
 
@@ -62,9 +62,15 @@ def _fmt(x, spec=".3g", unit=""):
     return f"{x:{spec}}{unit}"
 
 
+def _nominal_schedule(vehicle, mission):
+    """The closed loop's gain schedule of a campaign (the iterated design, Sec. IV.A)."""
+    from rlvstab.studies.schedules import iterated_schedule
+    return iterated_schedule(vehicle, mission)[0]
+
+
 def run(args) -> int:
     from rlvstab.errors import ConfigError
-    from rlvstab.analysis.montecarlo import load_campaign, run_campaign
+    from rlvstab.campaign import load_campaign, run_campaign
 
     vehicle = None
     if args.vehicle is not None:
@@ -87,7 +93,7 @@ def run(args) -> int:
     result = run_campaign(campaign, args.run_function, out, workers=args.workers,
                           scheduler=args.scheduler, resume=args.resume,
                           progress=not args.quiet, scheduler_timeout_s=args.scheduler_timeout,
-                          retry_failed=args.retry_failed)
+                          retry_failed=args.retry_failed, design_schedule=_nominal_schedule)
     s = result.summary
     figures = []
     if not args.no_figures:

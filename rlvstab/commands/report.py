@@ -26,7 +26,7 @@ wind_sweep         ``rlvstab.analysis.trim.wind_sweep_report_data(vehicle, close
                    (or the same name in ``rlvstab.commands.trim``) -> ``wind_sweep`` dict
 trim               ``rlvstab.analysis.trim.trim_report_data(vehicle, closed_loop_result)``
                    (or ``rlvstab.commands.trim``) -> ``{"cases": [<trim --json> + "label"]}``
-montecarlo         ``rlvstab.analysis.montecarlo.report_data(vehicle, runs=, mission=,
+montecarlo         ``rlvstab.campaign.report_data.report_data(vehicle, runs=, mission=,
                    wind='severe', seed=1)`` -> ``{"summary", "runs"}`` (only ``--mc-runs`` > 0)
 validation         ``rlvstab.validation.report_data(results)`` -> ``{"paragraphs", "groups"}``,
                    else ``rlvstab.validation.run_blocks(vehicle=)`` converted by
@@ -257,7 +257,7 @@ def _stage_trim(ctx: Context):
 
 
 def _stage_montecarlo(ctx: Context):
-    f = entry_point("rlvstab.analysis.montecarlo", "report_data")
+    f = entry_point("rlvstab.campaign.report_data", "report_data")
     return call(f, ctx.vehicle, runs=ctx.args.mc_runs, mission=ctx.args.mission,
                 wind="severe", seed=1)
 

@@ -263,6 +263,20 @@ class Vehicle:
         """Alias of :attr:`input_hash` (cache key)."""
         return self.input_hash
 
+    def __getstate__(self) -> dict:
+        """Pickle state (worker processes): the read-only options as plain dicts."""
+        state = dict(self.__dict__)
+        state["options"] = {k: dict(v) for k, v in self.options.items()}
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        """Inverse of :meth:`__getstate__` (options read-only again)."""
+        state = dict(state)
+        state["options"] = MappingProxyType({k: MappingProxyType(dict(v))
+                                             for k, v in state.get("options", {}).items()})
+        for name, value in state.items():
+            object.__setattr__(self, name, value)
+
     def to_dict(self) -> dict:
         """Plain nested dict for reports and JSON (SI units, radians; tables summarised).
 

@@ -204,7 +204,7 @@ def montecarlo_block(ctx, runs=1000, out_dir=None) -> Block:
     """
     import os
     from pathlib import Path
-    from rlvstab.analysis.montecarlo import Campaign, run_campaign
+    from rlvstab.campaign import Campaign, run_campaign
     out = Path(out_dir or os.environ.get("RLVSTAB_VALIDATION_MC", "reports/validation-montecarlo"))
     camp = Campaign(mission="drl", attitude="perfect", wind="severe", runs=runs, seed=1)
     res = run_campaign(camp, None, out, resume=(out / "campaign.json").exists(),

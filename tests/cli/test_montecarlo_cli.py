@@ -66,9 +66,9 @@ def test_vehicle_path_reaches_the_run_inputs(tmp_path):
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["--runs", "0"], "--runs: number of runs must be an integer >= 1, got 0"),
-    (["--wind", "hurricane"], "--wind: 'hurricane' is not allowed; use one of none, light"),
-    (["--mission", "mars"], "--mission: 'mars' is not allowed; use one of drl, rtls"),
+    (["--runs", "0"], "--runs: value 0 out of range; allowed: an integer >= 1"),
+    (["--wind", "hurricane"], "--wind: 'hurricane' is not allowed; allowed: none, light"),
+    (["--mission", "mars"], "--mission: 'mars' is not allowed; allowed: drl, rtls"),
     (["--workers", "0"], "--workers"),
     (["--vehicle", "/no/such/vehicle.toml"], "--vehicle: vehicle file not found"),
 ])

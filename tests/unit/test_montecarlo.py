@@ -18,8 +18,12 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/: mc_fake_physics
 import mc_fake_physics as fp  # noqa: E402
 
-from rlvstab.analysis import montecarlo as mc  # noqa: E402
-from rlvstab.analysis.montecarlo import Campaign, Dispersion, load_campaign, run_campaign  # noqa: E402
+import rlvstab.campaign as mc  # noqa: E402
+from rlvstab.campaign import Campaign, Dispersion, load_campaign, run_campaign  # noqa: E402
+from rlvstab.campaign.progress import format_duration  # noqa: E402
+from rlvstab.campaign.report_data import report_data  # noqa: E402
+from rlvstab.campaign.seeding import run_seed_sequence  # noqa: E402
+from rlvstab.campaign.store import DirLock  # noqa: E402
 from rlvstab.errors import ConfigError  # noqa: E402
 
 
@@ -38,7 +42,7 @@ def test_spawn_key_equals_kth_spawned_child(seed):
     """SeedSequence(seed, spawn_key=(k,)) is SeedSequence(seed).spawn(runs)[k]."""
     children = np.random.SeedSequence(seed).spawn(50)
     for k in (0, 1, 17, 49):
-        direct = mc.run_seed_sequence(seed, k)
+        direct = run_seed_sequence(seed, k)
         assert np.array_equal(direct.generate_state(8), children[k].generate_state(8))
         a = np.random.default_rng(direct).random(5)
         b = np.random.default_rng(children[k]).random(5)
@@ -287,8 +291,8 @@ def test_progress_lines_when_not_a_terminal(tmp_path):
     pat = re.compile(r"^montecarlo: (\d+)/6 runs, \d+\.\d runs/s, ETA (\d+ s|\d+ min( \d\d s)?|\?)$")
     assert lines and all(pat.match(x) for x in lines)
     assert pat.match(lines[-1]).group(1) == "6"
-    assert mc.format_duration(172) == "2 min 52 s" and mc.format_duration(45) == "45 s"
-    assert mc.format_duration(3720) == "1 h 02 min"
+    assert format_duration(172) == "2 min 52 s" and format_duration(45) == "45 s"
+    assert format_duration(3720) == "1 h 02 min"
 
 
 def test_vehicle_in_the_campaign_file_is_relative_to_the_file(tmp_path):
@@ -304,10 +308,7 @@ def test_vehicle_in_the_campaign_file_is_relative_to_the_file(tmp_path):
 
 
 def test_default_run_function_honours_the_run_one_contract(tmp_path):
-    """The mission's ``rlvstab.missions.montecarlo_run`` (skipped until it exists)."""
-    import rlvstab.missions as missions
-    if not hasattr(missions, "montecarlo_run"):
-        pytest.skip("rlvstab.missions.montecarlo_run is not provided yet")
+    """The mission physics (``run_one=None``: rlvstab.campaign.run, loaded once)."""
     c = Campaign(runs=2, seed=1, wind="severe")
     res = run_campaign(c, None, tmp_path, workers=1, progress=False)
     for rec in res.records:
@@ -349,7 +350,7 @@ def test_retry_failed_reruns_only_the_failed_runs(tmp_path):
 def test_a_directory_in_use_by_another_campaign_process_is_refused(tmp_path):
     import threading
     out = tmp_path / "mc"
-    held = mc._DirLock(out, 0.0)
+    held = DirLock(out, 0.0)
     held.acquire()  # what another process running this campaign holds
     try:
         with pytest.raises(ConfigError, match=rf"in use by another campaign process \(pid {os.getpid()}\)"):
@@ -386,13 +387,13 @@ def test_dispersions_that_are_off_do_not_change_the_campaign_identity():
 
 
 def test_report_data_runs_then_reuses_the_campaign(tmp_path):
-    first = mc.report_data(None, runs=6, seed=2, out_dir=tmp_path, run_one=fp.fake_run_one,
+    first = report_data(None, runs=6, seed=2, out_dir=tmp_path, run_one=fp.fake_run_one,
                            workers=1, progress=False)
     assert first["summary"]["runs"] == 6 and first["summary"]["seed"] == 2
     rec = first["runs"][3]
     assert rec["run"] == 3 and rec["landing"]["altitude_m"] == rec["trajectory"]["z_m"]
     assert rec["landing"]["r_r_x_m"][-1] == pytest.approx(rec["touchdown"]["r_xy_m"][0])
-    again = mc.report_data(None, runs=6, seed=2, out_dir=tmp_path, run_one=fp.fake_run_one,
+    again = report_data(None, runs=6, seed=2, out_dir=tmp_path, run_one=fp.fake_run_one,
                            workers=1, progress=False)
     assert again["summary"] == first["summary"]
     assert len((tmp_path / mc.RUNS_FILE).read_text().splitlines()) == 6  # nothing flown twice

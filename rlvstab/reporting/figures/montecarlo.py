@@ -2,8 +2,8 @@
 dispersion with its 3-sigma ellipse, touchdown speed histogram.
 
 Matplotlib object API only (``matplotlib.figure.Figure``, no pyplot state).  Each function
-takes run records (``runs.jsonl`` lines, see :mod:`rlvstab.analysis.montecarlo`) and the
-summary of :func:`rlvstab.analysis.mc_stats.summarize_runs`, draws on an optional
+takes run records (``runs.jsonl`` lines, see :mod:`rlvstab.campaign.store`) and the
+summary of :func:`rlvstab.campaign.stats.summarize_runs`, draws on an optional
 ``ax``/``fig`` and returns the figure.  No statistics are computed here beyond what is
 needed to draw.
 """

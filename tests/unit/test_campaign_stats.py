@@ -8,7 +8,7 @@ import random
 import numpy as np
 import pytest
 
-from rlvstab.analysis import mc_stats as st
+from rlvstab.campaign import stats as st
 
 
 def test_ellipse_of_a_diagonal_covariance_is_exact():

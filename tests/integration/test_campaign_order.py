@@ -1,0 +1,47 @@
+"""A Monte-Carlo run gives the same result whichever runs the process flew before (issue 11).
+
+With a vehicle dispersion on, a pad memo keyed on a vehicle identity that the dispersion
+kept made run B depend on whether run A was flown first (touchdown v_z 0.979 or
+1.149 m/s).  The nominal plan is now computed from the nominal vehicle and passed to each
+run explicitly, and a dispersed vehicle carries its own identity.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from rlvstab.campaign import Campaign, Dispersion, run_inputs
+from rlvstab.campaign.run import MissionRun, apply_dispersions
+from rlvstab.config.loader import load_vehicle
+
+CAMPAIGN = Campaign(mission="drl", attitude="perfect", wind="severe", runs=2, seed=1,
+                    dispersions=(Dispersion("dry_mass_kg", 2750.0, 150.0),))
+
+
+def _fly(order):
+    """Records of the runs in ``order``, each from a freshly prepared physics."""
+    run = MissionRun.prepare(CAMPAIGN)
+    return {k: json.dumps(run(run_inputs(CAMPAIGN, k)), sort_keys=True) for k in order}
+
+
+@pytest.mark.slow
+def test_dispersed_runs_are_bit_identical_in_either_order():
+    a_then_b = _fly([0, 1])
+    b_then_a = _fly([1, 0])
+    assert a_then_b[0] == b_then_a[0]
+    assert a_then_b[1] == b_then_a[1]
+    assert a_then_b[0] != a_then_b[1]  # the dispersion does change the flight
+
+
+def test_a_dispersed_vehicle_does_not_carry_the_nominal_identity():
+    nominal = load_vehicle()
+    heavy = apply_dispersions(nominal, {"dry_mass_kg": 2900.0})
+    assert heavy.dry.mass_kg == 2900.0 and nominal.dry.mass_kg != 2900.0
+    assert heavy.input_hash != nominal.input_hash
+    assert apply_dispersions(nominal, {"dry_mass_kg": 2900.0}).input_hash == heavy.input_hash
+    assert apply_dispersions(nominal, {"dry_mass_kg": 2901.0}).input_hash != heavy.input_hash
+    # nothing the vehicle carries changes: the nominal itself
+    assert apply_dispersions(nominal, {}) is nominal
+    assert apply_dispersions(nominal, {"mu_f_scale": 1.1}) is nominal
