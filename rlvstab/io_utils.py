@@ -48,24 +48,55 @@ def atomic_write_text(path, text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def to_jsonable(obj):
-    """Convert numpy scalars/arrays and non-finite floats (-> None) for JSON."""
+def to_jsonable(obj, fallback=None):
+    """JSON-ready copy: numpy scalars and arrays as Python values, non-finite floats as
+    ``None``, tuples as lists, keys and paths as strings (numeric arrays in one step).
+
+    Parameters
+    ----------
+    obj : object
+        Data to convert (recursively through dicts, lists and tuples).
+    fallback : callable, optional
+        Applied to objects of any other type (e.g. ``str``); default: left as they are.
+    """
     if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
+        return {str(k): to_jsonable(v, fallback) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
+        return [to_jsonable(v, fallback) for v in obj]
     if isinstance(obj, np.ndarray):
-        return [to_jsonable(v) for v in obj.tolist()]
-    if isinstance(obj, (np.bool_,)):
+        if obj.dtype.kind == "f":
+            finite = np.isfinite(obj)
+            return obj.tolist() if finite.all() else np.where(finite, obj, None).tolist()
+        if obj.dtype.kind in "biu":
+            return obj.tolist()
+        return [to_jsonable(v, fallback) for v in obj.tolist()]
+    if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
-    if isinstance(obj, (np.integer,)):
+    if isinstance(obj, (int, np.integer)):
         return int(obj)
     if isinstance(obj, (float, np.floating)):
         f = float(obj)
         return f if math.isfinite(f) else None
-    return obj
+    if obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    return fallback(obj) if fallback is not None else obj
 
 
-def write_json(path, obj, indent: int = 1) -> Path:
-    """Atomic JSON write of ``obj`` (numpy-aware)."""
-    return atomic_write_text(path, json.dumps(to_jsonable(obj), indent=indent) + "\n")
+def write_json(path, obj, indent: int | None = 1) -> Path:
+    """Atomic JSON write of ``obj`` (numpy-aware, :func:`to_jsonable`).
+
+    Parameters
+    ----------
+    path : path-like
+        Destination (its folder is created if needed).
+    obj : object
+        Data to write.
+    indent : int or None
+        Indentation; ``None`` writes compact JSON (no spaces: ~10x faster for documents
+        made of long arrays).
+    """
+    seps = (",", ":") if indent is None else None
+    text = json.dumps(to_jsonable(obj), indent=indent, separators=seps, allow_nan=False)
+    return atomic_write_text(path, text + "\n")

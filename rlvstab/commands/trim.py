@@ -1,16 +1,11 @@
 """``rlvstab trim``: attitude trim under wind at one time of a mission, Eqs. (56)-(57),
 key points of Fig. 15b and the corner cases of Fig. 16 (paper Sec. V.B).
 
-The physics is :mod:`rlvstab.analysis.trim` (closed forms, vectorised over the whole
-121 x 61 x n_wind grid); this module reads the trajectory, parses and checks the flags,
-prints the flight condition and the key-point tables, writes ``analyse_trim(...).to_dict()``
-as JSON (issue 6) and draws the trim curves (Figs. 15-16) and the Q-alpha wind sweep
-(Fig. 14).
-
-Conventions: ``C_N`` from the aero table of the configuration flown at ``t`` (Eq. 19) at the
-wind-perturbed angle of Eq. (57); ``x_CP`` is the simulated one at ``t`` (Eq. 56 as
-printed); the fin range of the curves is the vehicle's mechanical fin limit (40 deg for the
-reference vehicle, the range of Fig. 15), the TVC range the gimbal limit (15 deg).
+This module parses and checks the flags, prints the flight condition and the key-point
+tables, writes ``run_trim(...).to_dict()`` as JSON (issue 6) and draws the trim curves
+(Figs. 15-16) and the Q-alpha wind sweep (Fig. 14).  The analysis is
+:mod:`rlvstab.analysis.trim_study` (physics: :mod:`rlvstab.analysis.trim`); the trajectory
+comes from :func:`rlvstab.studies.gains.load_result`.
 """
 
 from __future__ import annotations
@@ -22,8 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
+from rlvstab.analysis.trim_study import check_limits, q_alpha_sweep_data, run_trim, \
+    trajectory_times, trim_plot_cases
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
+# the report's stages still look these up here (until the report imports rlvstab.studies)
+from rlvstab.studies.trim import trim_report_data, wind_sweep_report_data  # noqa: F401
 
 NAME = "trim"
 HELP = "trim curves, key points and corner cases under wind at one time (Figs. 14-16)"
@@ -33,7 +32,6 @@ DESCRIPTION = ("Solve the pitch-moment balance of Eq. (56) for fin and TVC defle
                "key points of Fig. 15b (with --corners also the 3x3 mu_alpha x mu_f corner "
                "cases of Fig. 16) and optionally write them as JSON and plot the curves.")
 
-DEG = math.pi / 180.0
 #: Most winds accepted in a --wind grid.
 MAX_WINDS = 401
 
@@ -115,113 +113,6 @@ def parse_wind_grid(text: str, flag: str = "--wind") -> np.ndarray:
     return start + step * np.arange(n)
 
 
-def check_limits(vehicle, fin_max_deg: float, tvc_max_deg: float, split_tvc_deg: float):
-    """Check the authorities against the vehicle's ranges; returns (fin_range, tvc_range) rad.
-
-    Raises
-    ------
-    ConfigError
-        ``--fin-max`` outside (0, fin range], ``--tvc-max`` outside (0, gimbal limit],
-        ``--split-tvc`` outside [0, --tvc-max].
-    """
-    fin_range = float(vehicle.fins.max_deflection_rad)
-    tvc_range = float(vehicle.engine.tvc_max_rad)
-    fr, tr = math.degrees(fin_range), math.degrees(tvc_range)
-    if not (math.isfinite(fin_max_deg) and 0 < fin_max_deg <= fr + 1e-9):
-        raise ConfigError(f"fin authority must be in (0, {fr:g}] deg (the fin range: the "
-                          f"vehicle's mechanical limit), got {fin_max_deg:g}",
-                          source="--fin-max", value=fin_max_deg)
-    if not (math.isfinite(tvc_max_deg) and 0 < tvc_max_deg <= tr + 1e-9):
-        raise ConfigError(f"TVC authority must be in (0, {tr:g}] deg (the gimbal limit), got "
-                          f"{tvc_max_deg:g}", source="--tvc-max", value=tvc_max_deg)
-    if not (math.isfinite(split_tvc_deg) and 0 <= split_tvc_deg <= tvc_max_deg + 1e-9):
-        raise ConfigError(f"split TVC deflection must be in [0, {tvc_max_deg:g}] deg (the TVC "
-                          f"authority), got {split_tvc_deg:g}", source="--split-tvc",
-                          value=split_tvc_deg)
-    return fin_range, tvc_range
-
-
-# --------------------------------------------------------------------------------------
-# Analysis
-# --------------------------------------------------------------------------------------
-
-def aero_callables(vehicle, cond):
-    """``c_n(alpha_eff, mach)`` of the configuration flown (Eq. 19)."""
-    table = vehicle.aero.full_vehicle if cond.configuration == "full_vehicle" \
-        else vehicle.aero.first_stage
-    return table.c_n
-
-
-def trajectory_times(columns, events) -> dict:
-    """Re-ignition and max recovery Q-alpha times (:func:`default_trim_times`)."""
-    from rlvstab.analysis.effectiveness import q_alpha
-    from rlvstab.analysis.trim import default_trim_times
-
-    qa = q_alpha(columns["q_pa"], columns["alpha_eff_rad"])
-    return default_trim_times(columns["t_s"], qa, columns["thrust_n"], events)
-
-
-def run_trim(vehicle, columns, events, t_s, wind_mps, fin_max_deg=30.0, tvc_max_deg=15.0,
-             split_tvc_deg=10.0, corners=False):
-    """Condition at ``t_s`` and :func:`~rlvstab.analysis.trim.analyse_trim` on it.
-
-    Returns
-    -------
-    (TrimAnalysis, c_n callable)
-    """
-    from rlvstab.analysis.trim import analyse_trim, condition_at
-
-    fin_range, tvc_range = check_limits(vehicle, fin_max_deg, tvc_max_deg, split_tvc_deg)
-    cond = condition_at(columns, float(t_s), vehicle, source="--t")
-    c_n = aero_callables(vehicle, cond)
-    an = analyse_trim(cond, c_n, wind_mps, fin_max_rad=fin_max_deg * DEG,
-                      tvc_max_rad=tvc_max_deg * DEG, split_tvc_rad=split_tvc_deg * DEG,
-                      fin_range_rad=fin_range, tvc_range_rad=tvc_range, corners=corners)
-    return an, c_n
-
-
-def key_point_marks(cond, c_n, kp) -> list:
-    """Where the key points lie in the (fin, TVC) plane, degrees: ``[(label, fin, tvc)]``.
-
-    (1) ``(fin_only, 0)``; (2) ``(split_fin, split_tvc)``; (3) the fin deflection trimming the
-    limiting wind with no TVC; (4) the TVC deflection trimming the limiting wind with the fins
-    at (2); (5) the corner of the authority box trimming the limiting wind.  Points that are
-    not trimmable are left out.
-    """
-    from rlvstab.analysis.trim import fin_for_tvc, tvc_for_fin, trim_residual
-
-    out = []
-    if math.isfinite(kp.fin_only_no_wind_rad):
-        out.append(("1", math.degrees(kp.fin_only_no_wind_rad), 0.0))
-    if math.isfinite(kp.split_fin_rad):
-        out.append(("2", math.degrees(kp.split_fin_rad), math.degrees(kp.split_tvc_rad)))
-
-    def limiting(pos, neg):
-        if not (math.isfinite(pos) and math.isfinite(neg)):
-            return math.nan
-        return pos if pos <= neg else -neg
-
-    w3 = limiting(kp.max_wind_fins_only_pos_mps, kp.max_wind_fins_only_neg_mps)
-    if math.isfinite(w3) and abs(w3) < kp.wind_search_max_mps:
-        f = float(fin_for_tvc(cond, c_n, 0.0, w3, kp.fin_max_rad * (1 + 1e-9)))
-        if math.isfinite(f):
-            out.append((f"3: {abs(w3):.1f} m/s", math.degrees(f), 0.0))
-    w4 = limiting(kp.max_wind_fixed_fin_tvc_pos_mps, kp.max_wind_fixed_fin_tvc_neg_mps)
-    if math.isfinite(w4) and math.isfinite(kp.split_fin_rad) and abs(w4) < kp.wind_search_max_mps:
-        tv = float(tvc_for_fin(cond, c_n, kp.split_fin_rad, w4, kp.tvc_max_rad * (1 + 1e-9)))
-        if math.isfinite(tv):
-            out.append((f"4: {abs(w4):.1f} m/s", math.degrees(kp.split_fin_rad),
-                        math.degrees(tv)))
-    w5 = limiting(kp.max_wind_both_pos_mps, kp.max_wind_both_neg_mps)
-    if math.isfinite(w5) and abs(w5) < kp.wind_search_max_mps:
-        fm, tm = kp.fin_max_rad, kp.tvc_max_rad
-        corners = [(sf * fm, st * tm) for sf in (1, -1) for st in (1, -1)]
-        res = [abs(float(trim_residual(cond, c_n, f, tv, w5))) for f, tv in corners]
-        f, tv = corners[int(np.argmin(res))]
-        out.append((f"5: {abs(w5):.1f} m/s", math.degrees(f), math.degrees(tv)))
-    return out
-
-
 # --------------------------------------------------------------------------------------
 # Output
 # --------------------------------------------------------------------------------------
@@ -288,97 +179,12 @@ def format_key_points(an, split_tvc_deg: float = 10.0) -> str:
     return "\n".join(lines)
 
 
-def trim_plot_cases(an, c_n) -> list:
-    """Panels for :func:`rlvstab.reporting.figures.trim.trim_figure`: the nominal case and,
-    with corners, the paper's two named corner cases (Figs. 15b, 16a, 16b)."""
-    kp = an.key_points
-    cases = [{"title": f"nominal, t = {an.condition.t_s:.1f} s",
-              "curves": an.curves.to_list(), "marks": key_point_marks(an.condition, c_n, kp),
-              "fin_max_deg": math.degrees(kp.fin_max_rad),
-              "tvc_max_deg": math.degrees(kp.tvc_max_rad),
-              "fin_range_deg": math.degrees(kp.fin_range_rad),
-              "tvc_range_deg": math.degrees(an.curves.tvc_grid_rad[-1])}]
-    for c in an.corners:
-        if not c.label or c.curves is None:
-            continue
-        cond = an.condition.scaled(c.mu_alpha_scale, c.mu_f_scale)
-        cases.append({"title": c.label, "curves": c.curves.to_list(),
-                      "marks": key_point_marks(cond, c_n, c.key_points),
-                      "fin_max_deg": math.degrees(c.key_points.fin_max_rad),
-                      "tvc_max_deg": math.degrees(c.key_points.tvc_max_rad),
-                      "fin_range_deg": cases[0]["fin_range_deg"],
-                      "tvc_range_deg": cases[0]["tvc_range_deg"]})
-    return cases
-
-
-def q_alpha_sweep_data(columns, events, wind_mps) -> dict:
-    """Q-alpha histories under the wind grid (Fig. 14) on a trajectory, plain arrays (the
-    report's ``wind_sweep`` mapping)."""
-    from rlvstab.analysis.trim import q_alpha_wind_sweep
-
-    split = events.get("apogee", events.get("separation", float(columns["t_s"][-1])))
-    sw = q_alpha_wind_sweep(columns["t_s"], columns["q_pa"], columns["alpha_rad"],
-                            columns["speed_air_mps"], wind_mps, split,
-                            columns.get("beta_rad", 0.0))
-    d = sw.to_dict()
-    d.update(t_s=sw.t_s, q_alpha_pa_rad=sw.q_alpha_pa_rad, split_s=sw.split_time_s)
-    return d
-
-
-def wind_sweep_report_data(vehicle, mission_result, wind_mps=None) -> dict:
-    """The report's ``wind_sweep`` mapping (Fig. 14) on a mission result."""
-    from rlvstab.commands.gains import trajectory_columns
-
-    tr = mission_result.trajectory
-    cols = trajectory_columns(tr)
-    w = np.arange(-15.0, 46.0, 5.0) if wind_mps is None else np.asarray(wind_mps, float)
-    d = q_alpha_sweep_data(cols, dict(tr.events), w)
-    d["phases"] = [tuple(p) for p in tr.phases]
-    return d
-
-
-def trim_report_data(vehicle, mission_result, times_s=None, wind_mps=None) -> dict:
-    """The report's ``trim`` mapping: ``{"cases": [<rlvstab trim --corners --json> + label,
-    fin/TVC ranges, corner curves of the paper's two named corners]}`` at the re-ignition and
-    the maximum recovery Q-alpha found on the trajectory (or at ``times_s``); a time where
-    trim is impossible (Q ~ 0) is skipped."""
-    from rlvstab.commands.gains import trajectory_columns
-
-    tr = mission_result.trajectory
-    cols = trajectory_columns(tr)
-    ev = dict(tr.events)
-    w = np.arange(-15.0, 46.0, 5.0) if wind_mps is None else np.asarray(wind_mps, float)
-    if times_s is None:
-        tt = trajectory_times(cols, ev)
-        times = [("re-ignition", tt["reignition_s"]),
-                 ("max recovery Q-alpha", tt["max_recovery_q_alpha_s"])]
-    else:
-        times = [(f"t = {t:g} s", t) for t in times_s]
-    cases = []
-    for label, t in times:
-        if t is None:
-            continue
-        try:
-            an, _ = run_trim(vehicle, cols, ev, t, w, corners=True)
-        except ConfigError:
-            continue
-        d = an.to_dict()
-        d.update(label=label, fin_max_deg=math.degrees(float(an.curves.fin_grid_rad[-1])),
-                 tvc_max_deg=math.degrees(float(an.curves.tvc_grid_rad[-1])),
-                 corner_curves=[{"mu_alpha_scale": c.mu_alpha_scale,
-                                 "mu_f_scale": c.mu_f_scale,
-                                 "key_points": c.key_points.to_dict(),
-                                 "curves": c.curves.to_list()}
-                                for c in an.corners if c.label and c.curves is not None])
-        cases.append(d)
-    return {"cases": cases}
-
-
 def run(args) -> int:
     """Entry point."""
-    from rlvstab.commands.gains import _check_outputs, load_result, save_figure, \
-        trajectory_columns
+    from rlvstab.analysis.gain_study import trajectory_columns
+    from rlvstab.commands.gains import _check_outputs
     from rlvstab.config.loader import load_vehicle
+    from rlvstab.studies.gains import load_result
 
     winds = parse_wind_grid(args.wind)
     _check_outputs(args)
@@ -415,6 +221,7 @@ def run(args) -> int:
         write_json(args.json, an.to_dict())
         print(f"wrote {args.json}", file=sys.stderr)
     if args.plot:
+        from rlvstab.reporting.figures import save_figure
         from rlvstab.reporting.figures.trim import q_alpha_sweep_figure, trim_figure
         save_figure(trim_figure(trim_plot_cases(an, c_n)), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)

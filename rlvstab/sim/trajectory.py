@@ -12,20 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from rlvstab.errors import ConfigError
+from rlvstab.io_utils import to_jsonable
 
 __all__ = ["Trajectory"]
 
 _MAGIC = "# rlvstab-trajectory v1"
-
-
-def _jsonable(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    return str(obj)
 
 
 @dataclass(frozen=True)
@@ -168,7 +159,7 @@ class Trajectory:
                 "columns": {k: conv(v) for k, v in self.columns.items()},
                 "events": dict(self.events),
                 "phases": [list(p) for p in self.phases],
-                "meta": json.loads(json.dumps(self.meta, default=_jsonable)) if as_lists
+                "meta": to_jsonable(self.meta, fallback=str) if as_lists
                 else dict(self.meta)}
 
     def to_csv(self, path) -> Path:
@@ -193,7 +184,7 @@ class Trajectory:
         buf.write(_MAGIC + "\n")
         buf.write("# events: " + json.dumps(self.events) + "\n")
         buf.write("# phases: " + json.dumps([list(p) for p in self.phases]) + "\n")
-        buf.write("# meta: " + json.dumps(self.meta, default=_jsonable) + "\n")
+        buf.write("# meta: " + json.dumps(to_jsonable(self.meta, fallback=str)) + "\n")
         buf.write("# dtypes: " + json.dumps(dtypes) + "\n")
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(["t_s", *names])

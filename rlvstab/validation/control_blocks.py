@@ -105,7 +105,7 @@ _FIG8_ROWS = (
 def control_block(ctx):
     """Fig. 8a/8b behaviour on the perfect-attitude and closed-loop DRL, and the closed-loop
     facts of Sec. V.B (issue 5 acceptance)."""
-    from rlvstab.commands.gains import analyse
+    from rlvstab.analysis.gain_study import analyse
 
     veh = ctx.vehicle
     ga = analyse(veh, ctx.mission("drl"), trajectory="drl perfect attitude")
@@ -128,8 +128,8 @@ def control_block(ctx):
         ind = cl.indicators.get("control", {})
         tr = cl.trajectory
         tc = tr.time_s
-        from rlvstab.commands.trim import trajectory_times
-        from rlvstab.commands.gains import trajectory_columns
+        from rlvstab.analysis.gain_study import trajectory_columns
+        from rlvstab.analysis.trim_study import trajectory_times
         t_qa = trajectory_times(trajectory_columns(tr), dict(tr.events))[
             "max_recovery_q_alpha_s"] or math.nan
 
@@ -184,7 +184,7 @@ def _kp_cells(kp):
 
 def _trim_cases(prefix, veh, cols, ev, times, winds):
     """``[(label, TrimAnalysis or error text)]`` at each ``(label, t_s)`` of ``times``."""
-    from rlvstab.commands.trim import run_trim
+    from rlvstab.analysis.trim_study import run_trim
     from rlvstab.errors import ConfigError
     cases = []
     for lab, ts in times:
@@ -201,11 +201,12 @@ def _trim_cases(prefix, veh, cols, ev, times, winds):
 def trim_block(ctx):
     """Trim key points (Figs. 15b, 16) beside the paper's at 288 s, 335 s, rlvstab's own
     re-ignition and maximum recovery Q-alpha times (issue 6 acceptance)."""
-    from rlvstab.commands.gains import trajectory_columns
-    from rlvstab.commands.trim import trajectory_times
+    from rlvstab.analysis.gain_study import trajectory_columns
+    from rlvstab.analysis.trim_study import trajectory_times
+    from rlvstab.studies.trim import default_winds_mps
 
     veh = ctx.vehicle
-    winds = np.arange(-15.0, 46.0, 5.0)
+    winds = default_winds_mps()
     cases = []
     res = ctx.mission("drl")
     cols = trajectory_columns(res.trajectory)

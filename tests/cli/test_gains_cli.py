@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 from rlvstab import cli
-from rlvstab.commands import gains as gains_cmd
 from rlvstab.studies import flights
 
 REQUIRED = ("t_s, q_pa, mach, alpha_eff_deg, thrust_n, mass_kg, x_cg_m, x_cp_m, j_n_kgm2, "
@@ -204,8 +203,9 @@ def test_report_data_builds_the_stability_section():
     from rlvstab.reporting.sections import stability_section
 
     v = load_vehicle()
-    res, _ = gains_cmd.load_result(v, "drl")
-    data = gains_cmd.gains_report_data(v, res, wn_radps=4.0, zeta=0.8)
+    from rlvstab.studies.gains import gains_report_data, load_result
+    res, _ = load_result(v, "drl")
+    data = gains_report_data(v, res, wn_radps=4.0, zeta=0.8)
     assert data["wn_radps"] == 4.0 and np.asarray(data["poles"]["poles"]).dtype.kind == "c"
     sec = stability_section(data)
     assert sec.status == "ok", sec.error

@@ -162,8 +162,8 @@ def test_bad_input_is_one_line_exit_2(capsys, tmp_path, args, words):
 
 
 def test_report_data_has_the_report_shape():
-    from rlvstab.commands.gains import load_result
-    from rlvstab.commands.trim import trim_report_data, wind_sweep_report_data
+    from rlvstab.studies.gains import load_result
+    from rlvstab.studies.trim import trim_report_data, wind_sweep_report_data
     from rlvstab.config.loader import load_vehicle
 
     v = load_vehicle()

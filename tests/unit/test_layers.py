@@ -37,9 +37,6 @@ LAYERS = (
 #: Known upward imports still to be removed: (importing module, imported module) -> who
 #: removes it.  Shrinks as the work packages of issue 11 merge; empty when done.
 ALLOWED: dict[tuple[str, str], str] = {
-    # layers: gains/trim analysis moves out of commands/ into analysis/ and studies/
-    ("rlvstab.validation.control_blocks", "rlvstab.commands.gains"): "layers",
-    ("rlvstab.validation.control_blocks", "rlvstab.commands.trim"): "layers",
 }
 
 

@@ -1,0 +1,100 @@
+"""Trim studies on a flown mission: the report's trim cases at the re-ignition and the
+maximum recovery Q-alpha (Figs. 15-16) and the Q-alpha wind sweep (Fig. 14).
+
+The analysis of one time is :func:`rlvstab.analysis.trim_study.run_trim`; this module picks
+the times and collects the cases as typed results (:class:`TrimCase`, :class:`TrimStudy`,
+``to_dict()`` for the report and JSON).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from rlvstab.analysis.gain_study import trajectory_columns
+from rlvstab.analysis.trim_study import q_alpha_sweep_data, run_trim, trajectory_times
+from rlvstab.errors import ConfigError
+
+__all__ = ["default_winds_mps", "TrimCase", "TrimStudy", "trim_study", "trim_report_data",
+           "wind_sweep_report_data"]
+
+
+def default_winds_mps() -> np.ndarray:
+    """The wind grid of the report and validation, -15 to 45 m/s by 5 m/s."""
+    return np.arange(-15.0, 46.0, 5.0)
+
+
+@dataclass
+class TrimCase:
+    """One trim analysis at one time, labelled (``rlvstab trim --corners`` at ``t_s``)."""
+
+    label: str
+    analysis: Any     # rlvstab.analysis.trim.TrimAnalysis
+
+    def to_dict(self) -> dict:
+        """``analysis.to_dict()`` with the label, the fin/TVC ranges of the curves and the
+        curves of the paper's two named corners (Fig. 16)."""
+        an = self.analysis
+        d = an.to_dict()
+        d.update(label=self.label, fin_max_deg=math.degrees(float(an.curves.fin_grid_rad[-1])),
+                 tvc_max_deg=math.degrees(float(an.curves.tvc_grid_rad[-1])),
+                 corner_curves=[{"mu_alpha_scale": c.mu_alpha_scale,
+                                 "mu_f_scale": c.mu_f_scale,
+                                 "key_points": c.key_points.to_dict(),
+                                 "curves": c.curves.to_list()}
+                                for c in an.corners if c.label and c.curves is not None])
+        return d
+
+
+@dataclass
+class TrimStudy:
+    """Trim cases of one trajectory (the times where trim is impossible are left out)."""
+
+    cases: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """The report's ``trim`` mapping ``{"cases": [TrimCase.to_dict(), ...]}``."""
+        return {"cases": [c.to_dict() for c in self.cases]}
+
+
+def trim_study(vehicle, mission_result, times_s=None, wind_mps=None) -> TrimStudy:
+    """Trim with corners at the re-ignition and the maximum recovery Q-alpha found on the
+    trajectory (or at ``times_s``); a time where trim is impossible (Q ~ 0) is skipped."""
+    tr = mission_result.trajectory
+    cols = trajectory_columns(tr)
+    ev = dict(tr.events)
+    w = default_winds_mps() if wind_mps is None else np.asarray(wind_mps, float)
+    if times_s is None:
+        tt = trajectory_times(cols, ev)
+        times = [("re-ignition", tt["reignition_s"]),
+                 ("max recovery Q-alpha", tt["max_recovery_q_alpha_s"])]
+    else:
+        times = [(f"t = {t:g} s", t) for t in times_s]
+    cases = []
+    for label, t in times:
+        if t is None:
+            continue
+        try:
+            an, _ = run_trim(vehicle, cols, ev, t, w, corners=True)
+        except ConfigError:
+            continue
+        cases.append(TrimCase(label, an))
+    return TrimStudy(cases)
+
+
+def trim_report_data(vehicle, mission_result, times_s=None, wind_mps=None) -> dict:
+    """The report's ``trim`` mapping: :meth:`TrimStudy.to_dict` of :func:`trim_study`."""
+    return trim_study(vehicle, mission_result, times_s, wind_mps).to_dict()
+
+
+def wind_sweep_report_data(vehicle, mission_result, wind_mps=None) -> dict:
+    """The report's ``wind_sweep`` mapping (Fig. 14) on a mission result."""
+    tr = mission_result.trajectory
+    cols = trajectory_columns(tr)
+    w = default_winds_mps() if wind_mps is None else np.asarray(wind_mps, float)
+    d = q_alpha_sweep_data(cols, dict(tr.events), w)
+    d["phases"] = [tuple(p) for p in tr.phases]
+    return d
