@@ -18,7 +18,7 @@ from rlvstab.analysis.gain_study import trajectory_columns
 from rlvstab.analysis.trim_study import q_alpha_sweep_data, run_trim, trajectory_times
 from rlvstab.errors import ConfigError
 
-__all__ = ["default_winds_mps", "TrimCase", "TrimStudy", "trim_study", "trim_report_data",
+__all__ = ["default_winds_mps", "TrimCase", "TrimStudy", "trim_at_times", "trim_study", "trim_report_data",
            "wind_sweep_report_data"]
 
 
@@ -60,6 +60,21 @@ class TrimStudy:
         return {"cases": [c.to_dict() for c in self.cases]}
 
 
+def trim_at_times(vehicle, columns, events, times, wind_mps) -> list:
+    """``[(label, TrimAnalysis or ConfigError)]``: :func:`run_trim` with corners at each
+    ``(label, t_s)`` of ``times`` (``t_s`` None: skipped; an impossible trim: its error)."""
+    out = []
+    for label, t in times:
+        if t is None:
+            continue
+        try:
+            out.append((label, run_trim(vehicle, columns, events, t, wind_mps,
+                                        corners=True)[0]))
+        except ConfigError as exc:
+            out.append((label, exc))
+    return out
+
+
 def trim_study(vehicle, mission_result, times_s=None, wind_mps=None) -> TrimStudy:
     """Trim with corners at the re-ignition and the maximum recovery Q-alpha found on the
     trajectory (or at ``times_s``); a time where trim is impossible (Q ~ 0) is skipped."""
@@ -73,15 +88,8 @@ def trim_study(vehicle, mission_result, times_s=None, wind_mps=None) -> TrimStud
                  ("max recovery Q-alpha", tt["max_recovery_q_alpha_s"])]
     else:
         times = [(f"t = {t:g} s", t) for t in times_s]
-    cases = []
-    for label, t in times:
-        if t is None:
-            continue
-        try:
-            an, _ = run_trim(vehicle, cols, ev, t, w, corners=True)
-        except ConfigError:
-            continue
-        cases.append(TrimCase(label, an))
+    cases = [TrimCase(label, an) for label, an in trim_at_times(vehicle, cols, ev, times, w)
+             if not isinstance(an, ConfigError)]
     return TrimStudy(cases)
 
 

@@ -184,18 +184,9 @@ def _kp_cells(kp):
 
 def _trim_cases(prefix, veh, cols, ev, times, winds):
     """``[(label, TrimAnalysis or error text)]`` at each ``(label, t_s)`` of ``times``."""
-    from rlvstab.analysis.trim_study import run_trim
-    from rlvstab.errors import ConfigError
-    cases = []
-    for lab, ts in times:
-        if ts is None:
-            continue
-        try:
-            an, _ = run_trim(veh, cols, ev, ts, winds, corners=True)
-            cases.append((f"{prefix}, {lab}", an))
-        except ConfigError as e:
-            cases.append((f"{prefix}, {lab}", str(e)))
-    return cases
+    from rlvstab.studies.trim import trim_at_times
+    return [(f"{prefix}, {lab}", an if not isinstance(an, Exception) else str(an))
+            for lab, an in trim_at_times(veh, cols, ev, times, winds)]
 
 
 def trim_block(ctx):
