@@ -112,3 +112,18 @@ def test_cone_projection_is_the_closest_point_on_the_cone():
 
 def test_cone_projection_of_the_opposite_direction_is_the_apex():
     assert np.allclose(project_into_cone([0.0, 0.0, -2.0], [0.0, 0.0, 1.0], 0.3), 0.0)
+
+
+@pytest.mark.slow
+def test_pad_offset_scan_picks_a_pad_every_drag_factor_reaches():
+    """Base-first thrust only shortens the range: a pad far beyond the unpowered fall is
+    unreachable, one moved towards the stage is reached for drag x0.9 and x1.1."""
+    from rlvstab.guidance.convex.footprint import choose_pad_offset, scan_pad_offsets
+    socp = DescentSOCP(_spec(), n_nodes=20)
+    res = scan_pad_offsets(socp, [-9000.0, 0.0, 12000.0], [500.0, 0.0, -500.0], 10500.0, G,
+                           _air, lambda M: CD, offsets_m=[-3000.0, 3000.0],
+                           direction=(-1.0, 0.0, 0.0), drag_factors=(0.9, 1.1),
+                           t_bounds_s=(30.0, 110.0), n_scan=4, n_refine=3)
+    assert not res[0].reachable and res[1].reachable
+    best = choose_pad_offset(res, nominal_factor=0.9)
+    assert best is res[1]
