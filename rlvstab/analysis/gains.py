@@ -25,9 +25,10 @@ closed form is
 
 The third closed-loop pole of Eq. (52) is the filter's ``-1/sigma_d``.
 
-Cost: ``control.acker`` takes ~100 us per point and ``control.place`` ~500 us (and fails
-for the repeated real pair at ``zeta = 1``), so the schedule is computed with the closed form
-and verified against ``control.acker`` on an evenly spaced subsample (``verify_points``).
+``control.acker`` and ``control.place`` cost far more per point than the closed form
+(``docs/model-costs.md``) and ``place`` fails for the repeated real pair at ``zeta = 1``, so
+the schedule is computed with the closed form and verified against ``control.acker`` on an
+evenly spaced subsample (``verify_points``).
 """
 
 from __future__ import annotations

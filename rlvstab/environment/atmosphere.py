@@ -79,7 +79,7 @@ def _geopotential_m(z_m):
 
 
 def _ambiance_state(z_m: np.ndarray):
-    from ambiance import Atmosphere  # imported lazily: ~50 ms import, not needed on hot path
+    from ambiance import Atmosphere  # imported lazily (docs/model-costs.md), not on hot path
     atm = Atmosphere(z_m)
     return atm.temperature, atm.pressure
 
@@ -149,8 +149,9 @@ def ussa1976(altitude_m) -> AtmosphereProperties:
     Notes
     -----
     See the module docstring for the behaviour above 81 km (1976 layer 7 continued to
-    86 km, then isothermal) and below -5 km (clamped).  Costs about 0.4 ms per scalar
-    call (ambiance builds an object per call); use :class:`AtmosphereTable` in loops.
+    86 km, then isothermal) and below -5 km (clamped).  ambiance builds an object per call,
+    which is slow for scalars (``docs/model-costs.md``); use :class:`AtmosphereTable` in
+    loops.
     """
     z_in = np.asarray(altitude_m, dtype=float)
     _check_finite(z_in)
@@ -206,9 +207,8 @@ class AtmosphereTable:
 
     Notes
     -----
-    Cost (measured, see ``benchmarks/bench_environment.py``): :meth:`density_sound` well
-    under 1 us per call (about 0.4 us), against about 0.4 ms for a scalar
-    :func:`ussa1976`.
+    :meth:`density_sound` is the hot-path lookup, about three orders of magnitude cheaper
+    than a scalar :func:`ussa1976` (measured costs: ``docs/model-costs.md``).
     """
 
     def __init__(self, z_min_m: float = Z_MIN_M, z_max_m: float = 120_000.0,
@@ -328,7 +328,8 @@ class AtmosphereTable:
 def default_table() -> AtmosphereTable:
     """The module-level :class:`AtmosphereTable` (-5 km to 120 km, 10 m), built once.
 
-    Building it costs about 10 ms the first time; later calls return the cached object.
+    Built on the first call (cost in ``docs/model-costs.md``); later calls return the same
+    immutable object.
     """
     return AtmosphereTable()
 

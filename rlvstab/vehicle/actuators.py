@@ -142,23 +142,15 @@ def make_booster_model(vehicle, apply_limits: bool = True) -> Callable[..., tupl
 
     def f(cd, cl, x_cp_m, q_pa, vx, vy, vz, x_cg_m, thrust_n, tvc_y=0.0, tvc_z=0.0,
           fin1=0.0, fin2=0.0, fin3=0.0, fin4=0.0, thr_y=0.0, thr_z=0.0):
-        # limits
-        if tvc_y > l_tvc: tvc_y = l_tvc  # noqa: E701
-        elif tvc_y < -l_tvc: tvc_y = -l_tvc  # noqa: E701
-        if tvc_z > l_tvc: tvc_z = l_tvc  # noqa: E701
-        elif tvc_z < -l_tvc: tvc_z = -l_tvc  # noqa: E701
-        if fin1 > l_fin: fin1 = l_fin  # noqa: E701
-        elif fin1 < -l_fin: fin1 = -l_fin  # noqa: E701
-        if fin2 > l_fin: fin2 = l_fin  # noqa: E701
-        elif fin2 < -l_fin: fin2 = -l_fin  # noqa: E701
-        if fin3 > l_fin: fin3 = l_fin  # noqa: E701
-        elif fin3 < -l_fin: fin3 = -l_fin  # noqa: E701
-        if fin4 > l_fin: fin4 = l_fin  # noqa: E701
-        elif fin4 < -l_fin: fin4 = -l_fin  # noqa: E701
-        if thr_y > l_thr: thr_y = l_thr  # noqa: E701
-        elif thr_y < -l_thr: thr_y = -l_thr  # noqa: E701
-        if thr_z > l_thr: thr_z = l_thr  # noqa: E701
-        elif thr_z < -l_thr: thr_z = -l_thr  # noqa: E701
+        # limits (saturate, inline): deflections and commands clipped to +-limit
+        tvc_y = l_tvc if tvc_y > l_tvc else (-l_tvc if tvc_y < -l_tvc else tvc_y)
+        tvc_z = l_tvc if tvc_z > l_tvc else (-l_tvc if tvc_z < -l_tvc else tvc_z)
+        fin1 = l_fin if fin1 > l_fin else (-l_fin if fin1 < -l_fin else fin1)
+        fin2 = l_fin if fin2 > l_fin else (-l_fin if fin2 < -l_fin else fin2)
+        fin3 = l_fin if fin3 > l_fin else (-l_fin if fin3 < -l_fin else fin3)
+        fin4 = l_fin if fin4 > l_fin else (-l_fin if fin4 < -l_fin else fin4)
+        thr_y = l_thr if thr_y > l_thr else (-l_thr if thr_y < -l_thr else thr_y)
+        thr_z = l_thr if thr_z > l_thr else (-l_thr if thr_z < -l_thr else thr_z)
         # aerodynamics (Eqs. 13-16, 19) and fin angles (Eq. 12)
         v_perp2 = vy * vy + vz * vz
         speed2 = vx * vx + v_perp2

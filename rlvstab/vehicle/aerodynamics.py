@@ -140,30 +140,14 @@ class AeroTable:
         cd, cl, xcp_m : float
             C_D, C_L (Eq. 13) and x_CP in m from the first-stage base (Eq. 16).
         """
-        a_tab = self._a
-        if alpha_eff_rad <= self._a_lo:
-            i = 0
-            ta = 0.0
-        elif alpha_eff_rad >= self._a_hi:
-            i = self._na2
-            ta = 1.0
-        else:
-            i = bisect_right(a_tab, alpha_eff_rad) - 1
-            if i > self._na2:
-                i = self._na2
-            ta = (alpha_eff_rad - a_tab[i]) * self._a_inv[i]
-        m_tab = self._m
-        if mach <= self._m_lo:
-            j = 0
-            tm = 0.0
-        elif mach >= self._m_hi:
-            j = self._nm2
-            tm = 1.0
-        else:
-            j = bisect_right(m_tab, mach) - 1
-            if j > self._nm2:
-                j = self._nm2
-            tm = (mach - m_tab[j]) * self._m_inv[j]
+        # cell i of alpha_eff and j of Mach with the fractions ta, tm, clamped to the ends
+        # (bisect_right - 1 is -1 below the grid and past the last cell at or above its end)
+        i, last = bisect_right(self._a, alpha_eff_rad) - 1, self._na2
+        ta = 0.0 if i < 0 else (1.0 if i > last else (alpha_eff_rad - self._a[i]) * self._a_inv[i])
+        i = 0 if i < 0 else (last if i > last else i)
+        j, last = bisect_right(self._m, mach) - 1, self._nm2
+        tm = 0.0 if j < 0 else (1.0 if j > last else (mach - self._m[j]) * self._m_inv[j])
+        j = 0 if j < 0 else (last if j > last else j)
         cd0, cl0, xc0 = self._rows[i]
         cd1, cl1, xc1 = self._rows[i + 1]
         j1 = j + 1
