@@ -94,7 +94,7 @@ def key_point_marks(cond, c_n, kp) -> list:
     at (2); (5) the corner of the authority box trimming the limiting wind.  Points that are
     not trimmable are left out.
     """
-    from rlvstab.analysis.trim import fin_for_tvc, tvc_for_fin, trim_residual
+    from rlvstab.analysis.trim import fin_for_tvc, trim_residual, tvc_for_fin
 
     out = []
     if math.isfinite(kp.fin_only_no_wind_rad):

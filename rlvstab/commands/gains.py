@@ -22,6 +22,7 @@ import numpy as np
 from rlvstab.analysis.gain_study import CSV_COLUMNS, GainsAnalysis
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
+
 # the report's stage still looks this up here (until the report imports rlvstab.studies)
 from rlvstab.studies.gains import gains_report_data  # noqa: F401
 

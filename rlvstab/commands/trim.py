@@ -17,10 +17,16 @@ from pathlib import Path
 
 import numpy as np
 
-from rlvstab.analysis.trim_study import check_limits, q_alpha_sweep_data, run_trim, \
-    trajectory_times, trim_plot_cases
+from rlvstab.analysis.trim_study import (
+    check_limits,
+    q_alpha_sweep_data,
+    run_trim,
+    trajectory_times,
+    trim_plot_cases,
+)
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
+
 # the report's stages still look these up here (until the report imports rlvstab.studies)
 from rlvstab.studies.trim import trim_report_data, wind_sweep_report_data  # noqa: F401
 

@@ -11,9 +11,16 @@ reads and writes the :class:`~rlvstab.cache.DiskCache`.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rlvstab.errors import ConfigError
+
+if TYPE_CHECKING:
+    from rlvstab.cache import DiskCache
+    from rlvstab.config.schema import Vehicle
+    from rlvstab.missions.config import MissionConfig
+    from rlvstab.missions.results import MissionResult
+    from rlvstab.studies.store import Store
 
 __all__ = ["ATTITUDES", "fly", "closed_loop_available", "resolve_inputs"]
 
@@ -30,7 +37,8 @@ def closed_loop_available() -> bool:
     return hasattr(closed_loop, "simulate_closed_loop")
 
 
-def resolve_inputs(vehicle=None, mission: Any = "drl"):
+def resolve_inputs(vehicle: Vehicle | None = None,
+                   mission: str | MissionConfig = "drl") -> tuple[Vehicle, MissionConfig]:
     """``(Vehicle, MissionConfig)``: the embedded booster / a named or TOML mission loaded."""
     if vehicle is None:
         from rlvstab.config.loader import load_vehicle
@@ -52,9 +60,10 @@ def _simulate(vehicle, mission, attitude: str, wind, seed, options: Mapping, sto
                             store=store, **options)
 
 
-def fly(vehicle=None, mission: Any = "drl", attitude: str = "perfect", wind: Any = "none",
-        seed: int | None = None, *, options: Mapping[str, Any] | None = None,
-        store=None, disk=None):
+def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
+        attitude: str = "perfect", wind: Any = "none", seed: int | None = None, *,
+        options: Mapping[str, Any] | None = None, store: Store | None = None,
+        disk: DiskCache | None = None) -> MissionResult:
     """Fly one mission and return its :class:`~rlvstab.missions.results.MissionResult`.
 
     Parameters

@@ -5,17 +5,27 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Union
 
 from rlvstab.analysis.gain_study import GainsAnalysis, analyse, trajectory_columns
 from rlvstab.errors import ConfigError
 from rlvstab.studies import flights
 
+if TYPE_CHECKING:
+    from rlvstab.cache import DiskCache
+    from rlvstab.config.schema import Vehicle
+    from rlvstab.missions.results import MissionResult
+    from rlvstab.studies.store import Store
+
+#: The ``disk`` argument: a store, none, or ``"env"`` (the one of ``$RLVSTAB_CACHE``).
+Disk = Union["DiskCache", None, str]
+
 __all__ = ["load_result", "outcome_text", "iterate", "gains_report_data"]
 
 
-def load_result(vehicle, mission: str, attitude: str = "perfect", *, store=None,
-                disk: Any = "env") -> tuple[Any, str]:
+def load_result(vehicle: Vehicle, mission: str, attitude: str = "perfect", *,
+                store: Store | None = None, disk: Disk = "env") -> tuple[MissionResult, str]:
     """The mission result to analyse (no wind), from the caches when possible.
 
     Parameters
@@ -64,7 +74,7 @@ def load_result(vehicle, mission: str, attitude: str = "perfect", *, store=None,
     return res, desc
 
 
-def outcome_text(res) -> str:
+def outcome_text(res: MissionResult) -> str:
     """``"outcome: touchdown, landed"`` (or NOT landed) of a mission result."""
     outcome = (getattr(res, "meta", None) or {}).get("outcome") or "?"
     try:
@@ -78,18 +88,21 @@ class _ClosedLoopHistory:
     """What the ``simulate`` callback of :func:`iterate_schedule` returns."""
 
     def __init__(self, result, vehicle):
-        from rlvstab.analysis.effectiveness import c_n_alpha_history, effectiveness_history
+        from rlvstab.analysis.effectiveness import (
+            c_n_alpha_history,
+            effectiveness_history,
+        )
         self.result = result
         cols = trajectory_columns(result.trajectory)
         h = effectiveness_history(cols, vehicle, c_n_alpha_history(cols, vehicle))
         self.t_s, self.mu_alpha_prime = h.t_s, h.mu_alpha_prime
 
 
-def iterate(vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8, sigma_d: float = 0.2,
-            tol: float = 0.02, max_iter: int = 5, gm_min_db: float = 6.0,
-            pm_min_deg: float = 30.0, verify_points: int = 0,
-            progress: Callable[[int, Any], None] | None = None, *, store=None,
-            disk: Any = "env") -> GainsAnalysis:
+def iterate(vehicle: Vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8,
+            sigma_d: float = 0.2, tol: float = 0.02, max_iter: int = 5,
+            gm_min_db: float = 6.0, pm_min_deg: float = 30.0, verify_points: int = 0,
+            progress: Callable[[int, Any], None] | None = None, *,
+            store: Store | None = None, disk: Disk = "env") -> GainsAnalysis:
     """Design -> closed-loop simulation -> redesign (Sec. IV.A) from the perfect-attitude
     schedule, with :func:`rlvstab.analysis.gains.iterate_schedule`.
 
@@ -140,8 +153,9 @@ def iterate(vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8, sigma_d: 
     return ga
 
 
-def gains_report_data(vehicle, mission_result=None, wn_radps: float = 4.0, zeta: float = 0.8,
-                      mission: str = "drl", *, store=None) -> dict:
+def gains_report_data(vehicle: Vehicle, mission_result: MissionResult | None = None,
+                      wn_radps: float = 4.0, zeta: float = 0.8, mission: str = "drl", *,
+                      store: Store | None = None) -> dict:
     """The report's ``gains`` mapping (:meth:`GainsAnalysis.to_dict`).
 
     Parameters

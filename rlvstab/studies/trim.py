@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,8 +18,16 @@ from rlvstab.analysis.gain_study import trajectory_columns
 from rlvstab.analysis.trim_study import q_alpha_sweep_data, run_trim, trajectory_times
 from rlvstab.errors import ConfigError
 
-__all__ = ["default_winds_mps", "TrimCase", "TrimStudy", "trim_at_times", "trim_study", "trim_report_data",
-           "wind_sweep_report_data"]
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from numpy.typing import ArrayLike
+
+    from rlvstab.config.schema import Vehicle
+    from rlvstab.missions.results import MissionResult
+
+__all__ = ["default_winds_mps", "TrimCase", "TrimStudy", "trim_at_times", "trim_study",
+           "trim_report_data", "wind_sweep_report_data"]
 
 
 def default_winds_mps() -> np.ndarray:
@@ -60,7 +68,8 @@ class TrimStudy:
         return {"cases": [c.to_dict() for c in self.cases]}
 
 
-def trim_at_times(vehicle, columns, events, times, wind_mps) -> list:
+def trim_at_times(vehicle: Vehicle, columns: dict, events: dict,
+                  times: Sequence[tuple[str, float | None]], wind_mps: ArrayLike) -> list:
     """``[(label, TrimAnalysis or ConfigError)]``: :func:`run_trim` with corners at each
     ``(label, t_s)`` of ``times`` (``t_s`` None: skipped; an impossible trim: its error)."""
     out = []
@@ -75,7 +84,9 @@ def trim_at_times(vehicle, columns, events, times, wind_mps) -> list:
     return out
 
 
-def trim_study(vehicle, mission_result, times_s=None, wind_mps=None) -> TrimStudy:
+def trim_study(vehicle: Vehicle, mission_result: MissionResult,
+               times_s: Sequence[float] | None = None,
+               wind_mps: ArrayLike | None = None) -> TrimStudy:
     """Trim with corners at the re-ignition and the maximum recovery Q-alpha found on the
     trajectory (or at ``times_s``); a time where trim is impossible (Q ~ 0) is skipped."""
     tr = mission_result.trajectory
@@ -93,12 +104,15 @@ def trim_study(vehicle, mission_result, times_s=None, wind_mps=None) -> TrimStud
     return TrimStudy(cases)
 
 
-def trim_report_data(vehicle, mission_result, times_s=None, wind_mps=None) -> dict:
+def trim_report_data(vehicle: Vehicle, mission_result: MissionResult,
+                     times_s: Sequence[float] | None = None,
+                     wind_mps: ArrayLike | None = None) -> dict:
     """The report's ``trim`` mapping: :meth:`TrimStudy.to_dict` of :func:`trim_study`."""
     return trim_study(vehicle, mission_result, times_s, wind_mps).to_dict()
 
 
-def wind_sweep_report_data(vehicle, mission_result, wind_mps=None) -> dict:
+def wind_sweep_report_data(vehicle: Vehicle, mission_result: MissionResult,
+                           wind_mps: ArrayLike | None = None) -> dict:
     """The report's ``wind_sweep`` mapping (Fig. 14) on a mission result."""
     tr = mission_result.trajectory
     cols = trajectory_columns(tr)

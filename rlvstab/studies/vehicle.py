@@ -4,6 +4,10 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from rlvstab.config.schema import Vehicle
 
 __all__ = ["MECO_PROPELLANT_FRACTION", "summary"]
 
@@ -11,7 +15,7 @@ __all__ = ["MECO_PROPELLANT_FRACTION", "summary"]
 MECO_PROPELLANT_FRACTION = 0.097
 
 
-def summary(vehicle, meco_fraction: float = MECO_PROPELLANT_FRACTION) -> dict:
+def summary(vehicle: Vehicle, meco_fraction: float = MECO_PROPELLANT_FRACTION) -> dict:
     """Mass-property and actuator summary of a vehicle (plain dict, SI units).
 
     Parameters

@@ -204,6 +204,7 @@ def montecarlo_block(ctx, runs=1000, out_dir=None) -> Block:
     """
     import os
     from pathlib import Path
+
     from rlvstab.campaign import Campaign, run_campaign
     out = Path(out_dir or os.environ.get("RLVSTAB_VALIDATION_MC", "reports/validation-montecarlo"))
     camp = Campaign(mission="drl", attitude="perfect", wind="severe", runs=runs, seed=1)
@@ -219,7 +220,8 @@ def montecarlo_block(ctx, runs=1000, out_dir=None) -> Block:
         ("landing success, % (95 % CI)", mp["landed"],
          f"{100 * s['landed_fraction']:.1f} ({100 * ci.get('low', float('nan')):.1f}-"
          f"{100 * ci.get('high', float('nan')):.1f})"),
-        ("touchdown position 3-sigma, m", f"~{mp['touchdown_rxy_3sigma_m']:g}", _f(s["touchdown_rxy_3sigma_m"], "{:.3f}")),
+        ("touchdown position 3-sigma, m", f"~{mp['touchdown_rxy_3sigma_m']:g}",
+         _f(s["touchdown_rxy_3sigma_m"], "{:.3f}")),
         ("touchdown position mean (x, y), m", "-",
          ", ".join(f"{v:.3f}" for v in pos.get("mean_m", [])) or "-"),
         (f"runs above {mp['speed_threshold_mps']:g} m/s touchdown speed, %",

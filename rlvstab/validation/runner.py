@@ -7,10 +7,16 @@ from collections.abc import Callable, Iterable
 
 from rlvstab.validation.context import ValidationContext
 from rlvstab.validation.control_blocks import control_block, trim_block
-from rlvstab.validation.mission_blocks import (baseline_block, closed_loop_wind_block,
-                                               launch_block, montecarlo_block,
-                                               rtls_scan_block, table4_block,
-                                               terminal_block, wind_block)
+from rlvstab.validation.mission_blocks import (
+    baseline_block,
+    closed_loop_wind_block,
+    launch_block,
+    montecarlo_block,
+    rtls_scan_block,
+    table4_block,
+    terminal_block,
+    wind_block,
+)
 from rlvstab.validation.model import Block
 
 __all__ = ["BLOCKS", "run_blocks"]
