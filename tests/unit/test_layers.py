@@ -124,3 +124,34 @@ def test_the_allow_list_holds_only_live_violations():
 ])
 def test_rank_of_known_modules(src, expected):
     assert _rank(src) == expected
+
+
+def _empty_container(node) -> bool:
+    """``{}``, ``[]``, ``dict()``, ``list()``, ``set()``: the start of a module-level memo."""
+    if isinstance(node, (ast.Dict, ast.List, ast.Set)):
+        return not (getattr(node, "keys", None) or getattr(node, "elts", None))
+    return (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+            and node.func.id in ("dict", "list", "set", "OrderedDict", "defaultdict")
+            and not node.args and not node.keywords)
+
+
+def test_no_module_level_caches():
+    """State is explicit (issue 11, build item 4): a memo is a Store passed in, never a
+    module-level container filled at run time (``_CACHE = {}``) nor a cached function of
+    arguments.  A zero-argument ``lru_cache`` (constant package data loaded once: the
+    atmosphere and aero tables, the gravity model) cannot depend on what ran first."""
+    found = []
+    for path in _sources():
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        for node in tree.body:
+            value = node.value if isinstance(node, (ast.Assign, ast.AnnAssign)) else None
+            if value is not None and _empty_container(value):
+                found.append(f"{_module_name(path)}:{node.lineno}")
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and (
+                    node.args.args or node.args.kwonlyargs or node.args.vararg):
+                for dec in node.decorator_list:
+                    target = dec.func if isinstance(dec, ast.Call) else dec
+                    name = getattr(target, "attr", getattr(target, "id", ""))
+                    if name in ("lru_cache", "cache"):
+                        found.append(f"{_module_name(path)}:{node.lineno} @{name}")
+    assert not found, f"module-level caches: {found}"
