@@ -103,6 +103,11 @@ VEHICLE_SPEC: Mapping[str, list[Field]] = MappingProxyType({
 RATIO_TOLERANCE = 0.01
 
 
+#: Reader of each optional section (:data:`OPTIONAL_SECTIONS`): ``(table, source) -> dict``
+#: of its validated content in SI.
+_OPTION_READERS = MappingProxyType({"control_allocation": read_allocation_section})
+
+
 def default_vehicle_path() -> Path:
     """Path of the embedded reference vehicle ``rlvstab/data/vehicle/default.toml``."""
     return Path(str(resources.files("rlvstab") / "data" / "vehicle" / "default.toml"))
@@ -243,7 +248,7 @@ def load_vehicle(path=None) -> Vehicle:
     for key, val in doc.items():
         if isinstance(val, dict):
             if key in OPTIONAL_SECTIONS:
-                options[key] = MappingProxyType(read_allocation_section(val, source))
+                options[key] = MappingProxyType(_OPTION_READERS[key](val, source))
             elif key not in VEHICLE_SPEC:
                 raise ConfigError(f"unknown section [{key}]; allowed: "
                                   f"{', '.join(allowed_sections)}", source=source, key=key)

@@ -170,6 +170,7 @@ def load_ascent_profile(path: Path) -> AscentProfile:
         Missing file or column, non-finite values, non-increasing time, negative thrust.
     """
     src = str(path)
+    need = ["t_s", "theta_deg", "psi_deg", "thrust_n"]
     try:
         with open(path, encoding="utf-8") as fh:
             header = fh.readline().strip().split(",")
@@ -177,25 +178,27 @@ def load_ascent_profile(path: Path) -> AscentProfile:
                     and not line.startswith("#")]
     except FileNotFoundError:
         raise ConfigError("ascent profile file not found", source=src) from None
-    need = ["t_s", "theta_deg", "psi_deg", "thrust_n"]
     if [h.strip() for h in header] != need:
-        raise ConfigError(f"columns must be {', '.join(need)}; found {', '.join(header)}",
-                          source=src)
+        raise bad_value(src, "header", f"columns {', '.join(header)}", ", ".join(need),
+                        header)
     try:
         arr = np.array([[float(c) for c in r] for r in rows], dtype=float)
     except ValueError as exc:
-        raise ConfigError(f"non-numeric value ({exc})", source=src) from None
+        raise bad_value(src, None, f"non-numeric value ({exc})", "numbers") from None
     if arr.ndim != 2 or arr.shape[1] != 4 or arr.shape[0] < 2:
-        raise ConfigError("needs at least two complete rows of 4 values", source=src)
+        raise bad_value(src, None, f"{len(rows)} rows, not all of 4 values",
+                        "at least two complete rows of 4 values")
     if not np.all(np.isfinite(arr)):
-        row = int(np.argwhere(~np.isfinite(arr))[0, 0]) + 2
-        raise ConfigError(f"non-finite value at line {row}", source=src)
+        i, j = (int(x) for x in np.argwhere(~np.isfinite(arr))[0])
+        raise bad_value(src, need[j], f"value {arr[i, j]!r} in data row {i + 1} is not "
+                        "finite", "finite numbers", float(arr[i, j]))
     if np.any(np.diff(arr[:, 0]) <= 0):
-        row = int(np.argmax(np.diff(arr[:, 0]) <= 0)) + 3
-        raise ConfigError(f"t_s must increase strictly (line {row})", source=src)
+        i = int(np.argmax(np.diff(arr[:, 0]) <= 0)) + 1
+        raise bad_value(src, "t_s", f"value {arr[i, 0]:g} in data row {i + 1} does not "
+                        "increase", "strictly increasing times", float(arr[i, 0]))
     if np.any(arr[:, 3] < 0):
-        raise ConfigError("thrust_n must be >= 0", source=src, key="thrust_n",
-                          value=float(arr[:, 3].min()))
+        raise bad_value(src, "thrust_n", f"value {arr[:, 3].min():g} is negative", ">= 0 N",
+                        float(arr[:, 3].min()))
     return AscentProfile(arr[:, 0], np.radians(arr[:, 1]), np.radians(arr[:, 2]), arr[:, 3],
                          source=src)
 

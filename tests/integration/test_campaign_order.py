@@ -45,3 +45,14 @@ def test_a_dispersed_vehicle_does_not_carry_the_nominal_identity():
     # nothing the vehicle carries changes: the nominal itself
     assert apply_dispersions(nominal, {}) is nominal
     assert apply_dispersions(nominal, {"mu_f_scale": 1.1}) is nominal
+
+
+def test_a_closed_loop_campaign_takes_its_schedule_from_the_caller():
+    from rlvstab.errors import ConfigError
+    closed = Campaign(attitude="closed-loop", runs=1)
+    with pytest.raises(ConfigError, match="attitude: a closed-loop campaign needs the nominal "
+                                          "gain schedule"):
+        MissionRun.prepare(closed)
+    with pytest.raises(ConfigError, match=r"dispersions\.mu_f_scale\.sigma: .*allowed: "
+                                          "sigma = 0"):
+        MissionRun.prepare(closed.replace(dispersions=(Dispersion("mu_f_scale", 1.0, 0.1),)))

@@ -15,7 +15,7 @@ import pytest
 
 from rlvstab.cli import main
 from rlvstab.errors import ConfigError
-from rlvstab.missions.config import MISSION_SPEC, load_mission
+from rlvstab.missions.config import MISSION_SPEC, load_ascent_profile, load_mission
 
 
 def _mission_file(tmp_path, **edits) -> str:
@@ -83,3 +83,17 @@ def test_cli_prints_one_line_and_exits_2(tmp_path, capsys, old, new, key):
     rc = main(["simulate", "--mission", _mission_file(tmp_path, **{old: new})])
     err = capsys.readouterr().err
     assert rc == 2 and key in err and err.strip().count("\n") == 0, err
+
+
+@pytest.mark.parametrize("row, key", [("200.0,91.0,0.0,-5.0", "thrust_n"),
+                                      ("0.0,91.0,0.0,900000.0", "t_s"),
+                                      ("200.0,nan,0.0,900000.0", "theta_deg")])
+def test_bad_ascent_table_names_file_column_and_allowed(tmp_path, row, key):
+    src = load_mission("drl").ascent.source
+    lines = Path(src).read_text().splitlines()
+    bad = tmp_path / "ascent.csv"
+    bad.write_text("\n".join(lines + [row]) + "\n")
+    with pytest.raises(ConfigError) as err:
+        load_ascent_profile(bad)
+    msg = str(err.value)
+    assert msg.startswith(f"{bad}: {key}: ") and "; allowed: " in msg and "\n" not in msg
