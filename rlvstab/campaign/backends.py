@@ -163,12 +163,17 @@ class DaskBackend:
                                   "as tcp://host:8786", source="--scheduler",
                                   value=scheduler) from None
             self.own = True
+        self._fn = self._fn_future = None  # the run function, scattered once
         threads = sum(self.client.nthreads().values()) or 1
         self.workers = threads
         self.window = max(4, 2 * threads)
 
-    def submit(self, *args):
-        return self.client.submit(execute_run, *args, pure=False)
+    def submit(self, fn, *args):
+        """Submit one run; the run function goes to the workers once (scattered)."""
+        if self._fn is not fn:
+            self._fn, self._fn_future = fn, self.client.scatter(fn, broadcast=True,
+                                                                hash=False)
+        return self.client.submit(execute_run, self._fn_future, *args, pure=False)
 
     def cancel_pending(self, inflight: dict) -> None:
         """Cancel every unfinished run on the cluster; keep the finished ones."""
