@@ -75,7 +75,9 @@ from rlvstab.frames.rotations import (
 )
 from rlvstab.frames.wind import (
     C_v_b,
+    wind_basis_ecef,
     wind_ecef,
+    wind_ecef_scalar,
 )
 
 __all__ = [
@@ -87,5 +89,6 @@ __all__ = [
     "euler_from_C_b_l", "quat_b_i_from_pad_euler", "pad_euler_from_quat", "rot1", "rot2",
     "rot3", "skew", "quat_to_dcm", "quat_to_dcm_scalar", "dcm_to_quat", "quat_multiply",
     "quat_conjugate", "quat_normalise", "quat_derivative", "quat_derivative_scalar",
-    "quat_rotate_i_to_b_scalar", "quat_rotate_b_to_i_scalar", "C_v_b", "wind_ecef"
+    "quat_rotate_i_to_b_scalar", "quat_rotate_b_to_i_scalar", "C_v_b", "wind_basis_ecef",
+    "wind_ecef", "wind_ecef_scalar"
 ]

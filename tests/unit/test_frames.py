@@ -244,6 +244,12 @@ def test_wind_eq6_from_west_blows_east():
     np.testing.assert_allclose(ned @ w_e, [0.0, 6.0, 0.0], atol=1e-14)
     w_e = f.wind_ecef(np.array([3.0, -1.0]), np.array([0.0, 2.0]), Cle.T, chi)
     np.testing.assert_allclose(w_e @ ned.T, [[3.0, 0, 0], [-1.0, 2.0, 0]], atol=1e-14)
+    # one expression: the array form, the scalar form and the basis agree bit for bit
+    basis = f.wind_basis_ecef(Cle.T, chi)
+    for k, (wn, we) in enumerate([(3.0, 0.0), (-1.0, 2.0)]):
+        assert tuple(w_e[k]) == f.wind_ecef_scalar(wn, we, basis)
+    np.testing.assert_allclose(ned @ np.array(basis).T, [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]],
+                               atol=1e-15)
 
 
 def test_euler_vectorised_matches_scalar():
