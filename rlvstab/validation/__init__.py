@@ -17,22 +17,9 @@ summary of a mission beside Table 4).
 
 from rlvstab.validation import paper
 from rlvstab.validation.context import ValidationContext
-from rlvstab.validation.control_blocks import control_block, trim_block
 from rlvstab.validation.markdown import merge_blocks, render_markdown
-from rlvstab.validation.mission_blocks import (
-                                               baseline_block,
-                                               closed_loop_wind_block,
-                                               launch_block,
-                                               montecarlo_block,
-                                               rtls_scan_block,
-                                               table4_block,
-                                               terminal_block,
-                                               wind_block,
-)
 from rlvstab.validation.model import Block
 from rlvstab.validation.runner import BLOCKS, run_blocks
 
-__all__ = ["paper", "Block", "ValidationContext", "launch_block", "table4_block",
-           "baseline_block", "wind_block", "rtls_scan_block", "closed_loop_wind_block",
-           "terminal_block", "montecarlo_block", "control_block", "trim_block", "BLOCKS",
-           "render_markdown", "merge_blocks", "run_blocks"]
+__all__ = ["paper", "Block", "ValidationContext", "BLOCKS", "render_markdown", "merge_blocks",
+           "run_blocks"]
