@@ -18,11 +18,10 @@ import math
 import numpy as np
 
 from rlvstab.errors import ConfigError
+from rlvstab.units import DEG
 
-__all__ = ["DEG", "check_limits", "aero_callables", "trajectory_times", "run_trim",
+__all__ = ["check_limits", "aero_callables", "trajectory_times", "run_trim",
            "key_point_marks", "trim_plot_cases", "q_alpha_sweep_data"]
-
-DEG = math.pi / 180.0
 
 
 def check_limits(vehicle, fin_max_deg: float, tvc_max_deg: float, split_tvc_deg: float):
