@@ -21,10 +21,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rlvstab.errors import ConfigError
+
+if TYPE_CHECKING:
+    from rlvstab.config.schema import Vehicle
+    from rlvstab.missions.results import MissionResult
+    from rlvstab.sim.trajectory import Trajectory
 
 __all__ = ["CSV_COLUMNS", "REENTRY_Q_PA", "FLAG_MERGE_GAP_S", "GainsAnalysis", "analyse",
            "flag_regions", "key_times", "allocation_modes", "trajectory_columns"]
@@ -40,7 +46,7 @@ CSV_COLUMNS = ("t_s", "q_pa", "mach", "alpha_eff_deg", "thrust_n", "mass_kg", "x
 REENTRY_Q_PA = 1.0e3
 
 
-def trajectory_columns(tr) -> dict:
+def trajectory_columns(tr: Trajectory) -> dict:
     """Trajectory columns with ``t_s``, without repeated times (the touchdown row may repeat
     the last time)."""
     t = np.asarray(tr.time_s, float)
@@ -231,8 +237,8 @@ def allocation_modes(vehicle, columns, history, events, mission_meco, mission_se
                          cfg)
 
 
-def analyse(vehicle, result, wn: float = 4.0, zeta: float = 0.8, sigma_d: float = 0.2,
-            gm_min_db: float = 6.0, pm_min_deg: float = 30.0, verify_points: int = 0,
+def analyse(vehicle: Vehicle, result: MissionResult, wn: float = 4.0, zeta: float = 0.8,
+            sigma_d: float = 0.2, gm_min_db: float = 6.0, pm_min_deg: float = 30.0, verify_points: int = 0,
             trajectory: str = "") -> GainsAnalysis:
     """Effectiveness, schedule, linear analysis, modes and key times on one mission result.
 

@@ -14,11 +14,18 @@ at ``t`` (Eq. 19) at the wind-perturbed angle of Eq. (57); ``x_CP`` is the simul
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rlvstab.errors import ConfigError
 from rlvstab.units import DEG
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from rlvstab.analysis.trim import TrimAnalysis
+    from rlvstab.config.schema import Vehicle
 
 __all__ = ["check_limits", "aero_callables", "trajectory_times", "run_trim",
            "key_point_marks", "trim_plot_cases", "q_alpha_sweep_data"]
@@ -57,7 +64,7 @@ def aero_callables(vehicle, cond):
     return table.c_n
 
 
-def trajectory_times(columns, events) -> dict:
+def trajectory_times(columns: dict, events: dict) -> dict:
     """Re-ignition and max recovery Q-alpha times (:func:`default_trim_times`)."""
     from rlvstab.analysis.effectiveness import q_alpha
     from rlvstab.analysis.trim import default_trim_times
@@ -66,8 +73,9 @@ def trajectory_times(columns, events) -> dict:
     return default_trim_times(columns["t_s"], qa, columns["thrust_n"], events)
 
 
-def run_trim(vehicle, columns, events, t_s, wind_mps, fin_max_deg=30.0, tvc_max_deg=15.0,
-             split_tvc_deg=10.0, corners=False):
+def run_trim(vehicle: Vehicle, columns: dict, events: dict, t_s: float, wind_mps: ArrayLike,
+             fin_max_deg: float = 30.0, tvc_max_deg: float = 15.0,
+             split_tvc_deg: float = 10.0, corners: bool = False) -> tuple[TrimAnalysis, Any]:
     """Condition at ``t_s`` and :func:`~rlvstab.analysis.trim.analyse_trim` on it.
 
     Returns
