@@ -238,8 +238,8 @@ def allocation_modes(vehicle, columns, history, events, mission_meco, mission_se
 
 
 def analyse(vehicle: Vehicle, result: MissionResult, wn: float = 4.0, zeta: float = 0.8,
-            sigma_d: float = 0.2, gm_min_db: float = 6.0, pm_min_deg: float = 30.0, verify_points: int = 0,
-            trajectory: str = "") -> GainsAnalysis:
+            sigma_d: float = 0.2, gm_min_db: float = 6.0, pm_min_deg: float = 30.0,
+            verify_points: int = 0, trajectory: str = "") -> GainsAnalysis:
     """Effectiveness, schedule, linear analysis, modes and key times on one mission result.
 
     Parameters
