@@ -14,20 +14,20 @@ The aerodynamic force is Eqs. (10)-(15) with the total-angle-of-attack formulati
 (Eq. 14): drag along ``-v_air`` and lift in the plane of ``x_b`` and ``v_air``, i.e.
 ``F = -Q S_ref (C_A x_b + C_N n)`` with ``n`` the unit crossflow direction.
 
-Everything here works on plain Python floats: one right-hand side costs ~10 us.
+Everything here works on plain Python floats: one right-hand side costs ~10 us.  The
+integrator is :func:`rlvstab.sim.engine.rk4_step` (the one RK4).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+from rlvstab.environment.gravity import j2_acceleration_ecef
 from rlvstab.units import G0_MPS2
 
-__all__ = ["Environment", "aero_acceleration", "altitude_fast", "rhs", "rk4_step"]
-
-#: Earth rotation rate, rad/s (WGS-84).
-OMEGA_E = 7.292115e-5
-
+__all__ = ["Environment", "TranslationalDynamics", "TranslationalInput", "aero_acceleration",
+           "altitude_fast"]
 
 class Environment:
     """Everything the right-hand side needs besides the state and the held inputs.
@@ -131,111 +131,78 @@ def aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, mass_kg,
     return ax, ay, az
 
 
-def rhs(t, x, y, z, vx, vy, vz, mprop, thrust, xbx, xby, xbz, wx, wy, wz, grx, gry, grz,
-        m_struct, aero_coefficients, env):
-    """Right-hand side of the perfect-attitude equations (see module docstring).
+class TranslationalInput(NamedTuple):
+    """Inputs held over a step (zero-order hold) of the perfect-attitude equations.
 
-    Parameters
+    Attributes
     ----------
-    t : float
-        Time, s (unused: the system is autonomous in ECEF; kept for the integrator API).
-    x, y, z, vx, vy, vz : float
-        ECEF position (m) and Earth-relative velocity (m/s).
-    mprop : float
-        Propellant mass, kg.
-    thrust, xbx, xby, xbz : float
-        Held thrust magnitude (N) and body x axis in ECEF (unit vector).
-    wx, wy, wz : float
-        Held wind (air-mass velocity) in ECEF, m/s (Eq. 6).
-    grx, gry, grz : float
-        Held gravity residual (full field minus J2), m/s^2.
-    m_struct : float
+    thrust_n : float
+        Thrust magnitude, N.
+    x_b_e : tuple of float
+        Body x axis (thrust direction, TVC centred) in ECEF, unit vector.
+    wind_e : tuple of float
+        Wind (air-mass velocity) in ECEF, m/s (Eq. 6).
+    g_res_e : tuple of float
+        Gravity residual (full field minus J2), m/s^2.
+    m_struct_kg : float
         Dry plus attached payload mass, kg (Eq. 37).
     aero_coefficients : callable
         ``(alpha_eff_rad, mach) -> (cd, cl, xcp_m)`` of the active configuration.
-    env : Environment
-        Constants and models.
-
-    Returns
-    -------
-    tuple of float
-        ``(dx, dy, dz, dvx, dvy, dvz, dmprop)``.
     """
-    # --- gravity: J2 analytic (Eq. 5 truncated) + held high-order residual
-    r2 = x * x + y * y + z * z
-    r = math.sqrt(r2)
-    mu_r3 = env.gm / (r2 * r)
-    k = 1.5 * env.j2 * env.radius_m * env.radius_m / r2
-    zr2 = z * z / r2
-    fxy = mu_r3 * (1.0 + k * (1.0 - 5.0 * zr2))
-    fz = mu_r3 * (1.0 + k * (3.0 - 5.0 * zr2))
-    ax = -fxy * x + grx
-    ay = -fxy * y + gry
-    az = -fz * z + grz
-    m = mprop + m_struct
-    # --- rotating frame terms
-    w = env.omega
-    if w != 0.0:
-        ax += 2.0 * w * vy + w * w * x
-        ay += -2.0 * w * vx + w * w * y
-    # --- thrust along the body axis (perfect attitude, TVC centred)
-    if thrust != 0.0:
-        tm = thrust / m
-        ax += tm * xbx
-        ay += tm * xby
-        az += tm * xbz
-    # --- aerodynamics, Eqs. (10)-(15)
-    if env.aero_on:
-        fx, fy, fz = aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, m,
-                                       aero_coefficients, env)
-        ax += fx
-        ay += fy
-        az += fz
-    return vx, vy, vz, ax, ay, az, -thrust * env.inv_isp_g0
+
+    thrust_n: float
+    x_b_e: tuple
+    wind_e: tuple
+    g_res_e: tuple
+    m_struct_kg: float
+    aero_coefficients: object
 
 
-def rk4_step(t, s, dt, thrust, xb, wind, g_res, m_struct, aero_coefficients, env):
-    """One classical Runge-Kutta step with zero-order-held inputs.
+class TranslationalDynamics:
+    """Right-hand side of the perfect-attitude equations (module docstring), engine form.
+
+    ``derivatives(t, x, u)`` with ``x = (x, y, z, vx, vy, vz, m_prop)`` (ECEF position,
+    Earth-relative velocity, propellant mass) and ``u`` a :class:`TranslationalInput`;
+    integrated by :func:`rlvstab.sim.engine.rk4_step` like every other system.
 
     Parameters
     ----------
-    t : float
-        Time at the start of the step, s.
-    s : tuple of float
-        State ``(x, y, z, vx, vy, vz, mprop)``.
-    dt : float
-        Step, s.
-    thrust, xb, wind, g_res, m_struct, aero_coefficients, env
-        Held inputs, see :func:`rhs`.
-
-    Returns
-    -------
-    tuple of float
-        State at ``t + dt``.  The propellant mass is floored at zero (a depleted tank
-        gives no thrust; the caller reports it).
+    env : Environment
+        Constants and models.
     """
-    xbx, xby, xbz = xb
-    wx, wy, wz = wind
-    gx, gy, gz = g_res
-    x, y, z, vx, vy, vz, mp = s
-    k1 = rhs(t, x, y, z, vx, vy, vz, mp, thrust, xbx, xby, xbz, wx, wy, wz, gx, gy, gz,
-             m_struct, aero_coefficients, env)
-    h = 0.5 * dt
-    k2 = rhs(t + h, x + h * k1[0], y + h * k1[1], z + h * k1[2], vx + h * k1[3],
-             vy + h * k1[4], vz + h * k1[5], mp + h * k1[6], thrust, xbx, xby, xbz, wx, wy,
-             wz, gx, gy, gz, m_struct, aero_coefficients, env)
-    k3 = rhs(t + h, x + h * k2[0], y + h * k2[1], z + h * k2[2], vx + h * k2[3],
-             vy + h * k2[4], vz + h * k2[5], mp + h * k2[6], thrust, xbx, xby, xbz, wx, wy,
-             wz, gx, gy, gz, m_struct, aero_coefficients, env)
-    k4 = rhs(t + dt, x + dt * k3[0], y + dt * k3[1], z + dt * k3[2], vx + dt * k3[3],
-             vy + dt * k3[4], vz + dt * k3[5], mp + dt * k3[6], thrust, xbx, xby, xbz, wx,
-             wy, wz, gx, gy, gz, m_struct, aero_coefficients, env)
-    d6 = dt / 6.0
-    mp1 = mp + d6 * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6])
-    return (x + d6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-            y + d6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            z + d6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
-            vx + d6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
-            vy + d6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
-            vz + d6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
-            mp1 if mp1 > 0.0 else 0.0)
+
+    __slots__ = ("env",)
+
+    def __init__(self, env: Environment):
+        self.env = env
+
+    def derivatives(self, t, s, u):
+        """``(dx, dy, dz, dvx, dvy, dvz, dm_prop)``; ``t`` unused (autonomous in ECEF)."""
+        env = self.env
+        x, y, z, vx, vy, vz, mprop = s
+        thrust, (xbx, xby, xbz), (wx, wy, wz), (grx, gry, grz), m_struct, coeffs = u
+        # gravity: J2 analytic (Eq. 5 truncated) + held high-order residual
+        gx, gy, gz = j2_acceleration_ecef(x, y, z, env.gm, env.radius_m, env.j2)
+        ax = gx + grx
+        ay = gy + gry
+        az = gz + grz
+        m = mprop + m_struct
+        # rotating frame terms
+        w = env.omega
+        if w != 0.0:
+            ax += 2.0 * w * vy + w * w * x
+            ay += -2.0 * w * vx + w * w * y
+        # thrust along the body axis (perfect attitude, TVC centred)
+        if thrust != 0.0:
+            tm = thrust / m
+            ax += tm * xbx
+            ay += tm * xby
+            az += tm * xbz
+        # aerodynamics, Eqs. (10)-(15)
+        if env.aero_on:
+            fx, fy, fz = aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, m,
+                                           coeffs, env)
+            ax += fx
+            ay += fy
+            az += fz
+        return vx, vy, vz, ax, ay, az, -thrust * env.inv_isp_g0

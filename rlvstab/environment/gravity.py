@@ -64,16 +64,22 @@ def _egm2008_model():
     return brahe.GravityModel.from_model_type(brahe.GravityModelType.EGM2008_120)
 
 
-def j2_acceleration_ecef(x: float, y: float, z: float) -> tuple[float, float, float]:
-    """J2 gravitational acceleration at an ECEF position, plain floats.
+def j2_acceleration_ecef(x: float, y: float, z: float, gm_m3ps2: float = GM_EGM2008_M3PS2,
+                         radius_m: float = R_EGM2008_M, j2: float = J2_EGM2008
+                         ) -> tuple[float, float, float]:
+    """J2 gravitational acceleration at an ECEF position, plain floats: the one owner.
 
     ``g = -GM r/r^3 - (3/2) J2 GM R^2 / r^5 [x (1 - 5 z^2/r^2), y (1 - 5 z^2/r^2),
-    z (3 - 5 z^2/r^2)]`` (Eq. 5 truncated at degree 2, order 0).
+    z (3 - 5 z^2/r^2)]`` (Eq. 5 truncated at degree 2, order 0).  Every flight loop calls
+    this (the EGM2008 residual is added to it, held over a step).
 
     Parameters
     ----------
     x, y, z : float
         ECEF position, m.
+    gm_m3ps2, radius_m, j2 : float, optional
+        Gravitational parameter, reference radius and un-normalised J2 (default EGM2008's;
+        ``j2 = 0`` gives the point-mass field).
 
     Returns
     -------
@@ -81,13 +87,11 @@ def j2_acceleration_ecef(x: float, y: float, z: float) -> tuple[float, float, fl
         ``(gx, gy, gz)`` in ECEF, m/s^2.  About 0.5 us a call.
     """
     r2 = x * x + y * y + z * z
-    inv_r2 = 1.0 / r2
-    inv_r = math.sqrt(inv_r2)
-    inv_r3 = inv_r * inv_r2
-    zz = 5.0 * z * z * inv_r2
-    k = _K_J2 * inv_r3 * inv_r2
-    c = -GM_EGM2008_M3PS2 * inv_r3 - k * (1.0 - zz)
-    return c * x, c * y, (-GM_EGM2008_M3PS2 * inv_r3 - k * (3.0 - zz)) * z
+    mu_r3 = gm_m3ps2 / (r2 * math.sqrt(r2))
+    k = 1.5 * j2 * radius_m * radius_m / r2
+    zr2 = z * z / r2
+    fxy = mu_r3 * (1.0 + k * (1.0 - 5.0 * zr2))
+    return -fxy * x, -fxy * y, -mu_r3 * (1.0 + k * (3.0 - 5.0 * zr2)) * z
 
 
 def _as_positions(r_ecef_m) -> tuple[np.ndarray, bool]:

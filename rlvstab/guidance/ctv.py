@@ -20,7 +20,8 @@ import numpy as np
 
 from rlvstab.errors import ConfigError
 
-__all__ = ["ctv_acceleration", "ctv_acceleration_xyz", "thrust_direction_angles"]
+__all__ = ["ctv_acceleration", "ctv_acceleration_from_zem_zev", "ctv_acceleration_xyz",
+           "thrust_direction_angles"]
 
 
 def ctv_acceleration(r, v, g, t_go, r_f=0.0, v_f=0.0, k_r=6.0, k_v=-2.0):
@@ -58,21 +59,47 @@ def ctv_acceleration(r, v, g, t_go, r_f=0.0, v_f=0.0, k_r=6.0, k_v=-2.0):
     return k_r * zem / (tg * tg) + k_v * zev / tg
 
 
-def ctv_acceleration_xyz(rx, ry, rz, vx, vy, vz, gx, gy, gz, t_go, k_r=6.0, k_v=-2.0):
-    """Scalar fast path of :func:`ctv_acceleration` for ``r_f = v_f = 0``.
+def ctv_acceleration_from_zem_zev(zem, zev, t_go, k_r=6.0, k_v=-2.0):
+    """Eq. (47) (per unit mass): ``a = k_r ZEM / t_go^2 + k_v ZEV / t_go``, plain floats.
+
+    The one owner of Eq. (47) on the hot path: the ZEM/ZEV may come from Eqs. (48)-(49)
+    (:func:`ctv_acceleration_xyz`) or from a propagated zero-effort trajectory (the
+    drag-aware law of :mod:`rlvstab.missions.flight`).
+
+    Parameters
+    ----------
+    zem, zev : sequence of 3 float
+        Zero-effort miss (m) and zero-effort velocity error (m/s).
+    t_go : float
+        Time to go, s (positive).
+    k_r, k_v : float
+        Guidance gains.
 
     Returns
     -------
     tuple of float
         Commanded acceleration (ax, ay, az), m/s^2.
     """
-    a_r = -k_r / (t_go * t_go)
-    a_v = -k_v / t_go
+    t2 = t_go * t_go
+    return (k_r * zem[0] / t2 + k_v * zev[0] / t_go,
+            k_r * zem[1] / t2 + k_v * zev[1] / t_go,
+            k_r * zem[2] / t2 + k_v * zev[2] / t_go)
+
+
+def ctv_acceleration_xyz(rx, ry, rz, vx, vy, vz, gx, gy, gz, t_go, k_r=6.0, k_v=-2.0):
+    """Scalar fast path of :func:`ctv_acceleration` for ``r_f = v_f = 0``.
+
+    ZEM and ZEV of Eqs. (48)-(49), then :func:`ctv_acceleration_from_zem_zev` (Eq. 47).
+
+    Returns
+    -------
+    tuple of float
+        Commanded acceleration (ax, ay, az), m/s^2.
+    """
     h = 0.5 * t_go * t_go
-    ax = a_r * (rx + t_go * vx + h * gx) + a_v * (vx + t_go * gx)
-    ay = a_r * (ry + t_go * vy + h * gy) + a_v * (vy + t_go * gy)
-    az = a_r * (rz + t_go * vz + h * gz) + a_v * (vz + t_go * gz)
-    return ax, ay, az
+    zem = (-(rx + t_go * vx + h * gx), -(ry + t_go * vy + h * gy), -(rz + t_go * vz + h * gz))
+    zev = (-(vx + t_go * gx), -(vy + t_go * gy), -(vz + t_go * gz))
+    return ctv_acceleration_from_zem_zev(zem, zev, t_go, k_r, k_v)
 
 
 def thrust_direction_angles(ux, uy, uz):

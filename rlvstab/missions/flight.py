@@ -15,11 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rlvstab.dynamics.translational import Environment, altitude_fast, rk4_step
+from rlvstab.dynamics.translational import (Environment, TranslationalDynamics,
+                                             TranslationalInput, altitude_fast)
 from rlvstab.environment.gravity import j2_acceleration_ecef
 from rlvstab.errors import SimulationError
-from rlvstab.guidance.ctv import ctv_acceleration_xyz, thrust_direction_angles
+from rlvstab.guidance.ctv import (ctv_acceleration_from_zem_zev, ctv_acceleration_xyz,
+                                  thrust_direction_angles)
 from rlvstab.guidance.flip import flip_pitch
+from rlvstab.sim.engine import unrolled_rk4_step
+from rlvstab.vehicle.propulsion import clamp_thrust
 
 __all__ = ["PHASES", "FlightSetup", "FlightRecord", "fly"]
 
@@ -44,6 +48,8 @@ class FlightSetup:
         Has ``wind_ne(t_s, altitude_m, airspeed_mps) -> (north, east)``.
     wind_n_e, wind_e_e : tuple of float
         ECEF vectors multiplying the North and East wind components (Eq. 6).
+    engine : rlvstab.config.schema.Engine
+        Engine data (throttle range for :func:`rlvstab.vehicle.propulsion.clamp_thrust`).
     C_l_e, C_r_e : tuple of tuple of float
         Launch- and recovery-pad DCMs (rows, plain floats: the step loop multiplies their
         elements, and numpy scalars there would turn the whole state into numpy scalars);
@@ -69,6 +75,7 @@ class FlightSetup:
     thrust_min_n: float
     thrust_max_n: float
     mission: object
+    engine: object = None
 
 
 @dataclass
@@ -203,7 +210,7 @@ class _Sequencer:
             a = retro_cone(a, (v_r[0] - w_r[0], v_r[1] - w_r[1], v_r[2] - w_r[2]),
                            rec.retro_cone_rad)
         a_mag = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-        thrust = min(max(mass_kg * a_mag, setup.thrust_min_n), setup.thrust_max_n)
+        thrust = clamp_thrust(mass_kg * a_mag, setup.engine)
         self.applied(thrust, mass_kg, a, 1.0 / rec.guidance_rate_hz)
         u_e = _from_frame(setup.C_r_e, a)
         u_l = _to_frame(setup.C_l_e, u_e)
@@ -243,8 +250,9 @@ class _Sequencer:
                 pv[i] += acc[i] * dt
                 pr[i] += acc[i] * dt * (t_go + 0.5 * dt)
         pr, pv = self._zem_corr
-        a = tuple(-k_r * pr[i] / (t_go * t_go) - k_v * pv[i] / t_go for i in range(3))
-        return a
+        # r_f = v_f = 0: ZEM = -r(t_f), ZEV = -v(t_f) of the zero-effort trajectory
+        return ctv_acceleration_from_zem_zev((-pr[0], -pr[1], -pr[2]),
+                                             (-pv[0], -pv[1], -pv[2]), t_go, k_r, k_v)
 
     def applied(self, thrust_n, mass_kg, a_cmd, dt_s):
         """Record the thrust acceleration held over the next guidance period."""
@@ -315,14 +323,32 @@ def propagate_zero_effort(setup, s, t, t_go, g_res, wind_e, mass_kg, coefficient
     n = min(max_steps, max(2, int(math.ceil(t_go / step_s))))
     dt = t_go / n
     m_struct = mass_kg - s[6]
+    f = TranslationalDynamics(setup.env).derivatives
     x = tuple(s)
     for k in range(n):
         va = (x[3] - wind_e[0], x[4] - wind_e[1], x[5] - wind_e[2])
         nv = math.sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]) or 1.0
         xb = (-va[0] / nv, -va[1] / nv, -va[2] / nv)
-        x = rk4_step(t + k * dt, x, dt, 0.0, xb, wind_e, g_res, m_struct, coefficients,
-                     setup.env)
+        x = translational_step(f, t + k * dt, x, dt,
+                               TranslationalInput(0.0, xb, wind_e, g_res, m_struct,
+                                                  coefficients))
     return x
+
+
+#: The engine's RK4 for the 7 perfect-attitude states (unrolled, bit-identical).
+_RK4_7 = unrolled_rk4_step(7)
+
+
+def translational_step(f, t, s, dt, u):
+    """One RK4 step (:func:`rlvstab.sim.engine.rk4_step`) of the perfect-attitude state.
+
+    The propellant mass is floored at zero (a depleted tank gives no thrust; the loop
+    reports it).
+    """
+    s1 = _RK4_7(f, t, s, u, dt)
+    if not s1[6] > 0.0:
+        s1[6] = 0.0
+    return s1
 
 
 def update_wind(setup: FlightSetup, t_s, state_e, wind_e):
@@ -415,6 +441,7 @@ def fly(setup: FlightSetup, state0, t0: float, *, burn_recovery=True, burn_boost
     env = setup.env
     rec = m.recovery
     seq = _Sequencer(setup, burn_recovery, burn_boostback, flip_end_theta, t0)
+    f = TranslationalDynamics(env).derivatives
     dt_nom = m.dt_s
     t_guid_period = 1.0 / rec.guidance_rate_hz
     t_end = rec.t_final_s + m.overrun_s if t_stop is None else t_stop
@@ -474,9 +501,10 @@ def fly(setup: FlightSetup, state0, t0: float, *, burn_recovery=True, burn_boost
         for tb in (m.meco_s, m.separation_s):
             if t < tb - 1e-9 < t + dt:
                 dt = tb - t
-        s1 = rk4_step(t, s, dt, thrust, xb, wind_e, g_res, m_struct, coeffs, env)
+        s1 = translational_step(f, t, s, dt,
+                                TranslationalInput(thrust, xb, wind_e, g_res, m_struct, coeffs))
         t1 = t + dt
-        if not all(math.isfinite(v) for v in s1):
+        if not math.isfinite(sum(s1)):      # a NaN or an infinity somewhere
             bad = ("x", "y", "z", "vx", "vy", "vz", "propellant")[
                 [math.isfinite(v) for v in s1].index(False)]
             raise SimulationError("non-finite state", time_s=t1, phase=PHASES[phase],

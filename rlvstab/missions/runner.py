@@ -98,11 +98,10 @@ def build_setup(vehicle, mission: MissionConfig, wind=None, pad: Pad | None = No
                       a_m=frames.WGS84_A_M, b_m=frames.WGS84_B_M,
                       s_ref_m2=vehicle.aero.s_ref_m2, isp_s=vehicle.engine.isp_s,
                       aero_on=aero_on)
-    C_e_l = C_l_e.T
-    chi = site.azimuth_rad
-    # Eq. (6): w_e = C_e_l [[cos chi, sin chi], [sin chi, -cos chi], [0, 0]] [w_N, w_E]
-    w_n_e = tuple(float(v) for v in C_e_l @ np.array([math.cos(chi), math.sin(chi), 0.0]))
-    w_e_e = tuple(float(v) for v in C_e_l @ np.array([math.sin(chi), -math.cos(chi), 0.0]))
+    # Eq. (6) is linear in (w_N, w_E): the loops combine the ECEF images of unit North and
+    # East components (frames.wind_ecef, the owner of Eq. 6)
+    w_n_e = _floats(frames.wind_ecef(1.0, 0.0, C_l_e.T, site.azimuth_rad))
+    w_e_e = _floats(frames.wind_ecef(0.0, 1.0, C_l_e.T, site.azimuth_rad))
     return FlightSetup(
         env=env, full_coefficients=vehicle.aero.full_vehicle.coefficients,
         stage_coefficients=vehicle.aero.first_stage.coefficients,
@@ -111,7 +110,7 @@ def build_setup(vehicle, mission: MissionConfig, wind=None, pad: Pad | None = No
         wind_n_e=w_n_e, wind_e_e=w_e_e, C_l_e=_floats(C_l_e), r_launch_e=_floats(r_launch),
         C_r_e=_floats(C_r_e), r_pad_e=_floats(r_pad), m_dry_kg=vehicle.dry.mass_kg, m_payload_kg=vehicle.payload.mass_kg,
         thrust_min_n=vehicle.engine.thrust_min_n, thrust_max_n=vehicle.engine.thrust_max_n,
-        mission=mission)
+        mission=mission, engine=vehicle.engine)
 
 
 def _floats(a) -> tuple:

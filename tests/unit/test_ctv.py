@@ -82,3 +82,12 @@ def test_thrust_direction_angles_point_the_body_axis(ux, uy, uz):
 def test_boostback_direction_is_theta_180_psi_0():
     th, ps = thrust_direction_angles(-1.0, 0.0, 0.0)
     assert th == pytest.approx(math.pi) and ps == pytest.approx(0.0)
+
+
+def test_eq47_from_zem_zev_is_the_scalar_law():
+    from rlvstab.guidance.ctv import ctv_acceleration_from_zem_zev
+    r, v, g, t_go = (120.0, -40.0, 900.0), (3.0, 1.0, -60.0), (0.0, 0.0, -9.8), 14.0
+    zem = [-(r[i] + t_go * v[i] + 0.5 * t_go ** 2 * g[i]) for i in range(3)]   # Eq. (48)
+    zev = [-(v[i] + t_go * g[i]) for i in range(3)]                             # Eq. (49)
+    np.testing.assert_allclose(ctv_acceleration_from_zem_zev(zem, zev, t_go, 6.0, -2.0),
+                               ctv_acceleration(r, v, g, t_go), rtol=1e-13)

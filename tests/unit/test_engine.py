@@ -175,3 +175,17 @@ def test_phase_without_controller_gets_no_input():
     coast = tr["phase_code"] == 1
     assert np.all(tr["thrust"][~coast][:-1] == 2.0)
     assert np.all(np.isnan(tr["thrust"][coast][1:-1]))
+
+
+def test_unrolled_rk4_is_bit_identical_to_rk4_step():
+    from rlvstab.sim.engine import unrolled_rk4_step
+
+    def f(t, x, u):
+        return [x[1] * u, -math.sin(x[0]) + t, x[0] * x[2] - 0.3 * x[1]]
+
+    step = unrolled_rk4_step(3)
+    x = [0.3, -1.2, 2.5]
+    for h in (0.1, 0.037, 1.5):
+        assert step(f, 0.7, x, 1.3, h) == rk4_step(f, 0.7, x, 1.3, h)
+    with pytest.raises(ConfigError):
+        unrolled_rk4_step(0)

@@ -156,3 +156,13 @@ def test_egm2008_survives_pickling_for_worker_processes(egm120):
     copy = pickle.loads(pickle.dumps(EGM2008(20, 10)))
     assert (copy.degree, copy.order) == (20, 10)
     np.testing.assert_array_equal(copy.acceleration_ecef(r), EGM2008(20, 10).acceleration_ecef(r))
+
+
+def test_j2_scalar_with_parameters_point_mass_and_scaled_field():
+    from rlvstab.environment.gravity import GM_EGM2008_M3PS2
+    r = (7.0e6, -1.0e6, 2.0e6)
+    g0 = j2_acceleration_ecef(*r, j2=0.0)
+    np.testing.assert_allclose(g0, PointMassGravity().acceleration_xyz(*r), rtol=1e-14)
+    # the J2 term scales with j2 GM R^2 (and the central term with GM)
+    gm2 = j2_acceleration_ecef(*r, gm_m3ps2=2.0 * GM_EGM2008_M3PS2)
+    np.testing.assert_allclose(gm2, 2.0 * np.array(j2_acceleration_ecef(*r)), rtol=1e-14)
