@@ -45,7 +45,7 @@ import math
 from rlvstab.control.allocation import AllocationConfig, Mode, allocate_primary_secondary, \
     MODE_EFFECTORS
 
-__all__ = ["pointing_error", "ReferenceFilter", "allocate_channel", "fin_effectiveness"]
+__all__ = ["pointing_error", "ReferenceFilter", "allocate_channel"]
 
 
 def pointing_error(x_b_l, y_b_l, z_b_l, x_ref_l):
@@ -125,12 +125,6 @@ class ReferenceFilter:
         xf = self._x
         self._x = (xf[0] + a * (x_ref_l[0] - xf[0]), xf[1] + a * (x_ref_l[1] - xf[1]),
                    xf[2] + a * (x_ref_l[2] - xf[2]))
-
-
-def fin_effectiveness(x_fin_m, x_cg_m, q_pa, area_m2, c_fin_max, alpha_fin_rad, j_n_kgm2):
-    """Eq. (32) (scalar): ``2 (x_fin - x_CG) Q S_fin C_fin_max cos(alpha_fin) / J_N``."""
-    return (2.0 * (x_fin_m - x_cg_m) * q_pa * area_m2 * c_fin_max * math.cos(alpha_fin_rad)
-            / j_n_kgm2)
 
 
 def allocate_channel(m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float,

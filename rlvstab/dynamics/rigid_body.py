@@ -59,7 +59,9 @@ class RigidBodyModel(Protocol):
     """
 
     def mass_inertia(self, t: float, x: Sequence[float]):
-        """Return ``(mass_kg, J_kgm2)``.
+        """Return ``(mass_kg, J_kgm2)`` (called with ``(t, x, u)`` when the model has
+        ``mass_inertia_uses_input = True``; with ``inertia_is_diagonal = True`` the body
+        axes are principal and ``J_kgm2`` is the three moments).
 
         ``J_kgm2`` is the inertia tensor about the centre of mass in body axes, either a
         3x3 (nested sequence or array) or a length-3 sequence of principal moments (then
@@ -192,6 +194,10 @@ class RigidBody6DOF:
         self.norm_bounds = (("|r_i| (position)", (0, 1, 2), float(max_position_m)),
                             ("|w_b| (angular rate)", (10, 11, 12), float(max_rate_radps)))
         self._mass_inertia = model.mass_inertia
+        #: a model may need the held input for its mass (e.g. a payload attached)
+        self._mass_uses_input = bool(getattr(model, "mass_inertia_uses_input", False))
+        #: principal axes: J returned as three moments, Euler's equations directly
+        self._diagonal = bool(getattr(model, "inertia_is_diagonal", False))
         self._forces_moments = model.forces_moments
         self._extra = getattr(model, "extra_derivatives", None) if self.n_extra else None
         self._g = self.gravity.acceleration_i
@@ -241,29 +247,38 @@ class RigidBody6DOF:
             ``dx/dt``.
         """
         rx, ry, rz, vx, vy, vz, q1, q2, q3, q4, wx, wy, wz = x[:13]
-        m, J = self._mass_inertia(t, x)
+        m, J = self._mass_inertia(t, x, u) if self._mass_uses_input else \
+            self._mass_inertia(t, x)
         F, M = self._forces_moments(t, x, u)
         gx, gy, gz = self._g(t, rx, ry, rz)
         im = 1.0 / m
-        (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = (
-            self._J if J is self._J_obj else self._inertia(J)[0])
-        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._Jinv
-        # Eq. (8): J^-1 (M - w x J w)
-        hx = j00 * wx + j01 * wy + j02 * wz
-        hy = j10 * wx + j11 * wy + j12 * wz
-        hz = j20 * wx + j21 * wy + j22 * wz
-        tx = M[0] - (wy * hz - wz * hy)
-        ty = M[1] - (wz * hx - wx * hz)
-        tz = M[2] - (wx * hy - wy * hx)
+        if self._diagonal:
+            # Eq. (8) with J = diag(jx, jy, jz): J^-1 (M - w x J w), component-wise
+            jx, jy, jz = J
+            dw = ((M[0] - (jz - jy) * wy * wz) / jx,
+                  (M[1] - (jx - jz) * wz * wx) / jy,
+                  (M[2] - (jy - jx) * wx * wy) / jz)
+        else:
+            (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = (
+                self._J if J is self._J_obj else self._inertia(J)[0])
+            (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._Jinv
+            # Eq. (8): J^-1 (M - w x J w)
+            hx = j00 * wx + j01 * wy + j02 * wz
+            hy = j10 * wx + j11 * wy + j12 * wz
+            hz = j20 * wx + j21 * wy + j22 * wz
+            tx = M[0] - (wy * hz - wz * hy)
+            ty = M[1] - (wz * hx - wx * hz)
+            tz = M[2] - (wx * hy - wy * hx)
+            dw = (i00 * tx + i01 * ty + i02 * tz,
+                  i10 * tx + i11 * ty + i12 * tz,
+                  i20 * tx + i21 * ty + i22 * tz)
         d = [vx, vy, vz,
              gx + F[0] * im, gy + F[1] * im, gz + F[2] * im,                    # Eq. (7)
              0.5 * (q4 * wx - q3 * wy + q2 * wz),                               # Eq. (9)
              0.5 * (q3 * wx + q4 * wy - q1 * wz),
              0.5 * (-q2 * wx + q1 * wy + q4 * wz),
              0.5 * (-q1 * wx - q2 * wy - q3 * wz),
-             i00 * tx + i01 * ty + i02 * tz,
-             i10 * tx + i11 * ty + i12 * tz,
-             i20 * tx + i21 * ty + i22 * tz]
+             dw[0], dw[1], dw[2]]
         if self._extra is not None:
             d.extend(self._extra(t, x, u))
         return d

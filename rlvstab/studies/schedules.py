@@ -27,8 +27,13 @@ from rlvstab.missions.config import MissionConfig, load_mission
 from rlvstab.missions.runner import simulate_mission
 from rlvstab.studies.store import Store
 
-__all__ = ["mu_alpha_history", "default_schedule", "iterated_schedule", "resolve_schedule",
-           "simulate_closed_loop"]
+__all__ = [
+    "default_schedule",
+    "iterated_schedule",
+    "mu_alpha_history",
+    "resolve_schedule",
+    "simulate_closed_loop",
+]
 
 
 def _inputs(vehicle, mission):

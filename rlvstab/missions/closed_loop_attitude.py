@@ -1,0 +1,386 @@
+"""Closed-loop attitude control (Sec. IV, V.B) as an attitude mode of the flight loop.
+
+:class:`ClosedLoopAttitude` tracks the guidance's thrust direction with the PD law of
+Fig. 7 (:mod:`rlvstab.control.closed_loop_law`), allocates the specific moments to TVC,
+fins and cold-gas thrusters with Eqs. (54)-(55) in the modes of Table 3, and integrates
+the booster's 6-DOF equations (:func:`rlvstab.dynamics.booster.booster_6dof`, the
+:class:`~rlvstab.dynamics.rigid_body.RigidBody6DOF` the NESC check cases verify) with the
+engine's RK4, every input held over a control sample, the quaternion renormalised after
+each step.  The reference shaping after separation (trim-feasible limiter,
+aero-propulsive inversion and its blend, slew-rate-limited PD, terminal tilt cap) is
+described in ``docs/closed-loop-design.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rlvstab import frames
+from rlvstab.control.allocation import Mode, select_mode
+from rlvstab.control.closed_loop_law import (
+    AlphaLimiter,
+    ReferenceFilter,
+    TrimLimits,
+    aero_propulsive_reference,
+    allocate_channel,
+    direction_l,
+    pointing_error,
+    turn_towards,
+)
+from rlvstab.dynamics.booster import BoosterInput, booster_6dof
+from rlvstab.dynamics.translational import altitude_fast
+from rlvstab.errors import ConfigError
+from rlvstab.frames import quat_to_dcm_scalar
+from rlvstab.guidance.ctv import thrust_direction_angles
+from rlvstab.missions.setup import RECOVERY
+from rlvstab.sim.engine import unrolled_rk4_step
+from rlvstab.vehicle.angles import aero_angles
+from rlvstab.vehicle.fins import mu_f as fin_mu_f
+from rlvstab.vehicle.mass import mass_model
+from rlvstab.vehicle.thrusters import mu_t as thruster_mu_t
+from rlvstab.vehicle.tvc import mu_c as tvc_mu_c
+
+__all__ = ["CONTROL_COLUMNS", "STATE_NAMES", "ClosedLoopAttitude"]
+
+#: Columns added to the mission trajectory by the closed loop.
+CONTROL_COLUMNS = (
+    "theta_ref_rad", "psi_ref_rad", "phi_ref", "theta_cmd_rad", "psi_cmd_rad",
+    "alpha_limiter_active", "e_pitch_rad", "e_yaw_rad",
+    "beta_tvc_y_rad", "beta_tvc_z_rad", "beta_fin_1_rad", "beta_fin_2_rad",
+    "beta_fin_3_rad", "beta_fin_4_rad", "beta_thr_y", "beta_thr_z", "allocation_mode",
+    "m_ctr_pitch", "m_ctr_yaw", "kp", "kd", "mu_c", "mu_f", "mu_f_yaw", "mu_t",
+    "p_radps", "q_radps", "r_radps", "q_ref_radps", "r_ref_radps",
+    "q1", "q2", "q3", "q4")
+
+#: Names of the 14 plant states (ECI position/velocity, quaternion, body rates, propellant).
+STATE_NAMES = ("r_i_x", "r_i_y", "r_i_z", "v_i_x", "v_i_y", "v_i_z", "q1", "q2", "q3", "q4",
+               "p", "q", "r", "propellant")
+
+_RK4_14 = unrolled_rk4_step(14)
+
+
+def control_rate_hz(mission, rate_hz):
+    """Controller rate actually used, Hz (default: the mission step, 10 Hz)."""
+    return float(rate_hz) if rate_hz else 1.0 / mission.dt_s
+
+
+class ClosedLoopAttitude:
+    """PD attitude control, allocation and actuators on the booster's 6-DOF.
+
+    Parameters are those of :func:`rlvstab.missions.closed_loop.simulate_closed_loop`
+    (``rate_limit`` is its ``reference_rate_limit_radps``, ``use_limiter`` its
+    ``alpha_limiter``); ``burn_recovery=False`` flies the pad run (below the ignition
+    altitude the stage is held base-first into the air flow).
+    """
+
+    name = "closed-loop"
+    state_names = STATE_NAMES
+    refine_terminal_step = False
+
+    def __init__(self, vehicle, setup, mission, schedule, alloc, sigma_d_s, k_phi_s,
+                 control_rate, rate_limit=None, use_limiter=True, trim_margin=0.8,
+                 thrust_gate_rad=math.radians(30.0), burn_recovery=True,
+                 engine_off_rejected=True, aero_steer=True, slew_rate=None,
+                 max_tilt=math.pi, ap_blend=None, tilt_cap=None):
+        env = setup.env
+        rec = mission.recovery
+        self.setup, self.mission, self.env = setup, mission, env
+        self.schedule, self.alloc, self.k_phi_s = schedule, alloc, k_phi_s
+        self.rate_limit, self.burn_recovery = rate_limit, burn_recovery
+        self.engine_off_rejected, self.aero_steer = engine_off_rejected, aero_steer
+        self.slew_rate, self.max_tilt, self.ap_blend = slew_rate, max_tilt, ap_blend
+        self.tilt_cap = tilt_cap
+        self.system = booster_6dof(vehicle, env)
+        self._f = self.system.derivatives
+        self.mm = mass_model(vehicle)
+        self.lim_tvc = vehicle.engine.tvc_max_rad
+        self.lim_fin = vehicle.fins.max_deflection_rad
+        self.lim_thr = vehicle.thrusters.max_command
+        self.fins = vehicle.fins
+        self.x_pvp = vehicle.engine.x_pvp_m
+        self.x_thr, self.t_thr = vehicle.thrusters.x_thr_m, vehicle.thrusters.thrust_n
+        self.L = setup.C_l_e
+        self.meco, self.sep = mission.meco_s, mission.separation_s
+        dt = 1.0 / control_rate
+        n_guid = max(1, int(round((1.0 / rec.guidance_rate_hz) / dt)))
+        if abs(n_guid * dt - 1.0 / rec.guidance_rate_hz) > 1e-9:
+            raise ConfigError("control_rate_hz must be a multiple of the guidance rate "
+                              f"({rec.guidance_rate_hz} Hz)", key="control_rate_hz",
+                              value=1.0 / dt)
+        self.step_s = dt
+        self.filt = ReferenceFilter(sigma_d_s, dt)
+        self.limiter = None
+        if use_limiter:
+            if not (0.0 < trim_margin <= 1.0):
+                raise ConfigError(f"trim_margin must be in (0, 1], got {trim_margin!r}",
+                                  key="trim_margin", value=trim_margin)
+            m_prop_sep = float(vehicle.tanks.fuel_mass_kg + vehicle.tanks.oxidizer_mass_kg
+                               - mission.ascent.impulse_ns(self.meco) * env.inv_isp_g0)
+            x_cg_sep = self.mm(max(m_prop_sep, 0.0), False)[1]
+            self.limiter = AlphaLimiter(TrimLimits(vehicle.aero.first_stage, vehicle,
+                                                   x_cg_sep, alloc.fin_primary_max_rad,
+                                                   trim_margin))
+        self.sin_tvc_lim = math.sin(alloc.tvc_primary_high_thrust_rad)
+        self.cos_gate = math.cos(thrust_gate_rad)
+        self.stage_table = vehicle.aero.first_stage
+        self.s_ref = vehicle.aero.s_ref_m2
+        self.t_min = setup.thrust_min_n
+        self.x_cmd = None              # rate-limited reference direction (optional)
+        up_r = setup.C_r_e[2]
+        self.up_pad_e = up_r
+        # recovery-pad vertical in L (the pads' verticals differ by the Earth's curvature)
+        self.up_l = tuple(float(v) for v in np.asarray(setup.C_l_e) @ np.asarray(up_r))
+        self.cos_tilt_cap = math.cos(tilt_cap[1]) if tilt_cap is not None else 1.0
+        self.mode = None
+        self.held = (0.0,) * 8         # ty, tz, f1..f4, hy, hz (open-loop mode)
+
+    # ------------------------------------------------------------------ plant
+    def initial_state(self, vehicle):
+        """On the pad, Earth-fixed, Eq. (3), ``w_b(0) = C_b_i(0) Omega``, tanks full."""
+        W = self.env.omega
+        r0 = self.setup.r_launch_e
+        q0 = frames.quat_b_i_from_pad_euler(math.pi, math.pi / 2.0, 0.0,
+                                            np.asarray(self.L), 0.0)
+        w0 = frames.quat_to_dcm(q0) @ np.array([0.0, 0.0, W])
+        return (r0[0], r0[1], r0[2], -W * r0[1], W * r0[0], 0.0,
+                *(float(v) for v in q0), *(float(v) for v in w0),
+                float(vehicle.tanks.fuel_mass_kg + vehicle.tanks.oxidizer_mass_kg))
+
+    def ecef(self, t, s):
+        """``(x, y, z, vx, vy, vz, m_prop)``: ECEF position, Earth-relative velocity."""
+        W = self.env.omega
+        ang = W * t
+        c, sn = math.cos(ang), math.sin(ang)
+        rx, ry, rz, vx, vy, vz = s[0:6]
+        vrx, vry = vx + W * ry, vy - W * rx
+        return (c * rx + sn * ry, -sn * rx + c * ry, rz, c * vrx + sn * vry,
+                -sn * vrx + c * vry, vz, s[13])
+
+    def mass_kg(self, s, stage_only):
+        """Vehicle mass, kg (Eq. 37)."""
+        return self.mm(s[13], not stage_only)[0]
+
+    def step(self, t, s, dt, u):
+        """One RK4 step of the 6-DOF, quaternion renormalised, propellant floored at 0."""
+        out = _RK4_14(self._f, t, s, u, dt)
+        n = 1.0 / math.sqrt(out[6] ** 2 + out[7] ** 2 + out[8] ** 2 + out[9] ** 2)
+        out[6] *= n
+        out[7] *= n
+        out[8] *= n
+        out[9] *= n
+        out[13] = max(out[13], 0.0)
+        return out
+
+    def interpolate(self, s0, s1, frac, s_e):
+        """Plant state at a fraction of the step (linear, quaternion renormalised)."""
+        s_c = [a + frac * (b - a) for a, b in zip(s0, s1)]
+        n = 1.0 / math.sqrt(sum(v * v for v in s_c[6:10]))
+        return s_c[:6] + [v * n for v in s_c[6:10]] + s_c[10:]
+
+    # ------------------------------------------------------------------ control
+    def _axes(self, t, s):
+        """Body axes (rows of C_b_i) in ECEF and in the launch-pad frame L, and C_b_i."""
+        c = quat_to_dcm_scalar(*s[6:10])
+        ang = self.env.omega * t
+        ca, sa = math.cos(ang), math.sin(ang)
+        L = self.L
+        axes_l = []
+        for (u0, u1, u2) in ((c[0], c[1], c[2]), (c[3], c[4], c[5]), (c[6], c[7], c[8])):
+            e0, e1, e2 = ca * u0 + sa * u1, -sa * u0 + ca * u1, u2
+            axes_l.append((L[0][0] * e0 + L[0][1] * e1 + L[0][2] * e2,
+                           L[1][0] * e0 + L[1][1] * e1 + L[1][2] * e2,
+                           L[2][0] * e0 + L[2][1] * e1 + L[2][2] * e2))
+        return c, ca, sa, axes_l
+
+    def control(self, t, s, se, command, wind_e, g_res, stage_only, coeffs):
+        """Held input of the step from the guidance command (Fig. 7, Eqs. 24-36, 53-55)."""
+        thrust, th_ref, ps_ref, phase = command
+        fins = self.fins
+        W = self.env.omega
+        payload = not stage_only
+        mass, xcg, _, jn = self.mm(s[13], payload)
+        c, ca, sa, axes_l = self._axes(t, s)
+        c00, c01, c02, c10, c11, c12, c20, c21, c22 = c
+        # rates relative to the pad frame: w_b - C_b_i Omega_i
+        p_r = s[10] - c02 * W
+        q_r = s[11] - c12 * W
+        r_r = s[12] - c22 * W
+        # air data in body axes (Eq. 11) for the effectiveness coefficients
+        vax = s[3] + W * s[1] - (ca * wind_e[0] - sa * wind_e[1])
+        vay = s[4] - W * s[0] - (sa * wind_e[0] + ca * wind_e[1])
+        vaz = s[5] - wind_e[2]
+        ub = c00 * vax + c01 * vay + c02 * vaz
+        vb = c10 * vax + c11 * vay + c12 * vaz
+        wb = c20 * vax + c21 * vay + c22 * vaz
+        v2 = ub * ub + vb * vb + wb * wb
+        h = altitude_fast(se[0], se[1], se[2], self.env.a_m, self.env.b_m)
+        if h < self.env.h_aero_max_m and v2 > 0.0:
+            rho_k, a_snd_k = self.env.density_sound(h)
+            qd = 0.5 * rho_k * v2
+            alpha, beta, alpha_eff = aero_angles(ub, vb, wb)
+        else:
+            qd = alpha = beta = alpha_eff = 0.0
+        x_ref, thrust_app, lim_on = self._reference(
+            t, se, thrust, th_ref, ps_ref, phase, stage_only, qd, v2, ub, vb, wb, axes_l, h,
+            mass, xcg, a_snd_k if qd > 0.0 else 1.0, alpha_eff)
+        mu_c = tvc_mu_c(xcg, self.x_pvp, thrust_app, jn)                        # Eq. (24)
+        mu_f = fin_mu_f(fins.x_fin_m, xcg, qd, fins.area_m2, fins.c_fin_max, -alpha,
+                        jn)                                                 # Eqs. (28), (32)
+        mu_fy = fin_mu_f(fins.x_fin_m, xcg, qd, fins.area_m2, fins.c_fin_max, -beta,
+                         jn)                                                # Eqs. (29), (32)
+        mu_t = thruster_mu_t(self.x_thr, xcg, self.t_thr, jn)                   # Eq. (36)
+        # mode logic on the fins' authority |mu_f| at alpha_fin = 0 (a function of Q): a
+        # transient alpha through 90 deg in the flip-over does not count as a "drop"
+        mu_f_auth = abs(fin_mu_f(fins.x_fin_m, xcg, qd, fins.area_m2, fins.c_fin_max, 0.0,
+                                 jn))
+        self.mode = mode = int(select_mode(self.mode, t, mu_f_auth, thrust_app, self.meco,
+                                           self.sep, self.alloc))
+        kp, kd = self.schedule.at(t)
+        e_p, e_y = pointing_error(axes_l[0], axes_l[1], axes_l[2], x_ref)
+        w_ref = self.filt.rate(x_ref)
+        q_ref = w_ref[0] * axes_l[1][0] + w_ref[1] * axes_l[1][1] + w_ref[2] * axes_l[1][2]
+        r_ref = w_ref[0] * axes_l[2][0] + w_ref[1] * axes_l[2][1] + w_ref[2] * axes_l[2][2]
+        self.filt.advance(x_ref)
+        m_p, m_y = self._pd(mode, kp, kd, e_p, e_y, q_ref, r_ref, q_r, r_r)
+        if mode == Mode.OPEN_LOOP:
+            # Table 3: open loop from MECO to separation, controls held
+            ty, tz, f1, f2, f3, f4, hy, hz = self.held
+            m_p = m_y = 0.0
+        else:
+            ty, tz, f1, f2, f3, f4, hy, hz = self._allocate(m_p, m_y, mode, mu_c, mu_f,
+                                                            mu_fy, mu_t, p_r)
+            self.held = (ty, tz, f1, f2, f3, f4, hy, hz)
+        u = BoosterInput(thrust_app, ty, tz, f1, f2, f3, f4, hy, hz, wind_e, g_res, payload,
+                         coeffs)
+        th_c, ps_c = thrust_direction_angles(*x_ref)
+        row = (th_ref, ps_ref, math.pi, th_c, ps_c, lim_on, e_p, e_y, ty, tz, f1, f2, f3, f4,
+               hy, hz, mode, m_p, m_y, kp, kd, mu_c, mu_f, mu_fy, mu_t, p_r, q_r, r_r, q_ref,
+               r_ref)
+        return u, thrust_app, th_ref, ps_ref, row
+
+    def _reference(self, t, se, thrust, th_ref, ps_ref, phase, stage_only, qd, v2, ub, vb,
+                   wb, axes_l, h, mass, xcg, a_snd, alpha_eff):
+        """Pointing reference in L and the thrust to apply (the shaping of the notes)."""
+        rec_cfg = self.mission.recovery
+        limiter = self.limiter
+        x_ref = direction_l(th_ref, ps_ref)
+        lim_on = 0
+        thrust_app = thrust
+        u_air = None
+        if stage_only and qd > 0.0:
+            vn = 1.0 / math.sqrt(v2)
+            u_air = tuple((ub * axes_l[0][i] + vb * axes_l[1][i] + wb * axes_l[2][i]) * vn
+                          for i in range(3))
+            up = self.up_pad_e
+            if (not self.burn_recovery and limiter is not None and t > self.sep + 1.0
+                    and h <= rec_cfg.ignition_altitude_m
+                    and se[3] * up[0] + se[4] * up[1] + se[5] * up[2] < 0.0):
+                # pad run: below the ignition altitude the un-propelled stage is held
+                # base-first into the air flow (the guidance's zero-effort model)
+                x_ref = (-u_air[0], -u_air[1], -u_air[2])
+        if limiter is not None and stage_only and qd > 0.0:
+            m_extra = (abs(self.x_thr - xcg) * self.t_thr * self.lim_thr
+                       + max(xcg - self.x_pvp, 0.0) * thrust * self.sin_tvc_lim)
+            mach_k = math.sqrt(v2) / a_snd
+            x_req = x_ref
+            x_ref, cdel = limiter.shape(x_ref, u_air, mach_k, qd, m_extra, alpha_eff)
+            lim_on = 1 if limiter.active else 0
+            if self.aero_steer and limiter.base_side and thrust > 0.0 and phase >= RECOVERY:
+                x_ref, thrust_app, lim_on = self._aero_propulsive(
+                    x_req, u_air, thrust, mass, qd, mach_k, m_extra)
+            elif lim_on and thrust > 0.0 and phase >= RECOVERY:
+                # thrust along the axis flown: the guidance's magnitude projected on it,
+                # the engine floor when the reference had to be moved by more than
+                # thrust_gate (the side force would then dominate)
+                thrust_app = (max(self.t_min, thrust * cdel) if cdel >= self.cos_gate
+                              else (0.0 if self.engine_off_rejected else self.t_min))
+        tilt_cap = self.tilt_cap
+        if (tilt_cap is not None and phase >= RECOVERY and thrust_app > 0.0
+                and rec_cfg.t_final_s - t <= tilt_cap[0]):
+            # terminal tilt cap: in the last seconds the thrust axis stays within
+            # tilt_cap[1] of the pad vertical, with the thrust's vertical component kept
+            up_l = self.up_l
+            cu = x_ref[0] * up_l[0] + x_ref[1] * up_l[1] + x_ref[2] * up_l[2]
+            if cu < self.cos_tilt_cap:
+                t_vert = thrust_app * max(cu, 0.0)
+                x_ref = turn_towards(up_l, x_ref, tilt_cap[1])
+                thrust_app = t_vert / self.cos_tilt_cap
+        if self.rate_limit is not None:
+            if self.x_cmd is None:
+                self.x_cmd = x_ref
+            else:
+                self.x_cmd = turn_towards(self.x_cmd, x_ref, self.rate_limit * self.step_s)
+            x_ref = self.x_cmd
+        return x_ref, thrust_app, lim_on
+
+    def _aero_propulsive(self, x_req, u_air, thrust, mass, qd, mach_k, m_extra):
+        """Aero-propulsive inversion of the recovery request, blended out at low Q."""
+        setup = self.setup
+        _, a_b = self.limiter.limits.limits(mach_k, qd, m_extra)
+        cna = abs(self.stage_table.c_n_alpha(math.pi - 0.1, mach_k))
+        a_req = tuple(x_req[i] * thrust / mass for i in range(3))
+        x_ref, thrust_app = aero_propulsive_reference(
+            a_req, u_air, self.t_min, setup.thrust_max_n, mass, qd, self.s_ref, cna,
+            min(math.pi - a_b, self.max_tilt))
+        lim_on = 2
+        # low aerodynamic authority (Q S |C_N_alpha| << T, the last few hundred metres):
+        # the inversion about -u_air is replaced, progressively, by the guidance's own
+        # thrust vector.  Near touchdown the airspeed is a few m/s and the air-relative
+        # direction is set by the gusts, not by the flight path, while the normal force
+        # it would compensate is negligible.
+        r_ap = qd * self.s_ref * cna / thrust
+        blend = self.ap_blend
+        if blend is not None and r_ap < blend[1]:
+            bb = max(0.0, (r_ap - blend[0]) / (blend[1] - blend[0]))
+            xx = tuple((1.0 - bb) * x_req[i] + bb * x_ref[i] for i in range(3))
+            nx = 1.0 / math.sqrt(xx[0] ** 2 + xx[1] ** 2 + xx[2] ** 2)
+            x_ref = (xx[0] * nx, xx[1] * nx, xx[2] * nx)
+            thrust_app = (1.0 - bb) * thrust + bb * thrust_app
+            lim_on = 3
+        return x_ref, thrust_app, lim_on
+
+    def _pd(self, mode, kp, kd, e_p, e_y, q_ref, r_ref, q_r, r_r):
+        """PD law of Fig. 7 (rate-command form, saturated, in the exo modes 2-3)."""
+        slew = self.slew_rate
+        if slew is None or mode not in (Mode.FINS_THRUSTERS, Mode.THRUSTERS):
+            return kp * e_p + kd * (q_ref - q_r), kp * e_y + kd * (r_ref - r_r)
+        # same law written as a rate command, saturated for large errors (slews)
+        kr = kp / kd
+        qc, rc = q_ref + kr * e_p, r_ref + kr * e_y
+        nrm = math.sqrt(qc * qc + rc * rc)
+        if nrm > slew:
+            qc, rc = qc * slew / nrm, rc * slew / nrm
+        return kd * (qc - q_r), kd * (rc - r_r)
+
+    def _allocate(self, m_p, m_y, mode, mu_c, mu_f, mu_fy, mu_t, p_r):
+        """Eqs. (54)-(55) per channel, roll damping Eq. (53), mechanical limits."""
+        alloc = self.alloc
+        lim_tvc, lim_fin, lim_thr = self.lim_tvc, self.lim_fin, self.lim_thr
+        ty, fy_, hy = allocate_channel(m_p, mode, mu_c, mu_f, mu_t, alloc)
+        tz, fz_, hz = allocate_channel(m_y, mode, mu_c, mu_fy, mu_t, alloc)
+        droll = self.k_phi_s * p_r                                           # Eq. (53)
+        f3, f4 = fz_ + droll, fz_ - droll
+        # the applied values (the force model saturates at the mechanical limits)
+        f12 = max(-lim_fin, min(lim_fin, fy_))
+        return (max(-lim_tvc, min(lim_tvc, ty)), max(-lim_tvc, min(lim_tvc, tz)), f12, f12,
+                max(-lim_fin, min(lim_fin, f3)), max(-lim_fin, min(lim_fin, f4)),
+                max(-lim_thr, min(lim_thr, hy)), max(-lim_thr, min(lim_thr, hz)))
+
+    # ------------------------------------------------------------------ outputs
+    def finish(self, record, states, rows):
+        """Actual attitude into the record; the control columns (:data:`CONTROL_COLUMNS`)."""
+        c = np.array(rows, dtype=float)
+        si = np.array(states, dtype=float)
+        C_b_l = np.einsum("nij,nkj,lk->nil", frames.quat_to_dcm(si[:, 6:10]),
+                          frames.C_e_i(record.t), np.asarray(self.L))
+        _, th_act, ps_act = frames.euler_from_C_b_l(C_b_l)
+        record.theta_rad = th_act
+        record.psi_rad = ps_act
+        names = CONTROL_COLUMNS[:-4]
+        ctl = {n: c[:, i] for i, n in enumerate(names)}
+        ctl["allocation_mode"] = c[:, names.index("allocation_mode")].astype(int)
+        for i, n in enumerate(("q1", "q2", "q3", "q4")):
+            ctl[n] = si[:, 6 + i]
+        return ctl
