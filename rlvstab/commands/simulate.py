@@ -29,22 +29,22 @@ def add_arguments(p):
 
 
 def run_simulation(args):
-    """Run the simulation the arguments describe; returns the MissionResult."""
+    """Run the simulation the arguments describe; returns ``(MissionConfig, MissionResult)``."""
     from rlvstab.config.loader import load_vehicle
-    from rlvstab.studies.flights import fly
+    from rlvstab.studies.flights import fly, resolve_inputs
     seed = args.seed
     if args.attitude == "perfect" and args.wind != "none" and seed is None:
         seed = 0
-    return fly(load_vehicle(args.vehicle), args.mission, attitude=args.attitude,
-               wind=args.wind, seed=seed)
+    vehicle, mission = resolve_inputs(load_vehicle(args.vehicle), args.mission)
+    return mission, fly(vehicle, mission, attitude=args.attitude, wind=args.wind, seed=seed)
 
 
 def run(args) -> int:
     """Entry point."""
     from rlvstab.io_utils import write_json
     from rlvstab.validation.summary import summary_table
-    result = run_simulation(args)
-    print(summary_table(result))
+    mission, result = run_simulation(args)
+    print(summary_table(result, mission))
     if args.json:
         # exactly the documented shape (issue 4); the closed loop's extra "control"
         # numbers are in the report and docs/validation.md

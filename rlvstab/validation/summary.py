@@ -37,8 +37,21 @@ def table4_rows(indicators: dict, mission_kind: str):
     return rows
 
 
-def summary_table(result) -> str:
-    """Plain-text summary of a mission result for the terminal."""
+def summary_table(result, mission=None) -> str:
+    """Plain-text summary of a mission result for the terminal.
+
+    Parameters
+    ----------
+    result : MissionResult
+        The flown mission.
+    mission : MissionConfig, optional
+        The mission flown: its ``[landing]`` criteria are printed (default: the named
+        mission of ``result.meta["mission"]``, or DRL).
+    """
+    if mission is None:
+        from rlvstab.missions import MISSIONS, load_mission
+        name = str(result.meta.get("mission", "drl"))
+        mission = load_mission(name if name in MISSIONS else "drl")
     ind = result.indicators
     kind = result.meta.get("mission", ind.get("mission", ""))
     kind = "rtls" if "rtls" in str(kind) else "drl"
@@ -52,7 +65,9 @@ def summary_table(result) -> str:
     out = [f"rlvstab simulate: mission {ind['mission']}, attitude {ind['attitude']}, wind "
            f"{ind['wind']}, seed {ind['seed']}",
            f"outcome: {result.meta.get('outcome', '?')}; landed: {ind['landed']} "
-           "(criteria: |v_z| <= 2 m/s, |v_xy| <= 2 m/s, |r_xy| <= 1 m, propellant left)",
+           f"(criteria: |v_z| <= {mission.landing_vz_max_mps:g} m/s, |v_xy| <= "
+           f"{mission.landing_vxy_max_mps:g} m/s, |r_xy| <= {mission.landing_rxy_max_m:g} m, "
+           "propellant left)",
            "", line(head), line(["-" * w for w in widths])]
     out += [line(r) for r in rows[1:]]
     fmt = (lambda v, f="{:.1f}": "-" if v is None else f.format(v))  # noqa: E731

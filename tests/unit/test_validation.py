@@ -27,3 +27,16 @@ def test_render_and_merge_replace_only_their_block():
     out = merge_blocks(doc, {"x": md, "y": "new"})
     assert "old" not in out and "kept" in out and out.count("BEGIN GENERATED") == 2
     assert b.to_dict()["rows"] == [["1", "2"]]
+
+
+def test_summary_prints_the_mission_landing_criteria():
+    import dataclasses
+
+    from rlvstab.missions import load_mission
+    from rlvstab.studies.flights import fly
+    from rlvstab.validation.summary import summary_table
+    m = load_mission("drl")
+    res = fly(mission=m)
+    assert "|v_z| <= 2 m/s, |v_xy| <= 2 m/s, |r_xy| <= 1 m" in summary_table(res)
+    loose = dataclasses.replace(m, landing_vz_max_mps=3.5)
+    assert "|v_z| <= 3.5 m/s" in summary_table(res, loose)
