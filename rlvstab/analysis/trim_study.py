@@ -24,11 +24,11 @@ from rlvstab.units import DEG
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-    from rlvstab.analysis.trim import TrimAnalysis
+    from rlvstab.analysis.trim import QAlphaSweep, TrimAnalysis
     from rlvstab.config.schema import Vehicle
 
 __all__ = ["check_limits", "aero_callables", "trajectory_times", "run_trim",
-           "key_point_marks", "trim_plot_cases", "q_alpha_sweep_data"]
+           "key_point_marks", "trim_plot_cases", "q_alpha_sweep", "q_alpha_sweep_data"]
 
 
 def check_limits(vehicle, fin_max_deg: float, tvc_max_deg: float, split_tvc_deg: float):
@@ -158,15 +158,20 @@ def trim_plot_cases(an, c_n) -> list:
     return cases
 
 
-def q_alpha_sweep_data(columns, events, wind_mps) -> dict:
-    """Q-alpha histories under the wind grid (Fig. 14) on a trajectory, plain arrays (the
-    report's ``wind_sweep`` mapping)."""
+def q_alpha_sweep(columns: dict, events: dict, wind_mps: ArrayLike) -> QAlphaSweep:
+    """Q-alpha histories under the wind grid (Fig. 14) on trajectory columns, launch and
+    recovery split at the apogee (else the separation, else the end of the trajectory)."""
     from rlvstab.analysis.trim import q_alpha_wind_sweep
 
     split = events.get("apogee", events.get("separation", float(columns["t_s"][-1])))
-    sw = q_alpha_wind_sweep(columns["t_s"], columns["q_pa"], columns["alpha_rad"],
-                            columns["speed_air_mps"], wind_mps, split,
-                            columns.get("beta_rad", 0.0))
+    return q_alpha_wind_sweep(columns["t_s"], columns["q_pa"], columns["alpha_rad"],
+                              columns["speed_air_mps"], wind_mps, split,
+                              columns.get("beta_rad", 0.0))
+
+
+def q_alpha_sweep_data(columns: dict, events: dict, wind_mps: ArrayLike) -> dict:
+    """:func:`q_alpha_sweep` as plain arrays (the report's ``wind_sweep`` mapping)."""
+    sw = q_alpha_sweep(columns, events, wind_mps)
     d = sw.to_dict()
     d.update(t_s=sw.t_s, q_alpha_pa_rad=sw.q_alpha_pa_rad, split_s=sw.split_time_s)
     return d
