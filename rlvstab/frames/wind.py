@@ -74,10 +74,8 @@ def wind_ecef(w_north, w_east, C_e_l_mat, azimuth_rad: float) -> np.ndarray:
     ----------
     w_north, w_east : float or array_like
         Wind velocity components towards North and East, m/s.
-    C_e_l_mat : array_like, shape (3, 3)
-        DCM from the pad frame to ECEF (``C_l_e(...).T``).
-    azimuth_rad : float
-        Pad azimuth ``chi`` used to build the pad frame, rad.
+    C_e_l_mat, azimuth_rad
+        Pad frame to ECEF DCM and pad azimuth, as in :func:`wind_basis_ecef`.
 
     Returns
     -------
