@@ -329,7 +329,8 @@ def default_table() -> AtmosphereTable:
     """The module-level :class:`AtmosphereTable` (-5 km to 120 km, 10 m), built once.
 
     Built on the first call (cost in ``docs/model-costs.md``); later calls return the same
-    immutable object.
+    object.  It is a constant of the model (no inputs, so the memo cannot go stale); callers
+    must not modify it.
     """
     return AtmosphereTable()
 

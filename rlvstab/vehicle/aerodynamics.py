@@ -22,7 +22,6 @@ import csv
 import math
 from bisect import bisect_right
 from dataclasses import dataclass
-from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import NamedTuple
@@ -373,7 +372,6 @@ def load_aero_table(path) -> AeroTable:
                      cd=cube[:, :, 0], cl=cube[:, :, 1], xcp_m=cube[:, :, 2], name=p.name)
 
 
-@lru_cache(maxsize=1)
 def default_tables() -> AeroTables:
     """The shipped reconstructed tables (``rlvstab/data/aero/*.csv``, package data).
 
