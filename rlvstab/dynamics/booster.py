@@ -69,18 +69,24 @@ class BoosterBody:
 
     def mass_inertia(self, t, x, u):
         """``(mass_kg, (J_A, J_N, J_N))`` for the propellant left and the payload flag."""
-        mass, _, ja, jn = self._mm(x[13], u.payload)
+        mass, _, ja, jn = self._mm(x[13], u[11])
         return mass, (ja, jn, jn)
 
     def forces_moments(self, t, x, u):
         """``(F_i, M_b)``: body forces rotated to ECI (plus ``m`` times the held gravity
         residual), moments about the CG in body axes."""
+        return self.mass_forces_moments(t, x, u)[2:]
+
+    def mass_forces_moments(self, t, x, u):
+        """:meth:`mass_inertia` and :meth:`forces_moments` in one pass (one mass-model
+        evaluation): ``(mass_kg, J, F_i, M_b)``."""
         env = self.env
         W = env.omega
+        (thrust, tvc_y, tvc_z, fin1, fin2, fin3, fin4, thr_y, thr_z, (wex, wey, wez),
+         (grx, gry, grz), payload, coefficients) = u
         rx, ry, rz, vx, vy, vz, q1, q2, q3, q4 = x[:10]
         ang = W * t
         c, sn = math.cos(ang), math.sin(ang)
-        wex, wey, wez = u.wind_e
         # air-relative velocity, Eq. (11), in ECI then body
         vax = vx + W * ry - (c * wex - sn * wey)
         vay = vy - W * rx - (sn * wex + c * wey)
@@ -89,21 +95,20 @@ class BoosterBody:
         ub = c00 * vax + c01 * vay + c02 * vaz
         vb = c10 * vax + c11 * vay + c12 * vaz
         wb = c20 * vax + c21 * vay + c22 * vaz
-        mass, xcg, _, _ = self._mm(x[13], u.payload)
+        mass, xcg, ja, jn = self._mm(x[13], payload)
         h = altitude_fast(c * rx + sn * ry, -sn * rx + c * ry, rz, env.a_m, env.b_m)
         v2 = ub * ub + vb * vb + wb * wb
         if h < env.h_aero_max_m and v2 > 0.0:
             rho, a_snd = env.density_sound(h)
             qd = 0.5 * rho * v2
-            cd, cl, xcp = u.aero_coefficients(aero_angles(ub, vb, wb)[2], math.sqrt(v2) / a_snd)
+            cd, cl, xcp = coefficients(aero_angles(ub, vb, wb)[2], math.sqrt(v2) / a_snd)
         else:
             qd, cd, cl, xcp = 0.0, 0.0, 0.0, xcg
-        fx, fy, fz, mx, my, mz = self._booster(cd, cl, xcp, qd, ub, vb, wb, xcg, u.thrust_n,
-                                               u.tvc_y_rad, u.tvc_z_rad, u.fin_1_rad,
-                                               u.fin_2_rad, u.fin_3_rad, u.fin_4_rad,
-                                               u.thr_y, u.thr_z)
-        grx, gry, grz = u.g_res_e
-        return ((c00 * fx + c10 * fy + c20 * fz + mass * (c * grx - sn * gry),
+        fx, fy, fz, mx, my, mz = self._booster(cd, cl, xcp, qd, ub, vb, wb, xcg, thrust,
+                                               tvc_y, tvc_z, fin1, fin2, fin3, fin4, thr_y,
+                                               thr_z)
+        return (mass, (ja, jn, jn),
+                (c00 * fx + c10 * fy + c20 * fz + mass * (c * grx - sn * gry),
                  c01 * fx + c11 * fy + c21 * fz + mass * (sn * grx + c * gry),
                  c02 * fx + c12 * fy + c22 * fz + mass * grz),
                 (mx, my, mz))

@@ -61,7 +61,9 @@ class RigidBodyModel(Protocol):
     def mass_inertia(self, t: float, x: Sequence[float]):
         """Return ``(mass_kg, J_kgm2)`` (called with ``(t, x, u)`` when the model has
         ``mass_inertia_uses_input = True``; with ``inertia_is_diagonal = True`` the body
-        axes are principal and ``J_kgm2`` is the three moments).
+        axes are principal and ``J_kgm2`` is the three moments).  A model may also provide
+        ``mass_forces_moments(t, x, u) -> (mass_kg, J_kgm2, F_i, M_b)``, both in one pass,
+        which the dynamics then use instead.
 
         ``J_kgm2`` is the inertia tensor about the centre of mass in body axes, either a
         3x3 (nested sequence or array) or a length-3 sequence of principal moments (then
@@ -199,6 +201,8 @@ class RigidBody6DOF:
         #: principal axes: J returned as three moments, Euler's equations directly
         self._diagonal = bool(getattr(model, "inertia_is_diagonal", False))
         self._forces_moments = model.forces_moments
+        #: optional one-pass ``mass_forces_moments(t, x, u) -> (m, J, F_i, M_b)``
+        self._fused = getattr(model, "mass_forces_moments", None)
         self._extra = getattr(model, "extra_derivatives", None) if self.n_extra else None
         self._g = self.gravity.acceleration_i
         self._J_obj = None
@@ -247,9 +251,12 @@ class RigidBody6DOF:
             ``dx/dt``.
         """
         rx, ry, rz, vx, vy, vz, q1, q2, q3, q4, wx, wy, wz = x[:13]
-        m, J = self._mass_inertia(t, x, u) if self._mass_uses_input else \
-            self._mass_inertia(t, x)
-        F, M = self._forces_moments(t, x, u)
+        if self._fused is not None:
+            m, J, F, M = self._fused(t, x, u)
+        else:
+            m, J = self._mass_inertia(t, x, u) if self._mass_uses_input else \
+                self._mass_inertia(t, x)
+            F, M = self._forces_moments(t, x, u)
         gx, gy, gz = self._g(t, rx, ry, rz)
         im = 1.0 / m
         if self._diagonal:

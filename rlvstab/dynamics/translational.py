@@ -25,6 +25,7 @@ from typing import NamedTuple
 
 from rlvstab.environment.gravity import j2_acceleration_ecef
 from rlvstab.units import G0_MPS2
+from rlvstab.vehicle.angles import aero_angles
 
 __all__ = ["Environment", "TranslationalDynamics", "TranslationalInput", "aero_acceleration",
            "altitude_fast"]
@@ -114,7 +115,8 @@ def aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, mass_kg,
     py = vay - u * xby
     pz = vaz - u * xbz
     vp = math.sqrt(px * px + py * py + pz * pz)  # crossflow speed
-    cd, cl, _ = aero_coefficients(math.atan2(vp, u), v / a_snd)
+    # alpha_eff of Eq. (14) from the axial and crossflow components (vehicle.angles)
+    cd, cl, _ = aero_coefficients(aero_angles(u, vp, 0.0)[2], v / a_snd)
     ca_ = u / v
     sa_ = vp / v
     c_a = cd * ca_ - cl * sa_

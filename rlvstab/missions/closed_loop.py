@@ -59,18 +59,13 @@ from rlvstab import frames
 from rlvstab.control.allocation import AllocationConfig, Mode
 from rlvstab.errors import ConfigError
 from rlvstab.missions.closed_loop_attitude import CONTROL_COLUMNS, ClosedLoopAttitude
-from rlvstab.missions.closed_loop_attitude import (
-    control_rate_hz as control_rate_hz_used,
-)
+from rlvstab.missions.closed_loop_attitude import control_rate_hz as control_rate_hz_used
 from rlvstab.missions.config import MissionConfig, load_mission
 from rlvstab.missions.guidance import MissionGuidance
 from rlvstab.missions.loop import fly_mission
-from rlvstab.missions.runner import (
-    apply_pad_offset,
-    build_setup,
-    make_wind,
-    recovery_pad,
-)
+from rlvstab.missions.runner import apply_pad_offset, build_setup, make_wind, recovery_pad
+from rlvstab.missions.setup import wind_history_ecef
+from rlvstab.vehicle.angles import aero_angles_array
 from rlvstab.vehicle.mass import mass_model
 
 __all__ = [
@@ -384,13 +379,10 @@ def _attitude_columns(setup, rec, ctl) -> dict:
     C_b_l = np.einsum("nij,nkj,lk->nil", C_b_i, frames.C_e_i(t), np.asarray(setup.C_l_e))
     phi, theta, psi = frames.euler_from_C_b_l(C_b_l)
     v_e = rec.state[:, 3:6]
-    w_e = (rec.wind_ne[:, :1] * np.asarray(setup.wind_n_e)
-           + rec.wind_ne[:, 1:2] * np.asarray(setup.wind_e_e))
+    w_e = wind_history_ecef(setup, rec.wind_ne)
     v_air_l = (v_e - w_e) @ np.asarray(setup.C_l_e).T
     vb = np.einsum("nij,nj->ni", C_b_l, v_air_l)
-    speed = np.linalg.norm(vb, axis=1)
-    alpha = np.arctan2(vb[:, 2], vb[:, 0])
-    beta = np.arcsin(np.clip(vb[:, 1] / np.where(speed > 0, speed, 1.0), -1.0, 1.0))
+    alpha, beta, _ = aero_angles_array(vb)                   # Eq. (12)
     return {"phi_rad": phi, "theta_rad": theta, "psi_rad": psi, "alpha_rad": alpha,
             "beta_rad": beta}
 

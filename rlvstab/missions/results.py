@@ -14,8 +14,9 @@ import numpy as np
 
 from rlvstab import frames
 from rlvstab.environment import atmosphere
-from rlvstab.missions.flight import PHASES
+from rlvstab.missions.setup import PHASES, wind_history_ecef
 from rlvstab.sim.trajectory import Trajectory
+from rlvstab.vehicle.angles import aero_angles_array
 from rlvstab.vehicle.mass import mass_properties
 
 __all__ = ["MissionResult", "build_result", "derive_columns", "indicators"]
@@ -53,16 +54,13 @@ def derive_columns(vehicle, setup, record) -> dict:
     lat, lon, h = frames.ecef_to_geodetic(r_e)
     r_l, v_l = frames.pad_state_from_ecef(r_e, v_e, setup.C_l_e, setup.r_launch_e)
     r_r, v_r = frames.pad_state_from_ecef(r_e, v_e, setup.C_r_e, setup.r_pad_e)
-    w_e = (record.wind_ne[:, :1] * np.asarray(setup.wind_n_e)
-           + record.wind_ne[:, 1:2] * np.asarray(setup.wind_e_e))
+    w_e = wind_history_ecef(setup, record.wind_ne)
     v_air_l = (v_e - w_e) @ np.asarray(setup.C_l_e).T
     x_b, y_b, z_b = _body_rows(record.theta_rad, record.psi_rad)
     vb = np.stack([np.sum(x_b * v_air_l, 1), np.sum(y_b * v_air_l, 1),
                    np.sum(z_b * v_air_l, 1)], -1)
     speed = np.linalg.norm(vb, axis=1)
-    alpha = np.arctan2(vb[:, 2], vb[:, 0])
-    beta = np.arcsin(np.clip(vb[:, 1] / np.where(speed > 0, speed, 1.0), -1.0, 1.0))
-    alpha_eff = np.arccos(np.clip(np.cos(alpha) * np.cos(beta), -1.0, 1.0))
+    alpha, beta, alpha_eff = aero_angles_array(vb)          # Eqs. (12), (14), atan2 form
     atm = atmosphere.default_table().properties(h)
     q = 0.5 * atm.density * speed ** 2
     mach = speed / atm.speed_of_sound

@@ -98,10 +98,8 @@ def build_setup(vehicle, mission: MissionConfig, wind=None, pad: Pad | None = No
                       a_m=frames.WGS84_A_M, b_m=frames.WGS84_B_M,
                       s_ref_m2=vehicle.aero.s_ref_m2, isp_s=vehicle.engine.isp_s,
                       aero_on=aero_on)
-    # Eq. (6) is linear in (w_N, w_E): the loops combine the ECEF images of unit North and
-    # East components (frames.wind_ecef, the owner of Eq. 6)
-    w_n_e = _floats(frames.wind_ecef(1.0, 0.0, C_l_e.T, site.azimuth_rad))
-    w_e_e = _floats(frames.wind_ecef(0.0, 1.0, C_l_e.T, site.azimuth_rad))
+    # Eq. (6): w_e = w_N n_e + w_E e_e (frames.wind_basis_ecef / wind_ecef_scalar)
+    w_n_e, w_e_e = frames.wind_basis_ecef(C_l_e.T, site.azimuth_rad)
     return FlightSetup(
         env=env, full_coefficients=vehicle.aero.full_vehicle.coefficients,
         stage_coefficients=vehicle.aero.first_stage.coefficients,

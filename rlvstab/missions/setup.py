@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rlvstab.dynamics.translational import Environment, altitude_fast
+from rlvstab.frames import wind_ecef_scalar
 
 __all__ = [
     "BOOSTBACK",
@@ -120,4 +121,18 @@ def update_wind(setup: FlightSetup, t_s, state_e, wind_e):
     vair = math.sqrt((s[3] - wind_e[0]) ** 2 + (s[4] - wind_e[1]) ** 2
                      + (s[5] - wind_e[2]) ** 2)
     wne = setup.wind.wind_ne(t_s, h, vair)
-    return wne, tuple(wne[0] * a + wne[1] * b for a, b in zip(setup.wind_n_e, setup.wind_e_e))
+    return wne, wind_ecef_scalar(wne[0], wne[1], (setup.wind_n_e, setup.wind_e_e))
+
+
+def wind_history_ecef(setup: FlightSetup, wind_ne) -> np.ndarray:
+    """ECEF wind along a record, Eq. (6) ``w_N n_e + w_E e_e`` on arrays, m/s.
+
+    Parameters
+    ----------
+    setup : FlightSetup
+        Holds the basis ``(n_e, e_e)`` of :func:`rlvstab.frames.wind_basis_ecef`.
+    wind_ne : array_like, shape (N, 2)
+        North and East wind components, m/s.
+    """
+    w = np.asarray(wind_ne, dtype=float)
+    return w[:, :1] * np.asarray(setup.wind_n_e) + w[:, 1:2] * np.asarray(setup.wind_e_e)
