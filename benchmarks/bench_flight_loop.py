@@ -4,7 +4,8 @@
 Times, in one process per source tree, ``N`` warm runs (recovery pad, gain schedule and
 closed-loop pad already computed: kept in a ``Store``, or in the module caches of trees
 that still had them) of the perfect-attitude DRL (``ctv-drag``) and of the closed-loop DRL,
-and prints best and median.  With ``--before DIR`` (a checkout of an earlier commit) the
+and prints best and median wall time and the best CPU time of the process (less
+sensitive to other processes on a shared machine).  With ``--before DIR`` (a checkout of an earlier commit) the
 same measurement runs there too, interleaved, and the ratio is printed: on a shared
 machine the ratio measured in one run is what to compare.
 
@@ -45,13 +46,15 @@ def _measure(runs: int) -> dict:
         t0 = time.perf_counter()
         res = fly()
         cold = time.perf_counter() - t0
-        times = []
+        times, cpu = [], []
         for _ in range(runs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             res = fly()
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
         out[name] = {"cold_s": cold, "best_s": min(times), "median_s": statistics.median(times),
-                     "flight_s": float(res.trajectory.time_s[-1]), "landed": res.landed}
+                     "cpu_best_s": min(cpu), "flight_s": float(res.trajectory.time_s[-1]),
+                     "landed": res.landed}
     return out
 
 
@@ -77,13 +80,14 @@ def main() -> None:
     after = _child(ROOT, args.runs)
     before = _child(args.before.resolve(), args.runs) if args.before else None
     for name, a in after.items():
-        line = (f"{name:12s} warm best {a['best_s']:.3f} s, median {a['median_s']:.3f} s "
-                f"({a['flight_s'] / a['median_s']:.0f}x real time), cold {a['cold_s']:.2f} s,"
-                f" landed {a['landed']}")
+        line = (f"{name:12s} warm best {a['best_s']:.3f} s, median {a['median_s']:.3f} s, "
+                f"CPU best {a['cpu_best_s']:.3f} s ({a['flight_s'] / a['best_s']:.0f}x real "
+                f"time), cold {a['cold_s']:.2f} s, landed {a['landed']}")
         if before:
             b = before[name]
-            line += (f"; before: best {b['best_s']:.3f} s, median {b['median_s']:.3f} s, "
-                     f"ratio after/before (median) {a['median_s'] / b['median_s']:.2f}")
+            line += (f"\n{'':12s} before: best {b['best_s']:.3f} s, median {b['median_s']:.3f}"
+                     f" s, CPU best {b['cpu_best_s']:.3f} s; after/before: best "
+                     f"{a['best_s'] / b['best_s']:.2f}, CPU {a['cpu_best_s'] / b['cpu_best_s']:.2f}")
         print(line)
 
 

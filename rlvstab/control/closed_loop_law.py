@@ -42,10 +42,13 @@ from __future__ import annotations
 
 import math
 
-from rlvstab.control.allocation import AllocationConfig, Mode, allocate_primary_secondary, \
-    MODE_EFFECTORS
+from rlvstab.control.allocation import (
+    MODE_EFFECTORS,
+    AllocationConfig,
+    allocate_primary_secondary,
+)
 
-__all__ = ["pointing_error", "ReferenceFilter", "allocate_channel"]
+__all__ = ["pointing_error", "ReferenceFilter", "ChannelAllocator", "allocate_channel"]
 
 
 def pointing_error(x_b_l, y_b_l, z_b_l, x_ref_l):
@@ -127,30 +130,54 @@ class ReferenceFilter:
                    xf[2] + a * (x_ref_l[2] - xf[2]))
 
 
+_SLOT = {"tvc": 0, "fin": 1, "thr": 2}
+
+
+class ChannelAllocator:
+    """Eqs. (54)-(55) in a Table-3 mode for one channel, with the per-mode effectors and
+    authorities of ``config`` resolved once (the closed loop's hot path).
+
+    ``allocator(m_ctr, mode, mu_c, mu_f, mu_t) -> (beta_tvc_rad, beta_fin_rad, beta_thr)``,
+    the same result as :func:`rlvstab.control.allocation.allocate`.
+    """
+
+    def __init__(self, config: AllocationConfig):
+        self.mu_eps = config.mu_eps
+        self._modes = {}
+        for mode, (prim, sec) in MODE_EFFECTORS.items():
+            if prim is None:
+                self._modes[int(mode)] = None
+                continue
+            self._modes[int(mode)] = (
+                _SLOT[prim], config.primary_max(mode), None if sec is None else _SLOT[sec],
+                config.secondary_max(mode) if config.clip_secondary else None)
+
+    def __call__(self, m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float):
+        spec = self._modes[int(mode)]
+        if spec is None:
+            return 0.0, 0.0, 0.0
+        i1, max_1, i2, max_2 = spec
+        mus = (mu_c, mu_f, mu_t)
+        b1, b2 = allocate_primary_secondary(m_ctr, mus[i1], max_1,
+                                            None if i2 is None else mus[i2], max_2,
+                                            self.mu_eps)
+        out = [0.0, 0.0, 0.0]
+        out[i1] = b1
+        if i2 is not None:
+            out[i2] = b2
+        return out[0], out[1], out[2]
+
+
 def allocate_channel(m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float,
                      config: AllocationConfig):
-    """Eqs. (54)-(55) in a Table-3 mode for one channel (scalar hot path).
-
-    Same result as :func:`rlvstab.control.allocation.allocate` without building the result
-    object.
+    """Eqs. (54)-(55) in a Table-3 mode for one channel (scalar): :class:`ChannelAllocator`.
 
     Returns
     -------
     (float, float, float)
         ``(beta_tvc_rad, beta_fin_rad, beta_thr)``.
     """
-    prim, sec = MODE_EFFECTORS[Mode(mode)]
-    if prim is None:
-        return 0.0, 0.0, 0.0
-    mus = {"tvc": mu_c, "fin": mu_f, "thr": mu_t}
-    b1, b2 = allocate_primary_secondary(
-        m_ctr, mus[prim], config.primary_max(mode), None if sec is None else mus[sec],
-        config.secondary_max(mode) if config.clip_secondary else None, config.mu_eps)
-    out = {"tvc": 0.0, "fin": 0.0, "thr": 0.0}
-    out[prim] = b1
-    if sec is not None:
-        out[sec] = b2
-    return out["tvc"], out["fin"], out["thr"]
+    return ChannelAllocator(config)(m_ctr, mode, mu_c, mu_f, mu_t)
 
 
 class TrimLimits:

@@ -21,10 +21,10 @@ from rlvstab import frames
 from rlvstab.control.allocation import Mode, select_mode
 from rlvstab.control.closed_loop_law import (
     AlphaLimiter,
+    ChannelAllocator,
     ReferenceFilter,
     TrimLimits,
     aero_propulsive_reference,
-    allocate_channel,
     direction_l,
     pointing_error,
     turn_towards,
@@ -88,6 +88,7 @@ class ClosedLoopAttitude:
         rec = mission.recovery
         self.setup, self.mission, self.env = setup, mission, env
         self.schedule, self.alloc, self.k_phi_s = schedule, alloc, k_phi_s
+        self._allocator = ChannelAllocator(alloc)
         self.rate_limit, self.burn_recovery = rate_limit, burn_recovery
         self.engine_off_rejected, self.aero_steer = engine_off_rejected, aero_steer
         self.slew_rate, self.max_tilt, self.ap_blend = slew_rate, max_tilt, ap_blend
@@ -356,10 +357,9 @@ class ClosedLoopAttitude:
 
     def _allocate(self, m_p, m_y, mode, mu_c, mu_f, mu_fy, mu_t, p_r):
         """Eqs. (54)-(55) per channel, roll damping Eq. (53), mechanical limits."""
-        alloc = self.alloc
         lim_tvc, lim_fin, lim_thr = self.lim_tvc, self.lim_fin, self.lim_thr
-        ty, fy_, hy = allocate_channel(m_p, mode, mu_c, mu_f, mu_t, alloc)
-        tz, fz_, hz = allocate_channel(m_y, mode, mu_c, mu_fy, mu_t, alloc)
+        ty, fy_, hy = self._allocator(m_p, mode, mu_c, mu_f, mu_t)
+        tz, fz_, hz = self._allocator(m_y, mode, mu_c, mu_fy, mu_t)
         droll = self.k_phi_s * p_r                                           # Eq. (53)
         f3, f4 = fz_ + droll, fz_ - droll
         # the applied values (the force model saturates at the mechanical limits)
