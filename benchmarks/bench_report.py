@@ -31,8 +31,9 @@ def synthetic_report(n_figures: int = 10):
     from rlvstab.reporting.model import Report, Section
 
     traj = synthetic_trajectory("drl", n=3900)  # a full mission at 10 Hz
-    t, c = traj["time_s"], traj["columns"]
-    g = synthetic_gains(3900)["schedule"]
+    t, c = traj.time_s, traj.columns
+    ga = synthetic_gains(3900)
+    g = {"t_s": ga.columns["t_s"], "kp": ga.schedule.kp, "kd": ga.schedule.kd}
     rng = np.random.default_rng(0)
     makers = [
         lambda: time_history_panels(
@@ -42,11 +43,12 @@ def synthetic_report(n_figures: int = 10):
              {"ylabel": "Mass (t)", "yscale": "log", "series": [(t, c["mass_kg"] / 1e3, None, None)]},
              {"ylabel": "Position from base (m)", "series": [(t, c["x_cp_m"], "x_CP", None),
                                                              (t, c["x_cg_m"], "x_CG", None)]}],
-            phases=traj["phases"]),
+            phases=traj.phases),
         lambda: time_history_panels([{"ylabel": "k_p (1/s²)", "series": [(g["t_s"], g["kp"], None, None)]},
                                      {"ylabel": "k_d (1/s)", "series": [(g["t_s"], g["kd"], None, None)]}],
-                                    phases=traj["phases"]),
-        lambda: trim_curves(synthetic_trim_case(335.0, "max Qα")["curves"], [("1", 22.0, 0.0)], 40, 15),
+                                    phases=traj.phases),
+        lambda: trim_curves(synthetic_trim_case(335.0, "max Qα").analysis.curves.to_list(),
+                            [("1", 22.0, 0.0)], 40, 15),
         lambda: scatter_with_ellipse(rng.normal(0, .03, 1000), rng.normal(0, .02, 1000)),
         lambda: histogram(np.abs(rng.normal(1, 1, 1000)), "Touchdown speed (m/s)", threshold=3.5),
     ]

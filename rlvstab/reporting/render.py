@@ -46,22 +46,18 @@ def templates_dir() -> Path:
         f"report templates not found (looked in the package's 'templates' folder and in {repo})")
 
 
-_ENV: jinja2.Environment | None = None
-
-
 def environment() -> jinja2.Environment:
-    """The (cached) jinja2 environment, autoescaping HTML and ``.j2`` templates."""
-    global _ENV
-    if _ENV is None:
-        _ENV = jinja2.Environment(
-            loader=jinja2.FileSystemLoader(str(templates_dir())),
-            autoescape=jinja2.select_autoescape(["html", "j2"], default_for_string=True,
-                                                default=True),
-            undefined=jinja2.StrictUndefined,
-            trim_blocks=True, lstrip_blocks=True,
-        )
-        _ENV.filters["svg"] = _svg_filter
-    return _ENV
+    """A jinja2 environment on the templates folder, autoescaping HTML and ``.j2``
+    templates (a new one per call: no state kept between renderings)."""
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        autoescape=jinja2.select_autoescape(["html", "j2"], default_for_string=True,
+                                            default=True),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True, lstrip_blocks=True,
+    )
+    env.filters["svg"] = _svg_filter
+    return env
 
 
 # ---------------------------------------------------------------------------- SVG ------

@@ -199,13 +199,14 @@ def test_iterate_reports_iterations_and_change(capsys, tmp_path):
 
 
 def test_report_data_builds_the_stability_section():
+    from rlvstab.analysis.gain_study import analyse
     from rlvstab.config.loader import load_vehicle
     from rlvstab.reporting.sections import stability_section
+    from rlvstab.studies.gains import gains_report_data, load_result
 
     v = load_vehicle()
-    from rlvstab.studies.gains import gains_report_data, load_result
     res, _ = load_result(v, "drl")
     data = gains_report_data(v, res, wn_radps=4.0, zeta=0.8)
     assert data["wn_radps"] == 4.0 and np.asarray(data["poles"]["poles"]).dtype.kind == "c"
-    sec = stability_section(data)
+    sec = stability_section(analyse(v, res, 4.0, 0.8))
     assert sec.status == "ok", sec.error

@@ -12,8 +12,8 @@ import sys
 import pytest
 
 from rlvstab.cli import main
-from rlvstab.commands import report as cmd
 from rlvstab.errors import ConfigError
+from rlvstab.reporting import pipeline
 from fixtures.report_results import synthetic_results
 
 
@@ -25,19 +25,19 @@ def _fake_stages(fail: str | None = None, config_error: bool = False):
         def run(ctx):
             if key == fail:
                 raise RuntimeError(f"synthetic failure in {key}")
-            if config_error and key == "config":
+            if config_error and key == "inputs":
                 raise ConfigError("must be a TOML file", source="--vehicle", value="x.txt")
             return value
         return run
-    stages = [cmd.Stage("inputs", "config", make("config", res["config"])),
-              cmd.Stage("drl mission", "missions.drl", make("drl", res["missions"]["drl"])),
-              cmd.Stage("gains and margins", "gains", make("gains", res["gains"])),
-              cmd.Stage("trim", "trim", make("trim", res["trim"]))]
-    return lambda args: stages
+    stages = [pipeline.Stage("inputs", "inputs", make("inputs", res.inputs)),
+              pipeline.Stage("drl mission", "missions.drl", make("drl", res.missions["drl"])),
+              pipeline.Stage("gains and margins", "gains", make("gains", res.gains)),
+              pipeline.Stage("trim", "trim", make("trim", res.trim))]
+    return lambda options: stages
 
 
 def test_failed_stage_gives_marked_section_and_exit_1(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(cmd, "build_stages", _fake_stages(fail="gains"))
+    monkeypatch.setattr(pipeline, "build_stages", _fake_stages(fail="gains"))
     rc = main(["report", "--format", "html", "--out", str(tmp_path)])
     assert rc == 1
     err = capsys.readouterr().err
@@ -52,13 +52,13 @@ def test_failed_stage_gives_marked_section_and_exit_1(tmp_path, monkeypatch, cap
 
 
 def test_all_stages_ok_exit_0(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(cmd, "build_stages", _fake_stages())
+    monkeypatch.setattr(pipeline, "build_stages", _fake_stages())
     assert main(["report", "--format", "html", "--out", str(tmp_path)]) == 0
     assert "FAILED" not in capsys.readouterr().err
 
 
 def test_config_error_is_one_line_exit_2_nothing_written(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(cmd, "build_stages", _fake_stages(config_error=True))
+    monkeypatch.setattr(pipeline, "build_stages", _fake_stages(config_error=True))
     out = tmp_path / "out"
     assert main(["report", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -79,27 +79,29 @@ def test_bad_flags_exit_2(tmp_path, argv, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_missing_entry_point_is_not_available(monkeypatch):
-    with pytest.raises(cmd.NotAvailable, match="not available yet"):
-        cmd.entry_point("rlvstab.analysis.no_such_module_xyz", "report_data")
-    with pytest.raises(cmd.NotAvailable):
-        cmd.entry_point("rlvstab.errors", "no_such_function")
+def test_pipeline_imports_no_command():
+    """The report pipeline calls its analyses by direct imports, never the CLI commands."""
+    import ast
+    import inspect
+    tree = ast.parse(inspect.getsource(pipeline))
+    names = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    names += [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    assert not [n for n in names if n.startswith(("rlvstab.commands", "rlvstab.cli"))]
+    assert "importlib" not in names
 
 
-def test_call_passes_only_accepted_keywords():
-    def f(a, mission="x"):
-        return a, mission
-    assert cmd.call(f, 1, mission="rtls", zeta=0.8) == (1, "rtls")
+def test_stage_failure_is_a_failure_result_and_the_rest_runs():
+    ctx = pipeline.PipelineContext(pipeline.ReportOptions())
+    seen = []
 
-
-def test_mission_outcome_accepts_result_object_and_tuple():
-    class R:
-        trajectory = {"t_s": [0.0]}
-        indicators = {"landed": True}
-    assert cmd.mission_outcome(R())["indicators"] == {"landed": True}
-    assert cmd.mission_outcome(({"t_s": [0.0]}, {"landed": False}))["indicators"]["landed"] is False
-    with pytest.raises(TypeError):
-        cmd.mission_outcome(object())
+    def boom(ctx):
+        raise ValueError("no trajectory")
+    stages = [pipeline.Stage("a", "gains", boom),
+              pipeline.Stage("b", "missions.drl", lambda ctx: "flight")]
+    failures = pipeline.run_stages(ctx, stages, on_end=lambda st, dt, f: seen.append((st.name, f)))
+    assert list(failures) == ["a"] and "ValueError: no trajectory" in failures["a"].error
+    assert ctx.results.gains is failures["a"] and ctx.results.missions == {"drl": "flight"}
+    assert [n for n, _ in seen] == ["a", "b"] and seen[1][1] is None
 
 
 @pytest.mark.slow
@@ -139,22 +141,16 @@ def test_unreadable_vehicle_file_exit_2(tmp_path, capsys):
 
 
 def test_validation_blocks_become_appendix_groups():
-    from dataclasses import dataclass, field
+    from fixtures.report_results import Block
 
+    from rlvstab.reporting.results import ValidationTables
     from rlvstab.reporting.sections import validation_section
-
-    @dataclass
-    class Block:
-        name: str
-        title: str
-        columns: list
-        rows: list = field(default_factory=list)
-        notes: list = field(default_factory=list)
-    data = cmd.validation_data({"launch": Block("launch", "Launch facts", ["q", "paper"],
-                                                [["max Q, kPa", 53.0]], ["note"]),
-                                "winds": RuntimeError("crashed")})
+    data = ValidationTables({"launch": Block("launch", "Launch facts", ["q", "paper"],
+                                             [["max Q, kPa", 53.0]], ["note"]),
+                             "winds": RuntimeError("crashed")}, skipped=("montecarlo",))
     sec = validation_section(data)
     assert sec.status == "failed" and "winds: RuntimeError: crashed" in sec.error
+    assert any("montecarlo" in getattr(b, "text", "") for b in sec.content)
     subs = [s for s in sec.walk()][1:]
     assert [s.status for s in subs] == ["ok", "failed"]
     table = subs[0].content[0]

@@ -8,6 +8,7 @@ section; an empty figure never appears; writing is atomic.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import math
 import os
@@ -18,7 +19,8 @@ import pytest
 
 from rlvstab import io_utils
 from rlvstab.reporting import render
-from fixtures.report_results import synthetic_results
+from fixtures.report_results import (synthetic_mission, synthetic_montecarlo,
+                                     synthetic_results, synthetic_trajectory)
 from rlvstab.reporting.figures import EmptyFigureError, fig_to_svg, require_unit
 from rlvstab.reporting.figures.family import family_curves
 from rlvstab.reporting.figures.statistics import (covariance_ellipse, histogram,
@@ -28,11 +30,13 @@ from rlvstab.reporting.figures.trim import trim_curves
 from rlvstab.reporting.model import (Cell, Failure, Figure, Report, Section, format_value,
                                      layout)
 from rlvstab.reporting.render import render_html, sanitize_svg, write_report
-from rlvstab.reporting.sections import (PAPER_TABLE4, SECTION_BUILDERS, build_report,
-                                        table4_section, trajectories_section)
+from rlvstab.reporting.sections import (SECTION_BUILDERS, build_report, table4_section,
+                                        trajectories_section)
+from rlvstab.sim.trajectory import Trajectory
+from rlvstab.validation.paper import TABLE4_PUBLISHED
 
 SECTION_TITLES = ["Summary"] + [t for _, t, _ in SECTION_BUILDERS]
-PAPER_NUMBERS = sorted({v for _, _, _, vals in PAPER_TABLE4 for v in vals.values()})
+PAPER_NUMBERS = sorted({v for vals in TABLE4_PUBLISHED.values() for v in vals.values()})
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +64,10 @@ def pdf_pages(pdf_bytes):
 
 def _only(results, *keys):
     """The results with only these analyses present (fewer figures: faster tests)."""
-    return {k: (v if k in keys else None) for k, v in results.items()}
+    for f in dataclasses.fields(results):
+        if f.name not in keys and f.name not in ("inputs", "closed_loop_mission"):
+            setattr(results, f.name, {} if f.name == "missions" else None)
+    return results
 
 
 def _figures(report):
@@ -134,9 +141,10 @@ def test_pdf_contents_list_page_numbers(pdf_pages):
 # ---------------------------------------------------------------------- escaping -------
 def test_autoescape_vehicle_name_with_script():
     evil = "<script>alert(1)</script>"
-    res = _only(synthetic_results(mc_runs=0), "config", "missions")
-    res["config"]["vehicle"]["name"] = evil
-    res["gains"] = Failure(f"ValueError: bad value {evil}")
+    res = _only(synthetic_results(mc_runs=0), "missions")
+    res.inputs = dataclasses.replace(
+        res.inputs, vehicle=dataclasses.replace(res.inputs.vehicle, name=evil))
+    res.gains = Failure(f"ValueError: bad value {evil}")
     rep = build_report(res, title=f"Report {evil}", metadata={"Vehicle": evil})
     out = render_html(rep)
     assert "&lt;script&gt;alert(1)&lt;/script&gt;" in out
@@ -163,8 +171,8 @@ def test_sanitize_svg_removes_active_content_and_prefixes_ids():
 
 # ---------------------------------------------------------------- failed/absent -------
 def test_failed_analysis_is_a_marked_section():
-    res = _only(synthetic_results(mc_runs=0), "config")
-    res["gains"] = Failure("RuntimeError: gain design diverged at t = 301 s", "gains")
+    res = _only(synthetic_results(mc_runs=0))
+    res.gains = Failure("RuntimeError: gain design diverged at t = 301 s", "gains")
     rep = build_report(res)
     sec = rep.section("stability")
     assert sec.status == "failed" and "diverged" in sec.error
@@ -182,7 +190,7 @@ def test_failed_analysis_is_a_marked_section():
 
 
 def test_absent_analysis_has_no_section():
-    res = _only(synthetic_results(mc_runs=0), "config", "wind_sweep")
+    res = _only(synthetic_results(mc_runs=0), "wind_sweep")
     rep = build_report(res)
     keys = [s.key for s in rep.sections]
     assert keys == ["summary", "configuration", "wind_sweep"]
@@ -190,8 +198,8 @@ def test_absent_analysis_has_no_section():
 
 
 def test_malformed_result_becomes_failed_section_not_crash():
-    res = _only(synthetic_results(mc_runs=0), "config", "wind_sweep")
-    res["gains"] = {"schedule": {"mu_alpha": [1.0, 2.0]}}  # no t_s
+    res = _only(synthetic_results(mc_runs=0), "wind_sweep")
+    res.gains = {"schedule": {"mu_alpha": [1.0, 2.0]}}  # not a gains analysis
     rep = build_report(res)
     sec = rep.section("stability")
     assert sec.status == "failed" and sec.error.startswith("report builder error")
@@ -200,7 +208,7 @@ def test_malformed_result_becomes_failed_section_not_crash():
 
 def test_one_failed_mission_marks_trajectories_and_table4():
     res = _only(synthetic_results(mc_runs=0), "missions")
-    res["missions"]["rtls"] = Failure("SimulationError: depleted tank at t = 480 s")
+    res.missions["rtls"] = Failure("SimulationError: depleted tank at t = 480 s")
     rep = build_report(res)
     assert rep.section("traj-rtls").status == "failed"
     assert rep.section("traj-drl").status == "ok"
@@ -214,11 +222,10 @@ def test_one_failed_mission_marks_trajectories_and_table4():
 
 
 def test_all_nan_trajectory_gives_no_empty_figure():
-    res = synthetic_results(mc_runs=0)
-    traj = res["missions"]["drl"]["trajectory"]
-    traj["columns"] = {k: np.full_like(np.asarray(v, float), np.nan) if k != "t_s" else v
-                       for k, v in traj["columns"].items()}
-    sec = trajectories_section({"drl": res["missions"]["drl"]})
+    tr = synthetic_trajectory("drl")
+    nan = Trajectory(time_s=tr.time_s, events=tr.events, phases=tr.phases,
+                     columns={k: np.full(np.shape(v), np.nan) for k, v in tr.columns.items()})
+    sec = trajectories_section({"drl": synthetic_mission("drl", nan)})
     drl = next(s for s in sec.walk() if s.key == "traj-drl")
     assert drl.status == "failed" and "no finite data" in drl.error
     assert not any(isinstance(b, Figure) for b in drl.content)
@@ -226,8 +233,7 @@ def test_all_nan_trajectory_gives_no_empty_figure():
 
 # ---------------------------------------------------------------------- table 4 --------
 def test_table4_differences_against_published_values():
-    ind = synthetic_results(mc_runs=0)["missions"]
-    sec = table4_section(ind)
+    sec = table4_section(synthetic_results(mc_runs=0).missions)
     table = next(b for b in sec.content if getattr(b, "key", None) == "table4")
     rows = {(r[0], r[2]): r for r in table.rows}
     q = rows[("Maximum dynamic pressure, max Q", "DRL")]
@@ -413,35 +419,48 @@ def test_templates_found():
     assert render.environment().autoescape("report.html.j2") is True
 
 
-def test_stability_flags_thresholds_and_merging():
-    from rlvstab.reporting.sections import stability_flags
-    t = np.arange(0.0, 400.0, 0.1)
-    gm = np.full_like(t, 12.0)
-    gm[(t > 100) & (t < 110)] = 3.0             # one region below 6 dB ...
-    gm[(t > 300) & (t < 340) & (np.round(t * 10) % 5 == 0)] = 2.0   # ... and a chattering one
-    pm = np.full_like(t, 45.0)
-    pm[(t > 200) & (t < 201)] = 20.0
-    flags = stability_flags(t, gm, pm, {"gain_margin_db": 6.0, "phase_margin_deg": 30.0})
-    gm_flags = [(a, b) for a, b, r in flags if r.startswith("gain")]
-    assert len(gm_flags) == 2
-    assert gm_flags[0] == pytest.approx((100.1, 109.9), abs=0.06)
-    assert 300 < gm_flags[1][0] < 301 and 339 < gm_flags[1][1] < 340
-    assert [r for *_, r in flags if r.startswith("phase")] == ["phase margin < 30°"]
-    assert stability_flags(t, np.full_like(t, 12.0), None, {}) == []
-
-
 def test_montecarlo_section_reads_the_summary_json_interval():
     """summary.json gives the Wilson interval as {"low", "high"}; the table shows it."""
     from rlvstab.reporting.sections import montecarlo_section
-    mc = dict(synthetic_results(mc_runs=20)["montecarlo"])
-    summary = dict(mc["summary"])
-    summary["landed_fraction_ci"] = {"confidence": 0.95, "method": "wilson",
-                                     "low": 0.8388, "high": 1.0}
-    sec = montecarlo_section({**mc, "summary": summary})
+    mc = synthetic_montecarlo(runs=20)
+    mc["summary"]["landed_fraction_ci"] = {"confidence": 0.95, "method": "wilson",
+                                           "low": 0.8388, "high": 1.0}
+    sec = montecarlo_section(mc)
     assert sec.status == "ok"
     cells = [str(c) for t in sec.content if type(t).__name__ == "Table" for r in t.rows
              for c in r]
     assert any("83.9" in c and "100.0" in c for c in cells)
+
+
+def test_landing_judged_with_the_mission_files_criteria():
+    """The summary and closed-loop tables judge the touchdown with the [landing] limits
+    of the mission file, not with numbers of their own."""
+    res = _only(synthetic_results(mc_runs=0), "missions", "closed_loop")
+    drl = res.inputs.missions["drl"]
+    res.inputs.missions["drl"] = dataclasses.replace(drl, landing_vz_max_mps=0.5)
+    rep = build_report(res)
+    table = next(b for b in rep.section("summary").content
+                 if getattr(b, "key", None) == "summary-landing")
+    rows = {r[0]: r for r in table.rows}
+    assert rows["DRL, perfect attitude"][1].status == "fail"       # |v_z| 0.52 > 0.5
+    assert rows["RTLS, perfect attitude"][1].status == "pass"      # |v_z| 1.1 <= 2 (RTLS)
+    assert rows["DRL, closed-loop attitude"][1].status == "fail"
+    assert "Landing criteria of each mission" in table.caption      # DRL and RTLS differ
+    cl = next(b for b in rep.section("closed_loop").content
+              if getattr(b, "key", None) == "cl-landing")
+    assert cl.rows[0][1].status == "fail" and "0.5 m/s vertical" in cl.notes[0]
+
+
+def test_mode_labels_follow_the_mode_enum():
+    from rlvstab.control.allocation import Mode
+    from rlvstab.reporting.sections.closed_loop import MODE_LABELS
+    assert sorted(MODE_LABELS) == sorted(int(m) for m in Mode)
+    assert MODE_LABELS[int(Mode.TVC)] == "TVC" and MODE_LABELS[int(Mode.OPEN_LOOP)] == "open loop"
+    assert MODE_LABELS[int(Mode.FINS_THRUSTERS)] == "fins + thrusters"
+    rep = build_report(_only(synthetic_results(mc_runs=0), "closed_loop"))
+    table = next(b for b in rep.section("closed_loop").content
+                 if getattr(b, "key", None) == "cl-modes-t")
+    assert [(r[0], r[1]) for r in table.rows][:2] == [(0, "TVC"), (1, "open loop")]
 
 
 def test_save_figure_formats_atomic_and_bad_extension(tmp_path):

@@ -14,7 +14,14 @@ from rlvstab.control.allocation import Mode
 from rlvstab.reporting.figures import styled
 from rlvstab.reporting.figures.timehistory import time_history_panels
 
-__all__ = ["closed_loop_figures"]
+__all__ = ["mode_label", "closed_loop_figures"]
+
+
+def mode_label(mode: Mode) -> str:
+    """Reading name of an allocation mode (Table 3): ``FINS_THRUSTERS`` -> 'fins +
+    thrusters', ``OPEN_LOOP`` -> 'open loop', ``TVC_FINS`` -> 'TVC + fins'."""
+    words = Mode(mode).name.replace("OPEN_LOOP", "OPEN LOOP").split("_")
+    return " + ".join(w if w == "TVC" else w.lower() for w in words)
 
 
 def _deg_wrapped(a):
@@ -49,7 +56,7 @@ def closed_loop_figures(result) -> list:
     ev = _events(tr)
     deg = np.degrees
     mode = tr["allocation_mode"].astype(float)
-    mode_ticks = [(int(m), f"{int(m)} {m.name.lower().replace('_', '+')}") for m in Mode]
+    mode_ticks = [(int(m), f"{int(m)} {mode_label(m)}") for m in Mode]
     out = []
 
     fig = time_history_panels([

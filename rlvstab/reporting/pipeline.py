@@ -1,0 +1,300 @@
+"""The report pipeline: the analyses of ``rlvstab report``, run in order, into a
+:class:`~rlvstab.reporting.results.ReportResults`.
+
+Each stage is a plain function ``stage(ctx) -> result`` that calls its analysis by a
+direct import (studies, validation, analysis; never the CLI commands) and returns the
+analysis' own result object.  :func:`run_stages` runs them in order: a stage that raises
+becomes a :class:`~rlvstab.reporting.model.Failure` (its section is shown as failed, the
+rest still runs); a :class:`~rlvstab.errors.ConfigError` (bad inputs) and an interrupt
+propagate.  :func:`assemble` turns the results into a :class:`~rlvstab.reporting.model.Report`.
+
+=================  =========================================================================
+stage              analysis -> result
+=================  =========================================================================
+inputs             vehicle file and mission files -> :class:`ReportInputs`
+drl, rtls          perfect-attitude flight -> MissionResult
+closed_loop        closed-loop flight of ``--mission`` -> MissionResult
+gains              gain schedule and margins along the closed loop -> GainsAnalysis
+wind_sweep         Q-alpha under normal winds along the closed loop -> :class:`WindSweep`
+trim               trim at re-ignition and max recovery Q-alpha -> TrimStudy
+montecarlo         severe-wind campaign (``mc_runs`` > 0) -> ``{"summary", "runs",
+                   "campaign"}``
+validation         the tables of docs/validation.md -> :class:`ValidationTables`
+=================  =========================================================================
+
+The closed-loop-dependent stages use the perfect-attitude flight of the mission when the
+closed loop failed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from rlvstab.errors import ConfigError
+from rlvstab.reporting.model import Failure, Report
+from rlvstab.reporting.results import ReportInputs, ReportResults, ValidationTables, WindSweep
+from rlvstab.studies.store import Store
+
+__all__ = ["ReportOptions", "Stage", "PipelineContext", "SKIPPED_VALIDATION_BLOCKS",
+           "build_stages", "run_stages", "assemble"]
+
+#: Missions whose perfect-attitude flights every report shows.
+REPORT_MISSIONS = ("drl", "rtls")
+#: Validation blocks too expensive for the report (the 1000-run Monte-Carlo and the
+#: closed-loop gust runs); the Monte-Carlo section covers them, docs/validation.md holds
+#: their tables.
+SKIPPED_VALIDATION_BLOCKS = ("montecarlo", "closed_loop_winds")
+#: Master seed of the report's Monte-Carlo campaign.
+MC_SEED = 1
+
+
+@dataclass(frozen=True)
+class ReportOptions:
+    """What the report is asked for.
+
+    Parameters
+    ----------
+    mission : str
+        Mission of the stability analyses (``"drl"`` or ``"rtls"``).
+    wn_radps, zeta : float
+        Design of the attitude loop (Eq. 52).
+    mc_runs : int
+        Monte-Carlo runs (0: no Monte-Carlo stage).
+    vehicle_path : str, optional
+        Vehicle file (None: the embedded reference booster).
+    command : str
+        The command line, shown in the configuration section.
+    """
+
+    mission: str = "drl"
+    wn_radps: float = 4.0
+    zeta: float = 0.8
+    mc_runs: int = 0
+    vehicle_path: str | None = None
+    command: str = ""
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One step of the report: ``func(ctx)`` stored in ``ctx.results`` at ``target``
+    (a ReportResults field, or ``"missions.<name>"``)."""
+
+    name: str
+    target: str
+    func: Callable[["PipelineContext"], Any]
+
+
+@dataclass
+class PipelineContext:
+    """What the stages share: the options, the vehicle, a memo, the results so far."""
+
+    options: ReportOptions
+    vehicle: Any = None
+    store: Store = field(default_factory=Store)
+    results: ReportResults = field(default_factory=ReportResults)
+    timings: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.results.closed_loop_mission = self.options.mission
+
+    def mission(self, name: str):
+        """The MissionConfig of ``name`` loaded by the inputs stage."""
+        return self.results.mission_config(name)
+
+
+# ------------------------------------------------------------------------- stages ------
+def _input_hash(vehicle, parameters: dict) -> str:
+    h = hashlib.sha256()
+    h.update(str(getattr(vehicle, "input_hash", "") or vehicle.name).encode())
+    h.update(json.dumps(parameters, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def stage_inputs(ctx: PipelineContext) -> ReportInputs:
+    """Load the vehicle and the mission files (ConfigError: bad inputs, exit 2)."""
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions import load_mission
+    from rlvstab.reporting.sections.configuration import software_versions
+    opt = ctx.options
+    ctx.vehicle = load_vehicle(opt.vehicle_path)
+    names = dict.fromkeys(REPORT_MISSIONS + (opt.mission,))
+    params = {"mission": opt.mission, "wn_radps": opt.wn_radps, "zeta": opt.zeta,
+              "mc_runs": opt.mc_runs}
+    return ReportInputs(
+        vehicle=ctx.vehicle, missions={n: load_mission(n) for n in names}, parameters=params,
+        data_sources=(("vehicle", str(getattr(ctx.vehicle, "source", "") or "embedded")),
+                      ("mission definitions", "rlvstab/data/missions (embedded)"),
+                      ("aero tables", "see the vehicle's aero paths"),
+                      ("reference values", "the paper's Table 4 and Figs. 8-16")),
+        software=software_versions(),
+        seeds={"Monte-Carlo master seed": MC_SEED} if opt.mc_runs else {},
+        input_hash=_input_hash(ctx.vehicle, params), command=opt.command)
+
+
+def _fly(ctx: PipelineContext, mission: str, attitude: str, options=None):
+    from rlvstab.cache import DiskCache
+    from rlvstab.studies.flights import fly
+    return fly(ctx.vehicle, ctx.mission(mission), attitude=attitude, options=options,
+               store=ctx.store, disk=DiskCache.from_env())
+
+
+def mission_stage(mission: str) -> Callable[[PipelineContext], Any]:
+    """The stage flying ``mission`` with perfect attitude control."""
+    def stage_mission(ctx: PipelineContext):
+        return _fly(ctx, mission, "perfect")
+    stage_mission.__name__ = f"stage_mission_{mission}"
+    return stage_mission
+
+
+def stage_closed_loop(ctx: PipelineContext):
+    """The closed-loop flight of the report's mission."""
+    return _fly(ctx, ctx.options.mission, "closed-loop",
+                {"wn": ctx.options.wn_radps, "zeta": ctx.options.zeta})
+
+
+def _ok(result) -> bool:
+    return result is not None and not isinstance(result, Failure)
+
+
+def _base_flight(ctx: PipelineContext):
+    """The closed-loop flight if there is one, else the perfect-attitude one."""
+    res = ctx.results
+    if _ok(res.closed_loop):
+        return res.closed_loop
+    m = res.missions.get(ctx.options.mission)
+    if not _ok(m):
+        raise RuntimeError(f"needs the {ctx.options.mission.upper()} trajectory, which is "
+                           "not available")
+    return m
+
+
+def stage_gains(ctx: PipelineContext):
+    """Gain schedule, effectiveness and margins along the flight (Fig. 8 is drawn along the
+    closed-loop DRL, Sec. IV.A)."""
+    from rlvstab.analysis.gain_study import analyse
+    base = _base_flight(ctx)
+    meta = base.meta or {}
+    return analyse(ctx.vehicle, base, ctx.options.wn_radps, ctx.options.zeta,
+                   trajectory=f"{meta.get('mission', '?')} {meta.get('attitude', '?')} attitude")
+
+
+def stage_wind_sweep(ctx: PipelineContext) -> WindSweep:
+    """Q-alpha along the flight under the normal-wind grid (Fig. 14)."""
+    from rlvstab.analysis.gain_study import trajectory_columns
+    from rlvstab.analysis.trim_study import q_alpha_sweep
+    from rlvstab.studies.trim import default_winds_mps
+    tr = _base_flight(ctx).trajectory
+    sweep = q_alpha_sweep(trajectory_columns(tr), dict(tr.events), default_winds_mps())
+    return WindSweep(sweep, tuple(tr.phases))
+
+
+def stage_trim(ctx: PipelineContext):
+    """Trim with corner cases at the re-ignition and the max recovery Q-alpha."""
+    from rlvstab.studies.trim import trim_study
+    return trim_study(ctx.vehicle, _base_flight(ctx))
+
+
+def stage_montecarlo(ctx: PipelineContext) -> dict:
+    """The severe-wind campaign of ``mc_runs`` runs."""
+    from rlvstab.campaign.report_data import report_data
+    opt = ctx.options
+    data = report_data(ctx.vehicle, runs=opt.mc_runs, mission=opt.mission, wind="severe",
+                       seed=MC_SEED)
+    return {"summary": data["summary"], "runs": data["runs"],
+            "campaign": {"mission": opt.mission, "wind": "severe", "seed": MC_SEED}}
+
+
+def stage_validation(ctx: PipelineContext) -> ValidationTables:
+    """The generated tables of docs/validation.md, but the campaign blocks."""
+    from rlvstab.validation import BLOCKS, run_blocks
+    keep = [n for n in BLOCKS if n not in SKIPPED_VALIDATION_BLOCKS]
+    blocks = run_blocks(names=keep, vehicle=ctx.vehicle, workers=os.cpu_count() or 1)
+    return ValidationTables(blocks=dict(blocks),
+                            skipped=tuple(n for n in BLOCKS if n in SKIPPED_VALIDATION_BLOCKS))
+
+
+def build_stages(options: ReportOptions) -> list:
+    """The stages of the report for these options, in order."""
+    stages = [Stage("inputs", "inputs", stage_inputs)]
+    stages += [Stage(f"{m} mission", f"missions.{m}", mission_stage(m)) for m in REPORT_MISSIONS]
+    stages += [Stage("closed-loop " + options.mission, "closed_loop", stage_closed_loop),
+               Stage("gains and margins", "gains", stage_gains),
+               Stage("q-alpha wind sweep", "wind_sweep", stage_wind_sweep),
+               Stage("trim", "trim", stage_trim)]
+    if options.mc_runs:
+        stages.append(Stage(f"monte-carlo ({options.mc_runs} runs)", "montecarlo",
+                            stage_montecarlo))
+    stages.append(Stage("validation tables", "validation", stage_validation))
+    return stages
+
+
+# -------------------------------------------------------------------------- running ----
+def _store(results: ReportResults, target: str, value) -> None:
+    if target.startswith("missions."):
+        results.missions[target.split(".", 1)[1]] = value
+    else:
+        setattr(results, target, value)
+
+
+def run_stages(ctx: PipelineContext, stages: list, on_start: Callable | None = None,
+               on_end: Callable | None = None) -> dict:
+    """Run the stages in order; a stage that raises gives a Failure result.
+
+    Parameters
+    ----------
+    ctx : PipelineContext
+    stages : list of Stage
+    on_start : callable, optional
+        ``on_start(stage)`` before each stage (progress output).
+    on_end : callable, optional
+        ``on_end(stage, seconds, failure_or_None)`` after each stage; also called (with
+        the exception) before a ConfigError or an interrupt propagates.
+
+    Returns
+    -------
+    dict
+        ``{stage name: Failure}`` of the stages that failed.
+    """
+    failures = {}
+    for st in stages:
+        if on_start:
+            on_start(st)
+        t0 = time.perf_counter()
+        try:
+            res = st.func(ctx)
+        except (ConfigError, KeyboardInterrupt) as exc:
+            if on_end:
+                on_end(st, time.perf_counter() - t0, exc)
+            raise
+        except Exception as exc:  # noqa: BLE001 - a failed analysis is a report result
+            res = failures[st.name] = Failure.from_exception(exc, st.name)
+        dt = ctx.timings[st.name] = time.perf_counter() - t0
+        if on_end:
+            on_end(st, dt, failures.get(st.name))
+        _store(ctx.results, st.target, res)
+    return failures
+
+
+def assemble(ctx: PipelineContext, generated: str | None = None) -> Report:
+    """The report of the results gathered in ``ctx``."""
+    from rlvstab import __version__
+    from rlvstab.reporting.sections import build_report
+    opt = ctx.options
+    vname = getattr(ctx.vehicle, "name", None) or "unknown vehicle"
+    mission = opt.mission.upper()
+    inputs = ctx.results.inputs
+    return build_report(
+        ctx.results, title=f"{mission} stability report",
+        subtitle=f"Flight mechanics, guidance and attitude-control assessment of '{vname}'",
+        metadata={"Vehicle": vname, "Mission": mission,
+                  "Attitude loop": f"ω_n = {opt.wn_radps:g} rad/s, ζ = {opt.zeta:g}",
+                  "Monte-Carlo runs": opt.mc_runs or "none",
+                  "Input hash": inputs.input_hash if isinstance(inputs, ReportInputs)
+                  else "–",
+                  "Generated": generated or time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                  "Software": f"rlvstab {__version__}"})

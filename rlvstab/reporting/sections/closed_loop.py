@@ -1,0 +1,130 @@
+"""Closed-loop section (paper Fig. 13, Table 3): the mission flown with the attitude
+dynamics, PD control and allocation in the loop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rlvstab.control.allocation import Mode
+from rlvstab.reporting.figures.closed_loop import mode_label
+from rlvstab.reporting.model import Section
+from rlvstab.reporting.sections.common import (DEG, add_figure, column, landed_cell,
+                                               landing_caption, landing_cells, num, prefixed,
+                                               start)
+from rlvstab.reporting.sections.trajectories import flight_panels_xy
+from rlvstab.validation import paper
+
+__all__ = ["MODE_LABELS", "closed_loop_section"]
+
+#: Allocation mode number (the trajectory's ``allocation_mode``, :class:`Mode`) -> name.
+MODE_LABELS = {int(m): mode_label(m) for m in Mode}
+
+#: Control indicators of the closed loop shown beside the paper's (key, label, unit).
+_CONTROL_FACTS = (("tvc_peak_recovery_deg", "Peak TVC deflection during recovery", "deg"),
+                  ("fin_peak_deg", "Peak fin deflection", "deg"),
+                  ("thruster_peak", "Peak thruster command", "-"),
+                  ("pointing_error_peak_ascent_deg", "Peak attitude error, ascent", "deg"),
+                  ("pointing_error_peak_recovery_deg", "Peak attitude error, recovery",
+                   "deg"))
+
+
+def _specific_figures(sec: Section, result) -> None:
+    """The figures of :mod:`rlvstab.reporting.figures.closed_loop` (attitude tracking,
+    pointing errors, control moments, every effector, modes)."""
+    from rlvstab.reporting.figures import EmptyFigureError, fig_to_svg
+    from rlvstab.reporting.figures.closed_loop import closed_loop_figures
+    try:
+        figs = closed_loop_figures(result)
+    except EmptyFigureError as exc:
+        sec.fail(f"figure not drawn: {exc}")
+        return
+    for i, (caption, fig) in enumerate(figs):
+        sec.figure(caption, fig_to_svg(fig), key=f"cl-specific-{i}")
+
+
+def _fin_at_max_recovery_q_alpha(traj, meco_s: float):
+    """(t, largest |fin deflection| in deg) at the largest Q·alpha after MECO, or None."""
+    qa = column(traj, "q_alpha_pa_rad")
+    fins = prefixed(traj, "beta_fin_", "_rad")
+    if qa is None or not fins:
+        return None
+    t = np.asarray(traj.time_s, float)
+    after = np.where(t > (meco_s if math.isfinite(meco_s) else -np.inf), qa, np.nan)
+    if not np.isfinite(after).any():
+        return None
+    i = int(np.nanargmax(after))
+    return float(t[i]), max(abs(float(v[i])) for v in fins.values()) * DEG
+
+
+def _facts_table(sec: Section, result) -> None:
+    ind = result.indicators
+    ctl = ind.get("control") or {}
+    facts = []
+    if ctl.get("tvc_peak_ascent_deg") is not None:
+        facts.append(["Peak TVC deflection during ascent", "deg",
+                      num(ctl["tvc_peak_ascent_deg"]),
+                      f"{paper.CLOSED_LOOP['tvc_peak_ascent_deg']:g} (max)"])
+    fin = _fin_at_max_recovery_q_alpha(result.trajectory,
+                                       num((ind.get("events") or {}).get("meco_s")))
+    if fin is not None:
+        facts.append([f"Fin deflection at max recovery Qα (t = {fin[0]:.0f} s)", "deg",
+                      fin[1],
+                      f"about {paper.CLOSED_LOOP['fin_at_max_recovery_q_alpha_deg']:g}"])
+    facts += [[lab, unit, num(ctl[k]), "–"] for k, lab, unit in _CONTROL_FACTS
+              if ctl.get(k) is not None]
+    if facts:
+        sec.table("Closed-loop key numbers beside the paper's.", ["Quantity", "Unit",
+                  "rlvstab", "Paper"], facts, key="cl-facts")
+
+
+def _mode_table(sec: Section, result) -> None:
+    seq = (result.indicators.get("control") or {}).get("mode_sequence") or []
+    if not seq:
+        return
+    t_end = float(np.asarray(result.trajectory.time_s, float)[-1])
+    ends = [float(m["t_s"]) for m in seq[1:]] + [t_end]
+    rows = [[int(m["code"]), MODE_LABELS.get(int(m["code"]), "?"), float(m["t_s"]), b,
+             b - float(m["t_s"])] for m, b in zip(seq, ends)]
+    sec.table("Allocation mode sequence (Table 3 order: TVC, open loop, fins with "
+              "thrusters, thrusters, then fins with TVC or TVC with fins).",
+              ["Mode", "Primary / secondary", "From t (s)", "To t (s)", "Duration (s)"],
+              rows, key="cl-modes-t")
+
+
+def closed_loop_section(result, mission=None) -> Section | None:
+    """Closed-loop 6-DOF flight (Fig. 13): landing against the mission's criteria, flight
+    envelope, attitude tracking and effectors, key numbers, mode sequence (Table 3).
+
+    Parameters
+    ----------
+    result : MissionResult or Failure or None
+        Closed-loop flight with the control columns and ``indicators["control"]``.
+    mission : MissionConfig, optional
+        The mission flown: its ``[landing]`` criteria judge the touchdown.
+    """
+    from rlvstab.reporting.figures.xy import xy_panels
+    sec = start("closed_loop", "Closed-loop DRL", result)
+    if sec is None or sec.status == "failed":
+        return sec
+    ind = result.indicators
+    rec = ind.get("recovery") or {}
+    sec.paragraph("The DRL mission with the attitude dynamics integrated (Eq. 8), the PD "
+                  "controller with the scheduled gains and the control allocation of "
+                  "Eqs. 54-55 in the loop.")
+    if rec:
+        sec.table("Closed-loop DRL touchdown against the landing criteria.",
+                  ["Case", "|v_z| (m/s)", "|v_xy| (m/s)", "|r_xy| (m)", "Margin (%)", "Result"],
+                  [["DRL, closed loop"] + landing_cells(rec, mission) + [landed_cell(ind)]],
+                  notes=[landing_caption([mission])] if mission is not None else (),
+                  key="cl-landing")
+    pxy = flight_panels_xy(result.trajectory, use_phases=False)
+    if pxy:
+        add_figure(sec, "Closed-loop DRL: velocity components against altitude, aerothermal "
+                   "loads against Mach number (cf. paper Fig. 13, left).",
+                   lambda: xy_panels(pxy, ncols=2, height_in=2.9), key="cl-xy")
+    _specific_figures(sec, result)
+    _facts_table(sec, result)
+    _mode_table(sec, result)
+    return sec

@@ -1,0 +1,91 @@
+"""Table 4 section: the paper's published launch and recovery indicators beside rlvstab's."""
+
+from __future__ import annotations
+
+import math
+
+from rlvstab.reporting.model import Cell, Section
+from rlvstab.reporting.sections.common import decimals, error_text, fmt, is_failure, num, start
+from rlvstab.validation import paper
+
+__all__ = ["TABLE4_ROWS", "table4_section"]
+
+#: Rows of Table 4: (indicator label, unit, indicator key); the published values are
+#: :data:`rlvstab.validation.paper.TABLE4_PUBLISHED`.
+TABLE4_ROWS = [
+    ("Propellant burnt, m_burnt/m_prop(0)", "%", "propellant_burnt_pct"),
+    ("Maximum dynamic pressure, max Q", "kPa", "max_q_kpa"),
+    ("Maximum heat flux, max Q_H", "kW/m²", "max_heat_flux_kw_m2"),
+    ("Touchdown vertical speed, |v_Rz(t_f)|", "m/s", "touchdown_vz_mps"),
+    ("Touchdown horizontal speed, |v_Rxy(t_f)|", "m/s", "touchdown_vxy_mps"),
+    ("Touchdown position error, |r_Rxy(t_f)|", "m", "touchdown_rxy_m"),
+]
+#: Indicators whose relative difference is shown (loads; touchdown errors are ~0 by design).
+_RELATIVE = ("propellant_burnt_pct", "max_q_kpa", "max_heat_flux_kw_m2")
+_CASES = ("Launch", "DRL", "RTLS")
+
+
+def _row(label, unit, key, case, published: str, value) -> list:
+    if key == "touchdown_vz_mps":
+        value = abs(value)
+    if not math.isfinite(value):
+        return [label, unit, case, published, Cell("not available", "muted"), "–", "–"]
+    dec = decimals(published)
+    d = round(round(value, dec) - float(published), dec) + 0.0  # no "-0.00"
+    rel = (f"{100 * d / float(published):+.0f} %".replace("-", "−") if key in _RELATIVE
+           else "–")
+    return [label, unit, case, published, fmt(value, dec), ("+" if d >= 0 else "") +
+            fmt(d, dec), rel]
+
+
+def _indicator_blocks(missions, failed: list) -> dict:
+    """{"Launch", "DRL", "RTLS"} -> indicator block; failed missions are listed in
+    ``failed``."""
+    ind = {}
+    for mk in ("drl", "rtls"):
+        res = missions.get(mk)
+        if res is None:
+            continue
+        if is_failure(res):
+            failed.append(f"{mk.upper()}: {error_text(res)}")
+            continue
+        ind[mk] = res.indicators
+    launch_from = ind.get("drl", ind.get("rtls", {}))
+    return {"Launch": launch_from.get("launch") or {},
+            "DRL": ind.get("drl", {}).get("recovery") or {},
+            "RTLS": ind.get("rtls", {}).get("recovery") or {}}
+
+
+def table4_section(missions) -> Section | None:
+    """Table 4: the paper's published indicators beside rlvstab's, with differences.
+
+    Parameters
+    ----------
+    missions : dict of str to MissionResult or Failure, or None
+        The launch column is taken from the DRL run (the RTLS run's ascent is the same).
+    """
+    sec = start("table4", "Table 4 comparison", missions)
+    if sec is None:
+        return None
+    sec.paragraph("The nominal launch and recovery indicators of the paper's Table 4 beside "
+                  "rlvstab's (perfect attitude control, no wind). Differences are rlvstab "
+                  "minus paper; relative differences are given for the launch and recovery "
+                  "loads only (the touchdown errors are near zero by design and are compared "
+                  "in absolute terms).")
+    failed = []
+    blocks = _indicator_blocks(missions, failed) if sec.status != "failed" else \
+        {c: {} for c in _CASES}
+    rows = [_row(label, unit, key, case, paper.TABLE4_PUBLISHED[key][case],
+                 num(blocks[case].get(key)))
+            for label, unit, key in TABLE4_ROWS for case in _CASES
+            if case in paper.TABLE4_PUBLISHED[key]]
+    sec.table("Nominal launch and recovery performance indicators: paper (Table 4) and "
+              "rlvstab.", ["Indicator", "Unit", "Case", "Paper", "rlvstab", "Difference",
+                           "Relative"], rows,
+              notes=["The paper prints the heat-flux unit as kW/cm²; with the Sutton-Graves "
+                     "relation (Eq. 20) the published values are in kW/m², as used here.",
+                     "Launch values are the DRL run's ascent (both missions share it)."],
+              key="table4")
+    if failed:
+        sec.fail("; ".join(failed))
+    return sec

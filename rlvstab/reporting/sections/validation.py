@@ -1,0 +1,42 @@
+"""Validation appendix: the generated tables of ``docs/validation.md``
+(:func:`rlvstab.validation.run_blocks`), computed again from the same code and data."""
+
+from __future__ import annotations
+
+from rlvstab.reporting.model import Section
+from rlvstab.reporting.sections.common import start
+
+__all__ = ["validation_section"]
+
+_INTRO = ("The generated tables of docs/validation.md (rlvstab validate), computed again "
+          "from the same code and data for this report; the hand-written explanations of "
+          "the differences are in that file.")
+
+
+def validation_section(validation) -> Section | None:
+    """Validation appendix: one subsection per validation block.
+
+    Parameters
+    ----------
+    validation : ValidationTables or Failure or None
+        ``blocks`` ``{name: Block or Exception}`` and the ``skipped`` block names.
+    """
+    sec = start("validation", "Validation appendix", validation)
+    if sec is None or sec.status == "failed":
+        return sec
+    sec.paragraph(_INTRO)
+    if validation.skipped:
+        sec.paragraph("Not recomputed here (too long for a report): "
+                      + ", ".join(validation.skipped)
+                      + "; see docs/validation.md and the Monte-Carlo section (--mc-runs).")
+    for i, (name, block) in enumerate(validation.blocks.items(), 1):
+        key = f"validation-{i}"
+        if isinstance(block, BaseException):
+            err = f"{type(block).__name__}: {block}"
+            sec.subsection(key, name, "failed", err)
+            sec.fail(f"{name}: {err}")
+            continue
+        sub = sec.subsection(key, block.title)
+        sub.table(block.title, list(block.columns), [list(r) for r in block.rows],
+                  list(block.notes), key=f"validation-tab-{i}")
+    return sec
