@@ -34,12 +34,13 @@ The coefficients are those of the paper's linear pitch model, Eqs. (50)-(51)::
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
 
+from rlvstab.vehicle.aerodynamics import q_alpha             # Sec. II.C, the one owner
+from rlvstab.vehicle.angles import alpha_first_quadrant      # Sec. II.C
 from rlvstab.vehicle.fins import mu_f_array as mu_f          # Eq. (32), the one owner
 from rlvstab.vehicle.thrusters import mu_t                   # Eq. (36), floats or arrays
 from rlvstab.vehicle.tvc import mu_c                         # Eq. (24), floats or arrays
@@ -152,32 +153,6 @@ def c_fin_alpha(c_fin_max, alpha_fin_rad):
 def mu_alpha_prime(mu_alpha_per_s2, mu_f_per_s2):
     """Generalised load-proneness ``mu_alpha' = mu_alpha + mu_f``, Eq. (33)."""
     return np.asarray(mu_alpha_per_s2, float) + mu_f_per_s2
-
-
-def alpha_first_quadrant(alpha_eff_rad):
-    """Effective angle of attack reduced to the first quadrant (Sec. II.C).
-
-    Parameters
-    ----------
-    alpha_eff_rad : array_like
-        Effective angle of attack, Eq. (14), any real value (taken modulo 2 pi, then
-        folded: ``a -> |a|``, ``a -> pi - a`` for ``a > pi/2``).
-
-    Returns
-    -------
-    numpy.ndarray
-        Values in ``[0, pi/2]``.
-    """
-    a = np.abs(np.mod(np.asarray(alpha_eff_rad, float) + math.pi, 2.0 * math.pi) - math.pi)
-    return np.minimum(a, math.pi - a)
-
-
-def q_alpha(q_pa, alpha_eff_rad):
-    """Load indicator ``Q_alpha = Q alpha_eff`` (Sec. II.C, Eq. 18), Pa rad.
-
-    ``alpha_eff`` is reduced to the first quadrant first (:func:`alpha_first_quadrant`).
-    """
-    return np.asarray(q_pa, float) * alpha_first_quadrant(alpha_eff_rad)
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ import numpy as np
 
 from rlvstab.errors import ConfigError
 from rlvstab.vehicle.angles import aero_angles  # noqa: F401  (re-exported, Eqs. 12, 14)
+from rlvstab.vehicle.angles import alpha_first_quadrant
 
 __all__ = [
     "AeroTable", "AeroTables", "COLUMNS", "load_aero_table", "default_tables",
@@ -496,26 +497,24 @@ def heat_flux_sutton_graves(rho: float, speed: float, r_ref: float, k_h: float) 
     return k_h * math.sqrt(rho / r_ref) * s * s * s
 
 
-def q_alpha(q: float, alpha_eff: float) -> float:
+def q_alpha(q, alpha_eff):
     """Load indicator Q_alpha = Q alpha_eff, alpha_eff reduced to the first quadrant.
 
     Paper Sec. II.C (after Eq. 19): "alpha_eff must always be reduced to the first
-    quadrant", i.e. min(alpha_eff, pi - alpha_eff), so that base-first flight near 180 deg
-    counts as a small angle.
+    quadrant", i.e. min(alpha_eff, pi - alpha_eff)
+    (:func:`rlvstab.vehicle.angles.alpha_first_quadrant`), so that base-first flight near
+    180 deg counts as a small angle.  The one owner: floats give a float, arrays an array.
 
     Parameters
     ----------
-    q : float
+    q : float or ndarray
         Dynamic pressure, Pa.
-    alpha_eff : float
+    alpha_eff : float or ndarray
         Effective angle of attack, rad, in [0, pi].
 
     Returns
     -------
-    float
+    float or ndarray
         Q alpha, Pa rad.
     """
-    a = alpha_eff if alpha_eff <= _PI - alpha_eff else _PI - alpha_eff
-    if a < 0.0:
-        a = 0.0
-    return q * a
+    return q * alpha_first_quadrant(alpha_eff)

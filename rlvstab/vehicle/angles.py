@@ -15,7 +15,8 @@ them.  All angles are zero at zero air speed.
 :func:`aero_angles_array` is the same expression on numpy arrays (``(..., 3)``);
 :func:`alpha_eff_from_angles` is Eq. (14) for callers that hold (alpha, beta) rather than
 the velocity (the direction ``(cos a cos b, sin b, sin a cos b)`` put through the same
-``atan2`` form).
+``atan2`` form).  :func:`alpha_first_quadrant` reduces alpha_eff to the first quadrant for
+the load indicator Q alpha (Sec. II.C).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import math
 
 import numpy as np
 
-__all__ = ["aero_angles", "aero_angles_array", "alpha_eff_from_angles"]
+__all__ = ["aero_angles", "aero_angles_array", "alpha_eff_from_angles", "alpha_first_quadrant"]
 
 
 def aero_angles(vx: float, vy: float, vz: float) -> tuple[float, float, float]:
@@ -104,3 +105,28 @@ def alpha_eff_from_angles(alpha_rad, beta_rad):
     sz = np.sin(a) * cb
     out = np.arctan2(np.sqrt(sb * sb + sz * sz), np.cos(a) * cb)
     return float(out) if np.ndim(out) == 0 else out
+
+
+def alpha_first_quadrant(alpha_eff_rad):
+    """Effective angle of attack reduced to the first quadrant (Sec. II.C, after Eq. 19).
+
+    ``min(alpha_eff, pi - alpha_eff)`` for ``alpha_eff`` in ``[0, pi]`` (Eq. 14's range), so
+    that base-first flight near 180 deg counts as a small angle; any other real value is
+    first taken modulo 2 pi and folded (``a -> |a|``).
+
+    Parameters
+    ----------
+    alpha_eff_rad : float or array_like
+        Effective angle of attack, rad.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Values in ``[0, pi/2]``, rad.
+    """
+    a = np.asarray(alpha_eff_rad, dtype=float)
+    inside = (a >= 0.0) & (a <= math.pi)
+    if not np.all(inside):
+        a = np.where(inside, a, np.abs(np.mod(a + math.pi, 2.0 * math.pi) - math.pi))
+    out = np.minimum(a, math.pi - a)
+    return float(out) if out.ndim == 0 else out

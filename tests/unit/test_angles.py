@@ -41,3 +41,15 @@ def test_array_form_equals_scalar_form():
     scalar = np.array([aero_angles(*x) for x in v])    # numpy's atan2 may differ by an ulp
     np.testing.assert_allclose(np.stack([a, b, ae], -1), scalar, rtol=1e-15, atol=0)
     assert alpha_eff_from_angles(a, b) == pytest.approx(ae, abs=1e-13)
+
+
+def test_alpha_first_quadrant_one_owner():
+    from rlvstab.analysis import effectiveness as eff
+    from rlvstab.vehicle.aerodynamics import q_alpha
+    from rlvstab.vehicle.angles import alpha_first_quadrant
+    a = np.radians([0.0, 3.0, 90.0, 170.0, 180.0])
+    # exactly min(a, pi - a) on Eq. (14)'s range, scalar and array alike
+    np.testing.assert_array_equal(alpha_first_quadrant(a), np.minimum(a, math.pi - a))
+    assert alpha_first_quadrant(float(a[3])) == math.pi - float(a[3])
+    assert eff.q_alpha is q_alpha and eff.alpha_first_quadrant is alpha_first_quadrant
+    assert q_alpha(2e4, float(a[3])) == 2e4 * (math.pi - float(a[3]))
