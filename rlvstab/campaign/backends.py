@@ -11,6 +11,7 @@ Ctrl-C cancels the pending runs and records those already running.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import json
 import os
 import signal
@@ -24,7 +25,7 @@ from rlvstab.errors import ConfigError
 from rlvstab.io_utils import to_jsonable
 
 __all__ = ["execute_run", "init_worker", "probe", "PoolBackend", "DaskBackend",
-           "run_parallel"]
+           "run_parallel", "Terminated", "terminate_as_interrupt"]
 
 
 def _plain_json(obj):
@@ -82,15 +83,39 @@ def probe(fn) -> bool:  # executed on a cluster worker: the run function unpickl
     return callable(fn)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM received while a campaign runs: handled as Ctrl-C (finished runs recorded,
+    pending ones cancelled, the directory lock removed)."""
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt():
+    """While the block runs, SIGTERM raises :class:`Terminated` in the main thread (a
+    no-op in other threads, where no handler can be installed)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise Terminated(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def init_worker(parent_pid: int, close_fds: tuple = ()) -> None:
     """Initializer of the local worker processes.
 
-    Ctrl-C is handled by the parent only (SIGINT ignored here); inherited descriptors of
-    the parent (the directory lock) are closed; and a watchdog thread ends the worker
-    when the parent process is gone (e.g. killed with SIGKILL), instead of leaving it
-    orphaned.
+    Ctrl-C is handled by the parent only (SIGINT ignored here, SIGTERM ends the worker);
+    inherited descriptors of the parent (the directory lock) are closed; and a watchdog
+    thread ends the worker when the parent process is gone (e.g. killed with SIGKILL),
+    instead of leaving it orphaned.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's (terminate_as_interrupt)
     for fd in close_fds:
         try:
             os.close(fd)

@@ -228,7 +228,8 @@ def hash_definition(definition: Mapping) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def load_campaign(path=None, overrides: Mapping[str, tuple[Any, str]] | None = None) -> Campaign:
+def load_campaign(path=None, overrides: Mapping[str, tuple[Any, str]] | None = None,
+                  base: Campaign | None = None) -> Campaign:
     """Read a campaign TOML (default: the packaged ``default.toml``) and apply overrides.
 
     Parameters
@@ -240,12 +241,20 @@ def load_campaign(path=None, overrides: Mapping[str, tuple[Any, str]] | None = N
     overrides : mapping, optional
         ``{field: (value, flag)}`` from the command line (``value`` None = not given);
         ``flag`` is named by the error if the value is invalid.
+    base : Campaign, optional
+        Start from this campaign instead of a file (``--resume``: the definition stored
+        in the campaign folder); exclusive with ``path``.
 
     Raises
     ------
     ConfigError
         Unreadable file, unknown key, or invalid value (naming file/flag, key and value).
     """
+    if base is not None:
+        if path is not None:
+            raise ValueError("give a campaign file or a base campaign, not both")
+        values = {f.name: getattr(base, f.name) for f in dataclasses.fields(Campaign)}
+        return _override(values, overrides)
     src_path = Path(path) if path is not None else DEFAULT_CAMPAIGN_PATH
     source = str(src_path)
     doc = load_toml(src_path, "campaign file")
@@ -268,6 +277,11 @@ def load_campaign(path=None, overrides: Mapping[str, tuple[Any, str]] | None = N
         _check_dispersion(name, d["nominal"], d["sigma"], d["distribution"], source, key)
         disps.append(Dispersion(name, d["nominal"], d["sigma"], d["distribution"]))
     values["dispersions"] = tuple(disps)
+    return _override(values, overrides)
+
+
+def _override(values: dict, overrides: Mapping[str, tuple[Any, str]] | None) -> Campaign:
+    """The campaign of ``values`` with the command-line ``overrides`` applied (validated)."""
     names = {f.name for f in dataclasses.fields(Campaign)} - {"dispersions"}
     for name, (value, flag) in (overrides or {}).items():
         if value is None:

@@ -45,7 +45,9 @@ from typing import Callable
 
 import numpy as np
 
-from rlvstab.campaign.backends import DaskBackend, PoolBackend, execute_run, run_parallel
+from rlvstab.campaign.backends import (
+    DaskBackend, PoolBackend, execute_run, run_parallel, terminate_as_interrupt,
+)
 from rlvstab.campaign.definition import Campaign, is_int
 from rlvstab.campaign.progress import Progress
 from rlvstab.campaign.seeding import run_inputs
@@ -106,7 +108,8 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
                  progress_interval_s: float | None = None,
                  retry_failed: bool = False,
                  lock_timeout_s: float | None = 0.0,
-                 design_schedule: Callable | None = None) -> CampaignResult:
+                 design_schedule: Callable | None = None,
+                 inputs=None) -> CampaignResult:
     """Run (or resume) a campaign, streaming each finished run to ``out_dir/runs.jsonl``.
 
     Parameters
@@ -141,6 +144,9 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
         With ``run_one=None`` and a closed-loop campaign: ``(vehicle, mission) ->
         GainSchedule``, the nominal gain schedule's design (a study, e.g. from
         :mod:`rlvstab.studies.schedules`), called once, only if runs are pending.
+    inputs : CampaignInputs, optional
+        With ``run_one=None``: the vehicle and mission already loaded and validated by
+        :func:`rlvstab.campaign.run.load_inputs` (default: loaded here).
 
     Returns
     -------
@@ -152,8 +158,10 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
         Bad workers, unreachable scheduler, unusable run function or ``out_dir``; raised
         before anything is written.
     KeyboardInterrupt
-        On Ctrl-C, after cancelling pending runs and recording those already finished;
-        ``runs.jsonl`` stays valid and ``resume=True`` continues it.
+        On Ctrl-C (or :class:`~rlvstab.campaign.backends.Terminated` on SIGTERM), after
+        cancelling pending runs and recording those already finished; ``runs.jsonl``
+        stays valid and ``resume=True`` continues it.  The directory lock
+        (``montecarlo.lock``) is removed in every case.
     """
     t_start = time.monotonic()
     if not isinstance(campaign, Campaign):
@@ -176,7 +184,9 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
     backend = None
     if pending and fn is None:  # the mission physics, its inputs loaded once
         from rlvstab.campaign.run import MissionRun
-        fn = MissionRun.prepare(campaign, design_schedule=design_schedule)
+        fn = MissionRun.prepare(campaign, design_schedule=design_schedule,
+                                vehicle=getattr(inputs, "vehicle", None),
+                                mission=getattr(inputs, "mission", None))
     if pending:
         if scheduler is not None:
             backend = DaskBackend(scheduler, scheduler_timeout_s)
@@ -197,24 +207,28 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
                 backend.check(fn, max(10.0, 2.0 * scheduler_timeout_s))
 
     # ---- from here on, files are written; only one process at a time in out_dir
-    lock = DirLock(out_dir, lock_timeout_s)
-    try:
-        lock.acquire()
-        if isinstance(backend, PoolBackend) and lock.fh is not None:
-            backend.close_fds = (lock.fh.fileno(),)  # workers must not hold the lock
-        # authoritative look, under the lock (another process may have written meanwhile)
-        records, truncated = inspect_out_dir(out_dir, campaign, resume)
-    except BaseException:
-        lock.release()
-        if backend is not None:
-            backend.close()
-        raise
-    try:
-        return _run_locked(campaign, fn, out_dir, backend, records, truncated, resume,
-                           retry_failed, resumed, progress, progress_stream,
-                           progress_interval_s, t_start)
-    finally:
-        lock.release()
+    def notify(line: str) -> None:
+        (progress_stream or sys.stderr).write(line + "\n")
+
+    lock = DirLock(out_dir, lock_timeout_s, notify=notify)
+    with terminate_as_interrupt():
+        try:
+            lock.acquire()
+            if isinstance(backend, PoolBackend) and lock.fh is not None:
+                backend.close_fds = (lock.fh.fileno(),)  # workers must not hold the lock
+            # authoritative look, under the lock (another process may have written meanwhile)
+            records, truncated = inspect_out_dir(out_dir, campaign, resume)
+        except BaseException:
+            lock.release()
+            if backend is not None:
+                backend.close()
+            raise
+        try:
+            return _run_locked(campaign, fn, out_dir, backend, records, truncated, resume,
+                               retry_failed, resumed, progress, progress_stream,
+                               progress_interval_s, t_start)
+        finally:
+            lock.release()
 
 
 def _run_locked(campaign, fn, out_dir, backend, records, truncated, resume, retry_failed,

@@ -26,13 +26,14 @@ import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, NamedTuple
 
 import numpy as np
 
 from rlvstab.errors import ConfigError
 
-__all__ = ["MissionRun", "apply_dispersions", "montecarlo_run", "NOT_IN_CLOSED_LOOP"]
+__all__ = ["MissionRun", "CampaignInputs", "load_inputs", "check_dispersions",
+           "apply_dispersions", "montecarlo_run", "NOT_IN_CLOSED_LOOP"]
 
 #: Dispersions the closed loop does not apply (yet).
 NOT_IN_CLOSED_LOOP = ("mu_alpha_scale", "mu_f_scale")
@@ -85,6 +86,46 @@ def _file_hash(*paths) -> str:
             pass
         h.update(b"\0")
     return h.hexdigest()
+
+
+class CampaignInputs(NamedTuple):
+    """The files a campaign flies, loaded and validated (:func:`load_inputs`)."""
+
+    vehicle: Any
+    mission: Any
+
+
+def check_dispersions(campaign, attitude: str | None = None) -> None:
+    """Raise ConfigError for an active dispersion the attitude mode does not apply."""
+    if (attitude or campaign.attitude) != "closed-loop":
+        return
+    for d in campaign.dispersions:
+        if d.active and d.name in NOT_IN_CLOSED_LOOP:
+            raise ConfigError(f"the closed loop does not apply the dispersion "
+                              f"{d.name!r} yet; allowed: sigma = 0",
+                              key=f"dispersions.{d.name}.sigma", value=d.sigma)
+
+
+def load_inputs(campaign) -> CampaignInputs:
+    """Load and validate everything a campaign's runs read, before any run starts.
+
+    The vehicle file (``campaign.vehicle_path``, default the embedded booster) and the
+    mission files of ``campaign.mission``; the dispersions are checked against the
+    attitude mode.  :meth:`MissionRun.prepare` takes the result, so nothing is parsed
+    twice.
+
+    Raises
+    ------
+    ConfigError
+        An invalid vehicle or mission file (naming the file, key and value), or a
+        dispersion the closed loop does not apply.
+    """
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions.config import load_mission
+    vehicle = load_vehicle(campaign.vehicle_path)
+    mission = load_mission(campaign.mission)
+    check_dispersions(campaign)
+    return CampaignInputs(vehicle, mission)
 
 
 @dataclass(frozen=True)
@@ -158,12 +199,8 @@ class MissionRun:
             mission = campaign.mission if campaign is not None else "drl"
         if not isinstance(mission, MissionConfig):
             mission = load_mission(mission)
-        if attitude == "closed-loop" and campaign is not None:
-            for d in campaign.dispersions:
-                if d.active and d.name in NOT_IN_CLOSED_LOOP:
-                    raise ConfigError(f"the closed loop does not apply the dispersion "
-                                      f"{d.name!r} yet; allowed: sigma = 0",
-                                      key=f"dispersions.{d.name}.sigma", value=d.sigma)
+        if campaign is not None:
+            check_dispersions(campaign, attitude)
         if attitude == "closed-loop" and schedule is None and design_schedule is not None:
             schedule = design_schedule(vehicle, mission)
         if attitude == "closed-loop" and schedule is None:

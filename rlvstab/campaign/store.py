@@ -13,27 +13,26 @@
     the statistics of :func:`rlvstab.campaign.stats.summarize_runs` over the runs sorted
     by index, plus the campaign identity (written when the campaign completes).
 ``montecarlo.lock``
-    held (``flock``) while a process writes into the directory.
+    held (``flock``) while a process writes into the directory, removed when it ends
+    (:mod:`rlvstab.campaign.lock`).
 """
 
 from __future__ import annotations
 
 import json
-import os
-import time
 from pathlib import Path
 from typing import Mapping
 
 from rlvstab.campaign.definition import Campaign, hash_definition
+from rlvstab.campaign.lock import LOCK_FILE, DirLock
 from rlvstab.errors import ConfigError
 
 __all__ = ["RUNS_FILE", "CAMPAIGN_FILE", "SUMMARY_FILE", "LOCK_FILE", "SCHEMA", "dump_line",
-           "read_runs", "load_runs", "inspect_out_dir", "DirLock"]
+           "read_runs", "load_runs", "inspect_out_dir", "stored_campaign", "DirLock"]
 
 RUNS_FILE = "runs.jsonl"
 CAMPAIGN_FILE = "campaign.json"
 SUMMARY_FILE = "summary.json"
-LOCK_FILE = "montecarlo.lock"
 SCHEMA = "rlvstab.montecarlo/1"
 
 
@@ -87,6 +86,33 @@ def _diff_definitions(old: Mapping, new: Mapping) -> str:
     return "; ".join(parts) or "definition differs"
 
 
+def stored_campaign(out_dir, flag: str = "--resume") -> Campaign:
+    """The campaign stored in ``out_dir/campaign.json`` (to resume it).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``flag`` and the folder, when it does not exist, is not a folder, holds no
+        ``campaign.json`` or an unreadable one.
+    """
+    out_dir = Path(out_dir)
+    allowed = f"allowed: the folder of an earlier campaign (it holds {CAMPAIGN_FILE})"
+    if not out_dir.exists():
+        raise ConfigError(f"folder {str(out_dir)!r} does not exist, so there is no campaign "
+                          f"to resume; {allowed}, or leave out {flag} to start one",
+                          source=flag, value=str(out_dir))
+    cpath = out_dir / CAMPAIGN_FILE
+    if not out_dir.is_dir() or not cpath.is_file():
+        what = "is not a folder" if not out_dir.is_dir() else f"holds no {CAMPAIGN_FILE}"
+        raise ConfigError(f"{str(out_dir)!r} {what}, so there is no campaign to resume; "
+                          f"{allowed}", source=flag, value=str(out_dir))
+    try:
+        return Campaign.from_dict(json.loads(cpath.read_text(encoding="utf-8"))["definition"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"cannot read the stored campaign {cpath}: {exc}; {allowed}",
+                          source=flag, value=str(out_dir)) from None
+
+
 def inspect_out_dir(out_dir: Path, campaign: Campaign, resume: bool):
     """Read-only check of ``out_dir``; return ``(records, truncated)`` to resume from."""
     if not out_dir.exists():
@@ -124,53 +150,3 @@ def inspect_out_dir(out_dir: Path, campaign: Campaign, resume: bool):
         raise ConfigError(f"{rpath} holds run {bad[0]} outside 0..{campaign.runs - 1}",
                           source="--out", value=str(out_dir))
     return records, truncated
-
-
-class DirLock:
-    """Exclusive ``flock`` on ``out_dir/montecarlo.lock`` while a campaign writes there.
-
-    Released by the kernel when the process ends, even on SIGKILL (no stale locks).  On
-    platforms without :mod:`fcntl` no locking is done.
-    """
-
-    def __init__(self, out_dir: Path, timeout_s: float | None):
-        self.path = out_dir / LOCK_FILE
-        self.timeout_s = timeout_s
-        self.fh = None
-
-    def acquire(self) -> None:
-        try:
-            import fcntl
-        except ImportError:  # pragma: no cover - Windows
-            return
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fh = open(self.path, "a+", encoding="utf-8")
-        deadline = None if self.timeout_s is None else time.monotonic() + self.timeout_s
-        while True:
-            try:
-                fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except OSError:
-                if deadline is not None and time.monotonic() >= deadline:
-                    fh.seek(0)
-                    other = fh.read().strip() or "?"
-                    fh.close()
-                    raise ConfigError(f"{self.path.parent} is in use by another campaign "
-                                      f"process (pid {other}); wait for it to end or choose "
-                                      "another --out", source="--out",
-                                      value=str(self.path.parent)) from None
-                time.sleep(0.2)
-        fh.seek(0)
-        fh.truncate()
-        fh.write(f"{os.getpid()}\n")
-        fh.flush()
-        self.fh = fh
-
-    def release(self) -> None:
-        if self.fh is not None:
-            import fcntl
-            fcntl.flock(self.fh.fileno(), fcntl.LOCK_UN)
-            self.fh.close()
-            self.fh = None
-
-

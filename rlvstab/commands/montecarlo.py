@@ -12,7 +12,9 @@ HELP = "Monte-Carlo wind campaign: runs.jsonl, summary.json and the figures of F
 DESCRIPTION = (
     "Fly a Monte-Carlo campaign of a mission (default: 1000 DRL runs, perfect attitude, "
     "severe Dryden wind) on all local cores or a Dask cluster.  Each run streams one JSON "
-    "line to OUT/runs.jsonl as it ends; --resume continues an interrupted campaign.  "
+    "line to OUT/runs.jsonl as it ends; --resume continues an interrupted campaign "
+    "(interrupted by Ctrl-C, SIGTERM or a kill) from the definition stored in OUT.  Every "
+    "input and OUT are checked before anything runs or is written.  "
     "Writes OUT/campaign.json, OUT/runs.jsonl, OUT/summary.json and the figures "
     "(PNG and SVG).  Flags override the campaign file (default: the packaged "
     "data/campaigns/default.toml).")
@@ -45,7 +47,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="output directory (default reports/montecarlo-MISSION-WIND-seedSEED-Nruns)")
     parser.add_argument("--resume", action="store_true",
-                        help="continue the campaign found in --out")
+                        help="continue the campaign found in --out (its stored definition; "
+                             "flags given must agree with it)")
     parser.add_argument("--retry-failed", action="store_true", dest="retry_failed",
                         help="with --resume: run again the runs recorded with an error")
     parser.add_argument("--no-figures", action="store_true", dest="no_figures",
@@ -68,9 +71,13 @@ def _nominal_schedule(vehicle, mission):
     return iterated_schedule(vehicle, mission)[0]
 
 
-def run(args) -> int:
+def _campaign(args):
+    """The campaign of the flags, and its output folder; with ``--resume`` and no
+    ``--campaign`` file, the definition stored in the folder, the flags overriding it."""
+    from rlvstab.campaign import load_campaign
+    from rlvstab.campaign.store import stored_campaign
+    from rlvstab.commands.outputs import check_output_path
     from rlvstab.errors import ConfigError
-    from rlvstab.campaign import load_campaign, run_campaign
 
     vehicle = None
     if args.vehicle is not None:
@@ -87,13 +94,42 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path(
         "reports", f"montecarlo-{campaign.mission}-{campaign.wind}-seed{campaign.seed}"
                    f"-{campaign.runs}runs")
+    check_output_path(out, "--out", kind="dir")
+    if args.resume:
+        stored = stored_campaign(out, "--resume")
+        if args.campaign is None:
+            campaign = load_campaign(None, overrides, base=stored)
+    return campaign, out
+
+
+def _check_flags(args) -> None:
+    from rlvstab.errors import ConfigError
     if args.scheduler_timeout <= 0:
         raise ConfigError("must be > 0 s", source="--scheduler-timeout",
                           value=args.scheduler_timeout)
-    result = run_campaign(campaign, args.run_function, out, workers=args.workers,
-                          scheduler=args.scheduler, resume=args.resume,
-                          progress=not args.quiet, scheduler_timeout_s=args.scheduler_timeout,
-                          retry_failed=args.retry_failed, design_schedule=_nominal_schedule)
+    if args.retry_failed and not args.resume:
+        raise ConfigError("retrying failed runs needs --resume", source="--retry-failed")
+
+
+def run(args) -> int:
+    from rlvstab.campaign import run_campaign
+    from rlvstab.campaign.backends import Terminated
+    from rlvstab.campaign.run import load_inputs
+
+    _check_flags(args)
+    campaign, out = _campaign(args)
+    inputs = load_inputs(campaign)  # every input file validated before anything is written
+    try:
+        result = run_campaign(campaign, args.run_function, out, workers=args.workers,
+                              scheduler=args.scheduler, resume=args.resume,
+                              progress=not args.quiet,
+                              scheduler_timeout_s=args.scheduler_timeout,
+                              retry_failed=args.retry_failed,
+                              design_schedule=_nominal_schedule, inputs=inputs)
+    except Terminated:
+        print("rlvstab montecarlo: terminated (SIGTERM); continue with --resume",
+              file=sys.stderr)
+        return 143
     s = result.summary
     figures = []
     if not args.no_figures:

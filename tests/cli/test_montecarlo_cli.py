@@ -1,5 +1,5 @@
 """``rlvstab montecarlo``: files written, bad input as one line with exit 2, and a campaign
-killed mid-way (SIGKILL, SIGINT) that resumes to the uninterrupted summary."""
+killed mid-way (SIGKILL, SIGINT, SIGTERM) that resumes to the uninterrupted summary."""
 
 from __future__ import annotations
 
@@ -16,22 +16,9 @@ import pytest
 TESTS = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(TESTS))  # mc_fake_physics, for in-process runs
 
+from fixtures.mc_cli import FAKE, run_montecarlo as _cli  # noqa: E402
+from fixtures.mc_cli import mc_env as _env  # noqa: E402
 from rlvstab.cli import main  # noqa: E402
-
-FAKE = ["--run-function", "mc_fake_physics:fake_run_one"]
-
-
-def _env(**extra):
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(TESTS)] + ([env["PYTHONPATH"]]
-                                                        if env.get("PYTHONPATH") else []))
-    env.update(extra)
-    return env
-
-
-def _cli(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "rlvstab", "montecarlo", *args],
-                          capture_output=True, text=True, env=_env(), timeout=60, **kw)
 
 
 def test_campaign_writes_runs_summary_and_figures(tmp_path, capsys):
@@ -56,8 +43,8 @@ def test_campaign_writes_runs_summary_and_figures(tmp_path, capsys):
 
 
 def test_vehicle_path_reaches_the_run_inputs(tmp_path):
-    veh = tmp_path / "veh.toml"
-    veh.write_text("# a vehicle\n")
+    from rlvstab.config.loader import default_vehicle_path
+    veh = default_vehicle_path()  # a valid vehicle file: it is loaded before any run
     out = tmp_path / "mc"
     assert main(["montecarlo", "--runs", "2", "--workers", "1", "--out", str(out), "--quiet",
                  "--no-figures", "--vehicle", str(veh), *FAKE]) == 0
@@ -135,7 +122,7 @@ def _start_and_wait(out: Path, n_lines: int, *args):
     pytest.fail(f"campaign did not reach {n_lines} runs: {proc.communicate()}")
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
 def test_killed_campaign_resumes_to_the_uninterrupted_summary(tmp_path, sig):
     ref, out = tmp_path / "ref", tmp_path / "cut"
     common = ["--runs", "60", "--seed", "5", "--no-figures", "--quiet", *FAKE]
@@ -143,16 +130,22 @@ def test_killed_campaign_resumes_to_the_uninterrupted_summary(tmp_path, sig):
     proc = _start_and_wait(out, 10, "--workers", "2")
     os.killpg(proc.pid, sig)  # the whole group we started: parent and its workers
     _, err = proc.communicate(timeout=30)
+    lock = out / "montecarlo.lock"
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and "interrupted" in err.decode()
+    elif sig == signal.SIGTERM:
+        assert proc.returncode == 143 and "terminated" in err.decode()
     else:
         assert proc.returncode == -signal.SIGKILL
+    assert lock.exists() == (sig == signal.SIGKILL)  # removed unless the run was killed
     text = (out / "runs.jsonl").read_text()
     done = len(text.splitlines())
     assert 10 <= done < 60 and not (out / "summary.json").exists()
     proc = _cli("--out", str(out), "--resume", "--workers", "2", *common)
     assert proc.returncode == 0, proc.stderr
     assert "resumed" in proc.stdout
+    assert ("taking over the stale lock" in proc.stderr) == (sig == signal.SIGKILL)
+    assert not lock.exists()
     assert (json.loads((out / "summary.json").read_text())
             == json.loads((ref / "summary.json").read_text()))
     key = lambda line: json.loads(line)["run"]  # noqa: E731
