@@ -23,9 +23,6 @@ from rlvstab.analysis.gain_study import CSV_COLUMNS, GainsAnalysis
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
 
-# the report's stage still looks this up here (until the report imports rlvstab.studies)
-from rlvstab.studies.gains import gains_report_data  # noqa: F401
-
 NAME = "gains"
 HELP = "gain schedule by pole placement, effectiveness and stability margins (Fig. 8)"
 DESCRIPTION = ("Compute the effectiveness coefficients (mu_alpha, mu_f, mu_alpha', mu_c, "
@@ -208,7 +205,7 @@ def run(args) -> int:
     if args.plot:
         from rlvstab.reporting.figures import save_figure
         from rlvstab.reporting.figures.stability import stability_figure
-        save_figure(stability_figure(ga.to_dict()), args.plot)
+        save_figure(stability_figure(ga), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
     if ga.iterations and not ga.converged:
         return 1

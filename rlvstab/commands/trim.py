@@ -19,7 +19,7 @@ import numpy as np
 
 from rlvstab.analysis.trim_study import (
     check_limits,
-    q_alpha_sweep_data,
+    q_alpha_sweep,
     run_trim,
     trajectory_times,
     trim_plot_cases,
@@ -27,8 +27,6 @@ from rlvstab.analysis.trim_study import (
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
 
-# the report's stages still look these up here (until the report imports rlvstab.studies)
-from rlvstab.studies.trim import trim_report_data, wind_sweep_report_data  # noqa: F401
 
 NAME = "trim"
 HELP = "trim curves, key points and corner cases under wind at one time (Figs. 14-16)"
@@ -233,7 +231,7 @@ def run(args) -> int:
         print(f"wrote {args.plot}", file=sys.stderr)
         p = Path(args.plot)
         qpath = p.with_name(f"{p.stem}-qalpha{p.suffix}")
-        sweep = q_alpha_sweep_data(cols, events, winds)
+        sweep = q_alpha_sweep(cols, events, winds)
         save_figure(q_alpha_sweep_figure(sweep, phases=res.trajectory.phases,
                                          mark_t_s=float(t)), qpath)
         print(f"wrote {qpath}", file=sys.stderr)

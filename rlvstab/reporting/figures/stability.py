@@ -110,16 +110,6 @@ def _shade(ax, phases, flags, label=False):
                  flags=[(a, b, r) for a, b, r in (flags or ())])
 
 
-def _flags_of(gains):
-    out = []
-    for f in gains.get("flagged_regions") or ():
-        if isinstance(f, dict):
-            out.append((float(f["t_start_s"]), float(f["t_end_s"]), str(f.get("reason", ""))))
-        else:
-            out.append((float(f[0]), float(f[1]), str(f[2]) if len(f) > 2 else ""))
-    return out
-
-
 @styled
 def effectiveness_panel(t_s, sched, ax=None, phases=None, flags=None, height_in=2.6,
                         label_phases=True):
@@ -267,10 +257,9 @@ def stability_figure(gains, height_in: float = 7.6, title: str | None = None):
 
     Parameters
     ----------
-    gains : mapping
-        The ``gains`` dict of :func:`rlvstab.reporting.sections.stability_section`
-        (``schedule`` columns, ``phases``, ``thresholds``, ``flagged_regions`` as
-        ``{t_start_s, t_end_s, reason}`` or tuples, ``wn_radps``, ``zeta``).
+    gains : GainsAnalysis
+        :func:`rlvstab.analysis.gain_study.analyse` result (its ``schedule_columns()``,
+        ``phases``, ``flags``, the thresholds of its ``linear`` analysis and the design).
     height_in : float
         Figure height, inches.
     title : str, optional
@@ -280,22 +269,24 @@ def stability_figure(gains, height_in: float = 7.6, title: str | None = None):
     -------
     matplotlib.figure.Figure
     """
-    sched = gains.get("schedule") or {}
-    if "t_s" not in sched:
-        raise EmptyFigureError("stability_figure: schedule has no t_s")
+    sched = gains.schedule_columns()
     t = np.asarray(sched["t_s"], float)
-    phases = [(str(p[0]), float(p[1]), float(p[2])) for p in gains.get("phases") or ()]
-    flags = _flags_of(gains)
+    if not t.size:
+        raise EmptyFigureError("stability_figure: no scheduled time")
+    phases = [(str(p[0]), float(p[1]), float(p[2])) for p in gains.phases]
+    flags = [(float(a), float(b), str(r)) for a, b, r in gains.flags]
+    lin = gains.linear
     fig = new_figure(height_in)
     axes = fig.subplots(4, 1, sharex=True, height_ratios=[1.4, 1.0, 0.9, 0.9])
     effectiveness_panel(t, sched, ax=axes[0], phases=phases, flags=flags)
     gains_panel(t, sched, ax=axes[1], phases=phases, flags=flags)
     margins_panels(t, sched, axes=axes[2:], phases=phases, flags=flags,
-                   thresholds=gains.get("thresholds"))
+                   thresholds={"gain_margin_db": lin.gm_min_db,
+                               "phase_margin_deg": lin.pm_min_deg})
     axes[0].set_title("(a) effectiveness, Fig. 8a", loc="left", fontsize=8.5, pad=12)
     axes[1].set_title("(b) PD gains, Fig. 8b", loc="left", fontsize=8.5)
     if title is None:
-        wn, z = gains.get("wn_radps"), gains.get("zeta")
+        wn, z = gains.schedule.wn, gains.schedule.zeta
         title = f"Attitude control design ω_n = {wn:g} rad/s, ζ = {z:g}" if wn else None
     if title:
         fig.suptitle(title)

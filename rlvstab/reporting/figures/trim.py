@@ -216,9 +216,8 @@ def q_alpha_sweep_figure(sweep, phases=None, mark_t_s: float | None = None,
 
     Parameters
     ----------
-    sweep : mapping
-        ``{"t_s": (n,), "wind_mps": (m,), "q_alpha_pa_rad": (m, n), "launch_peak_pa_rad",
-        "launch_peak_t_s", "recovery_peak_pa_rad", "recovery_peak_t_s" (m,) (optional)}``.
+    sweep : QAlphaSweep
+        :func:`rlvstab.analysis.trim.q_alpha_wind_sweep` result (histories and peaks).
     phases : list of (name, t0, t1), optional
         Shaded.
     mark_t_s : float, optional
@@ -230,25 +229,25 @@ def q_alpha_sweep_figure(sweep, phases=None, mark_t_s: float | None = None,
     """
     from rlvstab.reporting.figures import COLOURS
     from rlvstab.reporting.figures.family import family_curves
-    t = np.asarray(sweep["t_s"], float)
-    w = np.asarray(sweep["wind_mps"], float)
+    t = np.asarray(sweep.t_s, float)
+    w = np.asarray(sweep.wind_mps, float)
     # kPa deg: Q [Pa] * alpha [rad] * 180/pi / 1000
-    qa = np.asarray(sweep["q_alpha_pa_rad"], float) * (180.0 / np.pi) / 1e3
+    qa = np.asarray(sweep.q_alpha_pa_rad, float) * (180.0 / np.pi) / 1e3
     highlight = 0.0 if np.any(np.isclose(w, 0.0)) else None
     fig = family_curves(t, w, qa, "Time t (s)", "Q·α_eff (kPa·deg)", "Wind speed v_w (m/s)",
                         highlight=highlight, highlight_label="no wind", phases=phases,
                         height_in=height_in, cmap=cmap, title=title)
     ax = fig.axes[0]
-    for key_v, key_t, lab, mk in (("launch_peak_pa_rad", "launch_peak_t_s", "launch peaks", "v"),
-                                  ("recovery_peak_pa_rad", "recovery_peak_t_s",
-                                   "recovery peaks", "^")):
-        if key_v in sweep and key_t in sweep:
-            pv = np.asarray(sweep[key_v], float) * (180.0 / np.pi) / 1e3
-            pt = np.asarray(sweep[key_t], float)
-            ok = np.isfinite(pv) & np.isfinite(pt)
-            if ok.any():
-                ax.plot(pt[ok], pv[ok], mk, ms=4, mfc="none", mec=COLOURS[1], label=lab,
-                        zorder=5)
+    for peak, at, lab, mk in ((sweep.launch_peak_pa_rad, sweep.launch_peak_t_s, "launch peaks",
+                               "v"),
+                              (sweep.recovery_peak_pa_rad, sweep.recovery_peak_t_s,
+                               "recovery peaks", "^")):
+        pv = np.asarray(peak, float) * (180.0 / np.pi) / 1e3
+        pt = np.asarray(at, float)
+        ok = np.isfinite(pv) & np.isfinite(pt)
+        if ok.any():
+            ax.plot(pt[ok], pv[ok], mk, ms=4, mfc="none", mec=COLOURS[1], label=lab,
+                    zorder=5)
     if mark_t_s is not None and np.isfinite(mark_t_s):
         ax.axvline(mark_t_s, color="#b00020", ls=":", lw=0.9, label=f"t = {mark_t_s:.1f} s")
     ax.legend(loc="upper left", fontsize=7.5)
