@@ -98,18 +98,21 @@ def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigm
             control_rate_hz, alpha_limiter, trim_margin, slew_rate_radps)
     if store is None:
         return _closed_loop_ballistic_pad(*args)
-    return store.get("closed-loop-pad", args, lambda: _closed_loop_ballistic_pad(*args))
+    # the schedule enters the key by its gains (its arrays hash in one piece)
+    key = (vehicle, mission, theta_end, schedule.t_s, schedule.kp, schedule.kd) + args[4:]
+    return store.get("closed-loop-pad", key,
+                     lambda: _closed_loop_ballistic_pad(*args, store=store))
 
 
 def _closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigma_d_s,
                                k_phi_s, control_rate_hz, alpha_limiter, trim_margin,
-                               slew_rate_radps):
+                               slew_rate_radps, store=None):
     from rlvstab.missions.config import Pad
     setup = build_setup(vehicle, mission, wind=None, pad=None)
     rec, _ = _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc,
                               sigma_d_s, k_phi_s, control_rate_hz, None, alpha_limiter,
                               trim_margin, burn_recovery=False,
-                              slew_rate=slew_rate_radps)
+                              slew_rate=slew_rate_radps, store=store)
     if rec.outcome != "impact":
         raise ConfigError("the closed-loop ballistic stage does not come down before t_f + "
                           "overrun; cannot place the recovery pad (give a fixed pad)",
@@ -304,7 +307,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                                 sigma_d_s, k_phi_s, control_rate_hz,
                                 reference_rate_limit_radps, alpha_limiter, trim_margin,
                                 slew_rate=slew_rate_radps,
-                                terminal_hold_s=float(terminal_hold_s),
+                                terminal_hold_s=float(terminal_hold_s), store=store,
                                 ap_blend=ap_blend, tilt_cap=tilt_cap)
     t_fly = _time.perf_counter() - wall0 - t_setup
     res = build_result(vehicle, mission, setup, rec, attitude="closed-loop", wind=wind_name,
@@ -390,7 +393,7 @@ def _attitude_columns(setup, rec, ctl) -> dict:
 def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_d_s,
                      k_phi_s, control_rate_hz, rate_limit, use_limiter=True,
                      trim_margin=0.8, burn_recovery=True, slew_rate=None,
-                     terminal_hold_s=0.0, ap_blend=None, tilt_cap=None):
+                     terminal_hold_s=0.0, ap_blend=None, tilt_cap=None, store=None):
     """The mission guidance and the closed-loop attitude mode through the one flight loop.
 
     Returns
@@ -402,7 +405,8 @@ def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_
                                   k_phi_s, control_rate_hz_used(mission, control_rate_hz),
                                   rate_limit=rate_limit, use_limiter=use_limiter,
                                   trim_margin=trim_margin, burn_recovery=burn_recovery,
-                                  slew_rate=slew_rate, ap_blend=ap_blend, tilt_cap=tilt_cap)
+                                  slew_rate=slew_rate, ap_blend=ap_blend, tilt_cap=tilt_cap,
+                                  store=store)
     guidance = MissionGuidance(setup, burn_recovery, True, theta_end, 0.0)
     return fly_mission(setup, guidance, attitude, attitude.initial_state(vehicle), 0.0,
                        terminal_hold_s=terminal_hold_s)

@@ -72,7 +72,8 @@ class ClosedLoopAttitude:
     Parameters are those of :func:`rlvstab.missions.closed_loop.simulate_closed_loop`
     (``rate_limit`` is its ``reference_rate_limit_radps``, ``use_limiter`` its
     ``alpha_limiter``); ``burn_recovery=False`` flies the pad run (below the ignition
-    altitude the stage is held base-first into the air flow).
+    altitude the stage is held base-first into the air flow); ``store`` memoises the
+    trim limits of the reference shaping (they depend on the vehicle only).
     """
 
     name = "closed-loop"
@@ -83,7 +84,7 @@ class ClosedLoopAttitude:
                  control_rate, rate_limit=None, use_limiter=True, trim_margin=0.8,
                  thrust_gate_rad=math.radians(30.0), burn_recovery=True,
                  engine_off_rejected=True, aero_steer=True, slew_rate=None,
-                 max_tilt=math.pi, ap_blend=None, tilt_cap=None):
+                 max_tilt=math.pi, ap_blend=None, tilt_cap=None, store=None):
         env = setup.env
         rec = mission.recovery
         self.setup, self.mission, self.env = setup, mission, env
@@ -120,9 +121,11 @@ class ClosedLoopAttitude:
             m_prop_sep = float(vehicle.tanks.fuel_mass_kg + vehicle.tanks.oxidizer_mass_kg
                                - mission.ascent.impulse_ns(self.meco) * env.inv_isp_g0)
             x_cg_sep = self.mm(max(m_prop_sep, 0.0), False)[1]
-            self.limiter = AlphaLimiter(TrimLimits(vehicle.aero.first_stage, vehicle,
-                                                   x_cg_sep, alloc.fin_primary_max_rad,
-                                                   trim_margin))
+            args = (vehicle.aero.first_stage, vehicle, x_cg_sep, alloc.fin_primary_max_rad,
+                    trim_margin)
+            limits = (TrimLimits(*args) if store is None else
+                      store.get("trim-limits", args[1:], lambda: TrimLimits(*args)))
+            self.limiter = AlphaLimiter(limits)
         self.sin_tvc_lim = math.sin(alloc.tvc_primary_high_thrust_rad)
         self.cos_gate = math.cos(thrust_gate_rad)
         self.stage_table = vehicle.aero.first_stage
