@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["wrap_angle", "PDChannel", "AttitudeController", "roll_damping"]
+__all__ = ["wrap_angle", "pd_moment", "PDChannel", "AttitudeController", "roll_damping"]
 
 
 def wrap_angle(a: float) -> float:
@@ -29,6 +29,22 @@ def wrap_angle(a: float) -> float:
     if a <= 0.0:
         a += 2.0 * math.pi
     return a - math.pi
+
+
+def pd_moment(kp: float, kd: float, error_rad: float, rate_ref_radps: float,
+              rate_radps: float) -> float:
+    """The PD law of Fig. 7 (Eq. 52): ``m_ctr = k_p e + k_d (rate_ref - rate)``, 1/s^2.
+
+    Parameters
+    ----------
+    kp, kd : float
+        Gains (1/s^2, 1/s).
+    error_rad : float
+        Attitude error (reference minus measured), rad.
+    rate_ref_radps, rate_radps : float
+        Filtered reference rate and measured rate, rad/s.
+    """
+    return kp * error_rad + kd * (rate_ref_radps - rate_radps)
 
 
 def roll_damping(beta_fin_z_rad: float, phi_dot_radps: float,
@@ -98,7 +114,7 @@ class PDChannel:
             self._x = theta_ref
         e = wrap_angle(theta_ref - self._x)
         rate = e / self.sigma_d_s
-        u = kp * wrap_angle(theta_ref - theta) + kd * (rate - theta_dot)
+        u = pd_moment(kp, kd, wrap_angle(theta_ref - theta), rate, theta_dot)
         self._x = wrap_angle(self._x + self._a * e)
         return u
 

@@ -29,6 +29,7 @@ from rlvstab.control.closed_loop_law import (
     pointing_error,
     turn_towards,
 )
+from rlvstab.control.pd import pd_moment, roll_damping
 from rlvstab.dynamics.booster import BoosterInput, booster_6dof
 from rlvstab.dynamics.translational import altitude_fast
 from rlvstab.errors import ConfigError
@@ -349,7 +350,7 @@ class ClosedLoopAttitude:
         """PD law of Fig. 7 (rate-command form, saturated, in the exo modes 2-3)."""
         slew = self.slew_rate
         if slew is None or mode not in (Mode.FINS_THRUSTERS, Mode.THRUSTERS):
-            return kp * e_p + kd * (q_ref - q_r), kp * e_y + kd * (r_ref - r_r)
+            return pd_moment(kp, kd, e_p, q_ref, q_r), pd_moment(kp, kd, e_y, r_ref, r_r)
         # same law written as a rate command, saturated for large errors (slews)
         kr = kp / kd
         qc, rc = q_ref + kr * e_p, r_ref + kr * e_y
@@ -363,8 +364,7 @@ class ClosedLoopAttitude:
         lim_tvc, lim_fin, lim_thr = self.lim_tvc, self.lim_fin, self.lim_thr
         ty, fy_, hy = self._allocator(m_p, mode, mu_c, mu_f, mu_t)
         tz, fz_, hz = self._allocator(m_y, mode, mu_c, mu_fy, mu_t)
-        droll = self.k_phi_s * p_r                                           # Eq. (53)
-        f3, f4 = fz_ + droll, fz_ - droll
+        f3, f4 = roll_damping(fz_, p_r, self.k_phi_s)                        # Eq. (53)
         # the applied values (the force model saturates at the mechanical limits)
         f12 = max(-lim_fin, min(lim_fin, fy_))
         return (max(-lim_tvc, min(lim_tvc, ty)), max(-lim_tvc, min(lim_tvc, tz)), f12, f12,
