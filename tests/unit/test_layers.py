@@ -1,7 +1,7 @@
 """The package imports downward only (issue 11, build item 3).
 
-Every module's imports, including those inside functions (lazy imports count), are parsed
-with :mod:`ast`; a module may import its own layer or a lower one, never a higher one.
+Every module's imports, including those inside functions (lazy imports count) and
+``importlib.import_module("rlvstab...")`` with a literal name, are parsed with :mod:`ast`; a module may import its own layer or a lower one, never a higher one.
 ``rlvstab/__init__.py`` is exempt (the public API aggregator, its lazy attributes point
 anywhere); ``rlvstab/__main__.py`` sits with the CLI.
 """
@@ -82,6 +82,11 @@ def _imports(path: Path) -> set[str]:
             for a in node.names:   # "from rlvstab import frames" imports rlvstab.frames
                 sub = f"{mod}.{a.name}"
                 out.add(sub if _is_module(sub) else mod)
+        elif (isinstance(node, ast.Call) and node.args
+              and getattr(node.func, "attr", getattr(node.func, "id", "")) == "import_module"
+              and isinstance(node.args[0], ast.Constant)
+              and isinstance(node.args[0].value, str)):
+            out.add(node.args[0].value)   # importlib.import_module("rlvstab.x") counts too
     return {m for m in out if m.startswith("rlvstab.")}
 
 
