@@ -27,7 +27,6 @@ from rlvstab.analysis.trim_study import (
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
 
-
 NAME = "trim"
 HELP = "trim curves, key points and corner cases under wind at one time (Figs. 14-16)"
 DESCRIPTION = ("Solve the pitch-moment balance of Eq. (56) for fin and TVC deflections under "

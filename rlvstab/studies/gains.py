@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 #: The ``disk`` argument: a store, none, or ``"env"`` (the one of ``$RLVSTAB_CACHE``).
 Disk = Union["DiskCache", None, str]
 
-__all__ = ["load_result", "outcome_text", "iterate", "gains_report_data"]
+__all__ = ["load_result", "outcome_text", "iterate"]
 
 
 def load_result(vehicle: Vehicle, mission: str, attitude: str = "perfect", *,
@@ -151,28 +151,3 @@ def iterate(vehicle: Vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8,
                      for i, c in enumerate(it.changes)]
     ga.converged = bool(it.converged)
     return ga
-
-
-def gains_report_data(vehicle: Vehicle, mission_result: MissionResult | None = None,
-                      wn_radps: float = 4.0, zeta: float = 0.8, mission: str = "drl", *,
-                      store: Store | None = None) -> dict:
-    """The report's ``gains`` mapping (:meth:`GainsAnalysis.to_dict`).
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    mission_result : MissionResult, optional
-        Default: the perfect-attitude ``mission`` (from the caches when possible).
-    wn_radps, zeta : float
-        Design.
-    mission : str
-        Used when ``mission_result`` is None.
-    store : Store, optional
-        In-process memo of the flight.
-    """
-    if mission_result is None:
-        mission_result, desc = load_result(vehicle, mission, "perfect", store=store)
-    else:
-        meta = getattr(mission_result, "meta", None) or {}
-        desc = f"{meta.get('mission', '?')} {meta.get('attitude', '?')} attitude"
-    return analyse(vehicle, mission_result, wn_radps, zeta, trajectory=desc).to_dict()

@@ -1,5 +1,6 @@
 """Trim studies on a flown mission: the report's trim cases at the re-ignition and the
-maximum recovery Q-alpha (Figs. 15-16) and the Q-alpha wind sweep (Fig. 14).
+maximum recovery Q-alpha (Figs. 15-16).  (The Q-alpha wind sweep of Fig. 14 is
+:func:`rlvstab.analysis.trim_study.q_alpha_sweep` on the trajectory columns.)
 
 The analysis of one time is :func:`rlvstab.analysis.trim_study.run_trim`; this module picks
 the times and collects the cases as typed results (:class:`TrimCase`, :class:`TrimStudy`,
@@ -10,12 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rlvstab.analysis.gain_study import trajectory_columns
-from rlvstab.analysis.trim_study import q_alpha_sweep_data, run_trim, trajectory_times
+from rlvstab.analysis.trim_study import run_trim, trajectory_times
 from rlvstab.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -23,11 +24,12 @@ if TYPE_CHECKING:
 
     from numpy.typing import ArrayLike
 
+    from rlvstab.analysis.trim import TrimAnalysis
+
     from rlvstab.config.schema import Vehicle
     from rlvstab.missions.results import MissionResult
 
-__all__ = ["default_winds_mps", "TrimCase", "TrimStudy", "trim_at_times", "trim_study",
-           "trim_report_data", "wind_sweep_report_data"]
+__all__ = ["default_winds_mps", "TrimCase", "TrimStudy", "trim_at_times", "trim_study"]
 
 
 def default_winds_mps() -> np.ndarray:
@@ -40,7 +42,7 @@ class TrimCase:
     """One trim analysis at one time, labelled (``rlvstab trim --corners`` at ``t_s``)."""
 
     label: str
-    analysis: Any     # rlvstab.analysis.trim.TrimAnalysis
+    analysis: TrimAnalysis
 
     def to_dict(self) -> dict:
         """``analysis.to_dict()`` with the label, the fin/TVC ranges of the curves and the
@@ -102,21 +104,3 @@ def trim_study(vehicle: Vehicle, mission_result: MissionResult,
     cases = [TrimCase(label, an) for label, an in trim_at_times(vehicle, cols, ev, times, w)
              if not isinstance(an, ConfigError)]
     return TrimStudy(cases)
-
-
-def trim_report_data(vehicle: Vehicle, mission_result: MissionResult,
-                     times_s: Sequence[float] | None = None,
-                     wind_mps: ArrayLike | None = None) -> dict:
-    """The report's ``trim`` mapping: :meth:`TrimStudy.to_dict` of :func:`trim_study`."""
-    return trim_study(vehicle, mission_result, times_s, wind_mps).to_dict()
-
-
-def wind_sweep_report_data(vehicle: Vehicle, mission_result: MissionResult,
-                           wind_mps: ArrayLike | None = None) -> dict:
-    """The report's ``wind_sweep`` mapping (Fig. 14) on a mission result."""
-    tr = mission_result.trajectory
-    cols = trajectory_columns(tr)
-    w = default_winds_mps() if wind_mps is None else np.asarray(wind_mps, float)
-    d = q_alpha_sweep_data(cols, dict(tr.events), w)
-    d["phases"] = [tuple(p) for p in tr.phases]
-    return d

@@ -202,11 +202,12 @@ def test_report_data_builds_the_stability_section():
     from rlvstab.analysis.gain_study import analyse
     from rlvstab.config.loader import load_vehicle
     from rlvstab.reporting.sections import stability_section
-    from rlvstab.studies.gains import gains_report_data, load_result
+    from rlvstab.studies.gains import load_result
 
     v = load_vehicle()
     res, _ = load_result(v, "drl")
-    data = gains_report_data(v, res, wn_radps=4.0, zeta=0.8)
+    ga = analyse(v, res, 4.0, 0.8)
+    data = ga.to_dict()
     assert data["wn_radps"] == 4.0 and np.asarray(data["poles"]["poles"]).dtype.kind == "c"
-    sec = stability_section(analyse(v, res, 4.0, 0.8))
+    sec = stability_section(ga)
     assert sec.status == "ok", sec.error

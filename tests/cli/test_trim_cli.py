@@ -162,19 +162,22 @@ def test_bad_input_is_one_line_exit_2(capsys, tmp_path, args, words):
 
 
 def test_report_data_has_the_report_shape():
-    from rlvstab.studies.gains import load_result
-    from rlvstab.studies.trim import trim_report_data, wind_sweep_report_data
+    from rlvstab.analysis.gain_study import trajectory_columns
+    from rlvstab.analysis.trim_study import q_alpha_sweep_data
     from rlvstab.config.loader import load_vehicle
+    from rlvstab.studies.gains import load_result
+    from rlvstab.studies.trim import default_winds_mps, trim_study
 
     v = load_vehicle()
     res, _ = load_result(v, "drl")
-    d = trim_report_data(v, res, times_s=[288.0, 300.0])
+    d = trim_study(v, res, times_s=[288.0, 300.0]).to_dict()
     assert [c["label"] for c in d["cases"]] == ["t = 288 s", "t = 300 s"]
     for c in d["cases"]:
         assert {"t_s", "condition", "key_points", "corners", "curves", "corner_curves",
                 "fin_max_deg", "tvc_max_deg"} <= set(c)
         assert len(c["corner_curves"]) == 2
-    sw = wind_sweep_report_data(v, res)
+    sw = q_alpha_sweep_data(trajectory_columns(res.trajectory), dict(res.trajectory.events),
+                            default_winds_mps())
     qa = np.asarray(sw["q_alpha_pa_rad"])
     assert qa.shape == (13, len(sw["t_s"]))
     # Eq. (57): a wind changes Q alpha; without wind it is the trajectory's own

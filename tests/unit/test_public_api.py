@@ -21,9 +21,8 @@ def test_unknown_attribute_is_an_attribute_error():
 
 @pytest.mark.parametrize("func", [
     "rlvstab.studies.flights:fly", "rlvstab.studies.gains:load_result",
-    "rlvstab.studies.gains:iterate", "rlvstab.studies.gains:gains_report_data",
-    "rlvstab.studies.trim:trim_study", "rlvstab.studies.trim:trim_report_data",
-    "rlvstab.studies.trim:wind_sweep_report_data", "rlvstab.studies.vehicle:summary",
+    "rlvstab.studies.gains:iterate", "rlvstab.studies.trim:trim_study",
+    "rlvstab.studies.trim:trim_at_times", "rlvstab.studies.vehicle:summary",
 ])
 def test_study_entry_points_have_type_hints(func):
     import importlib
