@@ -25,7 +25,6 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
     from rlvstab.analysis.trim import TrimAnalysis
-
     from rlvstab.config.schema import Vehicle
     from rlvstab.missions.results import MissionResult
 
