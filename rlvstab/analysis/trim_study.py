@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from rlvstab.config.schema import Vehicle
 
 __all__ = ["check_limits", "aero_callables", "trajectory_times", "run_trim",
-           "key_point_marks", "trim_plot_cases", "q_alpha_sweep", "q_alpha_sweep_data"]
+           "key_point_marks", "trim_plot_cases", "q_alpha_sweep"]
 
 
 def check_limits(vehicle, fin_max_deg: float, tvc_max_deg: float, split_tvc_deg: float):
@@ -167,11 +167,3 @@ def q_alpha_sweep(columns: dict, events: dict, wind_mps: ArrayLike) -> QAlphaSwe
     return q_alpha_wind_sweep(columns["t_s"], columns["q_pa"], columns["alpha_rad"],
                               columns["speed_air_mps"], wind_mps, split,
                               columns.get("beta_rad", 0.0))
-
-
-def q_alpha_sweep_data(columns: dict, events: dict, wind_mps: ArrayLike) -> dict:
-    """:func:`q_alpha_sweep` as plain arrays (the report's ``wind_sweep`` mapping)."""
-    sw = q_alpha_sweep(columns, events, wind_mps)
-    d = sw.to_dict()
-    d.update(t_s=sw.t_s, q_alpha_pa_rad=sw.q_alpha_pa_rad, split_s=sw.split_time_s)
-    return d

@@ -163,7 +163,7 @@ def test_bad_input_is_one_line_exit_2(capsys, tmp_path, args, words):
 
 def test_report_data_has_the_report_shape():
     from rlvstab.analysis.gain_study import trajectory_columns
-    from rlvstab.analysis.trim_study import q_alpha_sweep_data
+    from rlvstab.analysis.trim_study import q_alpha_sweep
     from rlvstab.config.loader import load_vehicle
     from rlvstab.studies.gains import load_result
     from rlvstab.studies.trim import default_winds_mps, trim_study
@@ -176,12 +176,12 @@ def test_report_data_has_the_report_shape():
         assert {"t_s", "condition", "key_points", "corners", "curves", "corner_curves",
                 "fin_max_deg", "tvc_max_deg"} <= set(c)
         assert len(c["corner_curves"]) == 2
-    sw = q_alpha_sweep_data(trajectory_columns(res.trajectory), dict(res.trajectory.events),
-                            default_winds_mps())
-    qa = np.asarray(sw["q_alpha_pa_rad"])
-    assert qa.shape == (13, len(sw["t_s"]))
+    sw = q_alpha_sweep(trajectory_columns(res.trajectory), dict(res.trajectory.events),
+                       default_winds_mps())
+    qa = np.asarray(sw.q_alpha_pa_rad)
+    assert qa.shape == (13, len(sw.t_s))
     # Eq. (57): a wind changes Q alpha; without wind it is the trajectory's own
-    i0 = list(sw["wind_mps"]).index(0.0)
+    i0 = list(sw.wind_mps).index(0.0)
     np.testing.assert_allclose(qa[i0], res.trajectory["q_alpha_pa_rad"][:qa.shape[1]],
                                rtol=1e-6, atol=1e-6)
 
