@@ -225,21 +225,6 @@ def _check_pad_reach(vehicle, mission, pad, bal):
                           f"{MAX_PAD_OFFSET_M / 1e3:g} km", source=mission.source, key="pad")
 
 
-def mission_key(vehicle, mission: MissionConfig) -> str:
-    """Hash of everything that fixes the nominal trajectory (vehicle data + mission)."""
-    import dataclasses
-    import hashlib
-    h = hashlib.sha256(str(getattr(vehicle, "input_hash", "") or id(vehicle)).encode())
-    for f in dataclasses.fields(mission):
-        v = getattr(mission, f.name)
-        if f.name == "ascent":
-            for arr in (v.time_s, v.theta_rad, v.psi_rad, v.thrust_n):
-                h.update(np.ascontiguousarray(arr, dtype=float).tobytes())
-        else:
-            h.update(repr(v).encode())
-    return h.hexdigest()
-
-
 class RecoveryPlan(NamedTuple):
     """Where the stage is to land and how it turns over (planned before launch).
 
