@@ -43,10 +43,12 @@ def _run_one_block(name, vehicle, vehicle_path=None):
 
 
 def _same_vehicle(vehicle, path) -> bool:
-    """True when ``path`` reloads to the same data as ``vehicle`` (by input hash)."""
+    """True when ``path`` reloads to the same data as ``vehicle`` (by content: a vehicle
+    modified after loading keeps its ``input_hash`` but not its content key)."""
     try:
         from rlvstab.config.loader import load_vehicle
-        return load_vehicle(path).input_hash == vehicle.input_hash
+        from rlvstab.studies.store import content_key
+        return content_key(load_vehicle(path)) == content_key(vehicle)
     except Exception:
         return False
 

@@ -40,3 +40,14 @@ def test_summary_prints_the_mission_landing_criteria():
     assert "|v_z| <= 2 m/s, |v_xy| <= 2 m/s, |r_xy| <= 1 m" in summary_table(res)
     loose = dataclasses.replace(m, landing_vz_max_mps=3.5)
     assert "|v_z| <= 3.5 m/s" in summary_table(res, loose)
+
+
+def test_workers_reload_only_an_unmodified_vehicle():
+    import dataclasses
+
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.validation.runner import _same_vehicle
+    v = load_vehicle()
+    assert _same_vehicle(v, v.source)
+    heavier = dataclasses.replace(v, dry=dataclasses.replace(v.dry, mass_kg=v.dry.mass_kg + 1))
+    assert heavier.input_hash == v.input_hash and not _same_vehicle(heavier, v.source)
