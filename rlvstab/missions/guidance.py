@@ -166,8 +166,19 @@ class DragAwareCtvLaw:
         self._pending = ((k * a_cmd[0], k * a_cmd[1], k * a_cmd[2]), dt_s)
 
 
+def _convex_law(setup, recovery):
+    """The convex descent law (imported on use: it needs cvxpy).
+
+    Not yet a mission-file choice: in this loop it does not land the default DRL (the
+    planner has no lift; ``docs/convex-guidance.md``); reachable through the API with
+    ``MissionGuidance(..., law=ConvexLaw(setup, recovery))`` for issue 12.
+    """
+    from rlvstab.missions.convex_law import ConvexLaw
+    return ConvexLaw(setup, recovery)
+
+
 #: Recovery laws by the mission's ``recovery.terminal_law``.
-RECOVERY_LAWS = {"ctv": CtvLaw, "ctv-drag": DragAwareCtvLaw}
+RECOVERY_LAWS = {"ctv": CtvLaw, "ctv-drag": DragAwareCtvLaw, "convex": _convex_law}
 
 
 class MissionGuidance:
@@ -269,7 +280,8 @@ class MissionGuidance:
     def _recovery(self, t, s, mass_kg, g_res, wind_e, coefficients):
         rec = self.m.recovery
         setup = self.s
-        t_go = rec.t_final_s - t
+        # a law that chooses its own touchdown time (convex) overrides the mission's t_f
+        t_go = (getattr(self.law, "t_final_s", None) or rec.t_final_s) - t
         r_e = (s[0] - setup.r_pad_e[0], s[1] - setup.r_pad_e[1], s[2] - setup.r_pad_e[2])
         r_r = to_frame(setup.C_r_e, r_e)
         v_r = to_frame(setup.C_r_e, s[3:6])
