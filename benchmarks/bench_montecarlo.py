@@ -1,4 +1,4 @@
-"""Benchmark of the Monte-Carlo machinery with fake physics (tests/mc_fake_physics.py).
+"""Benchmark of the Monte-Carlo machinery with fake physics (tests/fixtures/mc_fake_physics.py).
 
 Prints, for 1 and 2 local workers: the machinery overhead per run (a no-op run_one:
 input sampling, pickling, JSON line + fsync, progress), runs/s of the fast fake model and
@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "fixtures"))
 import mc_fake_physics as fp  # noqa: E402
 import numpy as np  # noqa: E402
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 TESTS = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(TESTS))  # mc_fake_physics, for in-process runs
+sys.path.insert(0, str(TESTS / "fixtures"))  # mc_fake_physics, for in-process runs
 
 from fixtures.mc_cli import FAKE, run_montecarlo as _cli  # noqa: E402
 from fixtures.mc_cli import mc_env as _env  # noqa: E402

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/: mc_fake_physics
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fixtures"))  # mc_fake_physics
 import mc_fake_physics as fp  # noqa: E402
 
 import rlvstab.campaign as mc  # noqa: E402
