@@ -136,11 +136,18 @@ def write_csv(path, ga: GainsAnalysis) -> None:
     atomic_write_text(path, "\n".join(lines) + "\n")
 
 
-def _check_outputs(args):
-    """Fail on a bad figure extension before any work."""
-    if args.plot:
+def _check_outputs(args, *extra_plots) -> None:
+    """Fail on an unusable output path or a bad figure extension before any work.
+
+    Checks ``--csv``, ``--json`` and ``--plot`` when given (those ``args`` has), and the
+    further figure files ``extra_plots`` a command writes beside ``--plot``."""
+    from rlvstab.commands.outputs import check_output_flags, check_output_path
+    if getattr(args, "plot", None):
         from rlvstab.reporting.figures import figure_format
         figure_format(args.plot, "--plot")
+    check_output_flags(args, "csv", "json", "plot")
+    for path in extra_plots:
+        check_output_path(path, "--plot")
 
 
 def run(args) -> int:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from rlvstab.errors import ConfigError
 
-__all__ = ["check_output_path", "OUTPUT_KINDS"]
+__all__ = ["check_output_path", "check_output_flags", "OUTPUT_KINDS"]
 
 #: What an output path names: a file to be written or a folder to be created (or reused).
 OUTPUT_KINDS = ("file", "dir")
@@ -101,6 +101,36 @@ def check_output_path(path, flag: str, kind: str = "file") -> Path:
         raise refuse(f"{verb}: {folder} is not writable"
                      + (" (read-only file system)" if _read_only(folder) else ""))
     return target
+
+
+def check_output_flags(args, *names: str) -> dict[str, Path]:
+    """:func:`check_output_path` (a file) on each option of ``args`` that is given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+    names : str
+        Attribute names of file-output options (``"json"``, ``"csv"``, ``"plot"``); the
+        flag named by an error is ``--<name>`` with ``_`` as ``-``.  A name ``args`` does
+        not have, or whose value is ``None``, is skipped.
+
+    Returns
+    -------
+    dict
+        ``{name: Path}`` of the options given.
+
+    Raises
+    ------
+    ConfigError
+        From :func:`check_output_path`, for the first unusable path.
+    """
+    checked = {}
+    for name in names:
+        value = getattr(args, name, None)
+        if value is not None:
+            checked[name] = check_output_path(value, "--" + name.replace("_", "-"))
+    return checked
 
 
 class _NotAFolder(Exception):

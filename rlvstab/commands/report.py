@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import sys
 import time
-from pathlib import Path
 
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.errors import ConfigError
@@ -93,12 +92,13 @@ class _Progress:
 
 def run(args) -> int:
     """Entry point: run the stages, write the report, exit 1 if any stage failed."""
+    from rlvstab.commands.outputs import check_output_path
     from rlvstab.reporting.render import write_report
     options = options_from_args(args)
     formats = ("html", "pdf") if args.format == "both" else (args.format,)
-    out_dir = Path(args.out)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError("is not a folder", source="--out", value=str(out_dir))
+    out_dir = check_output_path(args.out, "--out", kind="dir")
+    for fmt in formats:
+        check_output_path(out_dir / f"{options.mission}-stability.{fmt}", "--out")
     ctx = pipeline.PipelineContext(options)
     stages = pipeline.build_stages(options)
     progress = _Progress(len(stages) + 1)  # + rendering

@@ -40,9 +40,11 @@ def run_simulation(args):
 
 
 def run(args) -> int:
-    """Entry point."""
+    """Entry point: output paths are checked first, then the mission is flown."""
+    from rlvstab.commands.outputs import check_output_flags
     from rlvstab.io_utils import write_json
     from rlvstab.validation.summary import summary_table
+    check_output_flags(args, "json", "csv")
     mission, result = run_simulation(args)
     print(summary_table(result, mission))
     if args.json:

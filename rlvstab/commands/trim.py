@@ -182,6 +182,12 @@ def format_key_points(an, split_tvc_deg: float = 10.0) -> str:
     return "\n".join(lines)
 
 
+def q_alpha_path(plot) -> Path:
+    """``<name>-qalpha<ext>`` beside the ``--plot`` file: the Q-alpha wind sweep (Fig. 14)."""
+    p = Path(plot)
+    return p.with_name(f"{p.stem}-qalpha{p.suffix}")
+
+
 def run(args) -> int:
     """Entry point."""
     from rlvstab.analysis.gain_study import trajectory_columns
@@ -190,7 +196,7 @@ def run(args) -> int:
     from rlvstab.studies.gains import load_result
 
     winds = parse_wind_grid(args.wind)
-    _check_outputs(args)
+    _check_outputs(args, *([q_alpha_path(args.plot)] if args.plot else []))
     vehicle = load_vehicle(args.vehicle)
     check_limits(vehicle, args.fin_max, args.tvc_max, args.split_tvc)
     res, desc = load_result(vehicle, args.mission, args.attitude)
@@ -228,8 +234,7 @@ def run(args) -> int:
         from rlvstab.reporting.figures.trim import q_alpha_sweep_figure, trim_figure
         save_figure(trim_figure(trim_plot_cases(an, c_n)), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
-        p = Path(args.plot)
-        qpath = p.with_name(f"{p.stem}-qalpha{p.suffix}")
+        qpath = q_alpha_path(args.plot)
         sweep = q_alpha_sweep(cols, events, winds)
         save_figure(q_alpha_sweep_figure(sweep, phases=res.trajectory.phases,
                                          mark_t_s=float(t)), qpath)

@@ -24,6 +24,7 @@ def add_arguments(p):
 
 def run(args) -> int:
     """Entry point."""
+    from rlvstab.commands.outputs import check_output_path
     from rlvstab.config.loader import load_vehicle
     from rlvstab.errors import ConfigError
     from rlvstab.io_utils import atomic_write_text
@@ -33,6 +34,7 @@ def run(args) -> int:
         if bad:
             raise ConfigError(f"unknown block(s) {', '.join(bad)}; allowed: "
                               f"{', '.join(BLOCKS)}", key="--only")
+    check_output_path(args.out, "--out")
     vehicle = load_vehicle(args.vehicle)
     t0 = time.perf_counter()
 

@@ -8,8 +8,6 @@ The summary is :func:`rlvstab.studies.vehicle.summary`.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from rlvstab.errors import ConfigError
 from rlvstab.studies.vehicle import MECO_PROPELLANT_FRACTION, summary
 
@@ -65,27 +63,20 @@ def _print_summary(vehicle, s: dict) -> None:
         print(f"  {key:<13} {rng}  ({t.get('path', '')})")
 
 
-def _check_json_folder(path) -> None:
-    """``--json`` must name a file in an existing folder (ConfigError otherwise)."""
-    folder = Path(path).parent
-    if not folder.is_dir():
-        raise ConfigError(f"folder {str(folder)!r} does not exist; allowed: a path in an "
-                          f"existing folder", source="--json", value=str(path))
-
-
 def run(args) -> int:
     """Run the command; returns the exit code (0)."""
+    from rlvstab.commands.outputs import check_output_flags
     from rlvstab.config.loader import load_vehicle
     from rlvstab.io_utils import write_json
 
     if not (0.0 <= args.meco_fraction <= 1.0):
         raise ConfigError(f"value {args.meco_fraction!r} out of range; allowed: a fraction "
                           "in [0, 1]", source="--meco-fraction", value=args.meco_fraction)
+    check_output_flags(args, "json")
     vehicle = load_vehicle(args.vehicle)
     s = summary(vehicle, args.meco_fraction)
     _print_summary(vehicle, s)
     if args.json:
-        _check_json_folder(args.json)
         try:
             write_json(args.json, {"vehicle": vehicle.to_dict(), "summary": s}, indent=2)
         except OSError as exc:

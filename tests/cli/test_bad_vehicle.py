@@ -167,7 +167,8 @@ def test_good_vehicle_prints_summary_and_json(tmp_path, capsys):
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]  # atomic, cleaned
 
 
-def test_json_into_missing_folder_is_one_line(tmp_path, capsys):
-    code = main(["vehicle", "--json", str(tmp_path / "no" / "such" / "v.json")])
-    err = capsys.readouterr().err
-    assert code == 2 and "--json" in err and err.count("\n") == 1
+def test_json_that_cannot_be_written_is_one_line_before_the_summary(tmp_path, capsys):
+    (tmp_path / "afile").write_text("x\n")
+    code = main(["vehicle", "--json", str(tmp_path / "afile" / "v.json")])
+    out, err = capsys.readouterr()
+    assert code == 2 and "--json" in err and err.count("\n") == 1 and out == ""
