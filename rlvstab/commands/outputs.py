@@ -14,7 +14,7 @@ from pathlib import Path
 
 from rlvstab.errors import ConfigError
 
-__all__ = ["check_output_path", "check_output_flags", "OUTPUT_KINDS"]
+__all__ = ["OUTPUT_KINDS", "check_output_flags", "check_output_path"]
 
 #: What an output path names: a file to be written or a folder to be created (or reused).
 OUTPUT_KINDS = ("file", "dir")

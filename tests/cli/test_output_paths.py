@@ -34,7 +34,7 @@ def _run(cwd: Path, *argv: str):
     env = dict(os.environ, RLVSTAB_CACHE=str(cwd / "cache"))
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "rlvstab", *argv], cwd=cwd, env=env,
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)
     return proc, time.perf_counter() - t0
 
 
