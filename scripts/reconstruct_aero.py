@@ -36,7 +36,10 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
