@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 
+from rlvstab.control.pd import FirstOrderReference
 from rlvstab.control.allocation import (
     MODE_EFFECTORS,
     AllocationConfig,
@@ -84,12 +85,11 @@ def direction_l(theta_rad: float, psi_rad: float):
     return (ct * math.cos(psi_rad), ct * math.sin(psi_rad), math.sin(theta_rad))
 
 
-class ReferenceFilter:
+class ReferenceFilter(FirstOrderReference):
     """First-order filter ``x_f' = (x_ref - x_f) / sigma_d`` on the reference direction.
 
-    Exact discretisation for a reference held over a sample:
-    ``x_f[k+1] = x_f[k] + (1 - exp(-dt / sigma_d)) (x_ref[k] - x_f[k])``.  The state starts at
-    the first reference (no initial rate kick), as :class:`rlvstab.control.pd.PDChannel`.
+    The discretisation and state of :class:`rlvstab.control.pd.FirstOrderReference`
+    applied to a unit direction in the launch-pad frame.
 
     Parameters
     ----------
@@ -99,15 +99,7 @@ class ReferenceFilter:
         Sample period, s.
     """
 
-    __slots__ = ("sigma_d_s", "dt_s", "_a", "_x")
-
-    def __init__(self, sigma_d_s: float = 0.2, dt_s: float = 0.1):
-        if not (sigma_d_s > 0 and dt_s > 0):
-            raise ValueError("sigma_d_s and dt_s must be > 0")
-        self.sigma_d_s = float(sigma_d_s)
-        self.dt_s = float(dt_s)
-        self._a = 1.0 - math.exp(-self.dt_s / self.sigma_d_s)
-        self._x = None
+    __slots__ = ()
 
     def rate(self, x_ref_l):
         """Reference angular velocity ``w_ref = x_ref x (x_ref - x_f) / sigma_d`` (in L)."""

@@ -60,8 +60,14 @@ def roll_damping(beta_fin_z_rad: float, phi_dot_radps: float,
     return beta_fin_z_rad + d, beta_fin_z_rad - d
 
 
-class PDChannel:
-    """One PD channel with the first-order reference-rate filter (mutable filter state).
+class FirstOrderReference:
+    """State and gain of the first-order reference filter of Fig. 7 (sigma_d).
+
+    Exact discretisation for a reference held over a sample ``dt``:
+    ``x_f[k+1] = x_f[k] + a (x_ref[k] - x_f[k])`` with ``a = 1 - exp(-dt / sigma_d)``; the
+    state (``_x``) starts empty and takes the first reference (no initial rate kick).
+    Base of :class:`PDChannel` (pitch angle) and
+    :class:`rlvstab.control.closed_loop_law.ReferenceFilter` (pointing direction).
 
     Parameters
     ----------
@@ -80,6 +86,20 @@ class PDChannel:
         self.dt_s = float(dt_s)
         self._a = 1.0 - math.exp(-self.dt_s / self.sigma_d_s)
         self._x = None
+
+
+class PDChannel(FirstOrderReference):
+    """One PD channel with the first-order reference-rate filter (mutable filter state).
+
+    Parameters
+    ----------
+    sigma_d_s : float
+        Filter time constant, s (Fig. 7: 0.2 s).
+    dt_s : float
+        Sample period, s (10 Hz: 0.1 s).
+    """
+
+    __slots__ = ()
 
     def reset(self, theta_ref: float | None = None) -> None:
         """Reset the filter (to ``theta_ref`` if given, else to the next reference)."""

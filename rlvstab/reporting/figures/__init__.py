@@ -191,10 +191,9 @@ def require_unit(label: str, what: str = "axis label") -> str:
     return label
 
 
-def finite_xy(x, y, positive: bool = False):
-    """Arrays ``x, y`` as float with the points where either is not finite removed
-    (and, with ``positive``, where ``y <= 0``, for log axes).  Also handles scalars,
-    lists and length mismatch (raises ValueError)."""
+def _finite_mask(x, y, positive: bool):
+    """``x, y`` as flat float arrays and the mask of points finite in both (and ``y > 0``
+    with ``positive``); raises ValueError on a length mismatch."""
     x = np.asarray(x, dtype=float).ravel()
     y = np.asarray(y, dtype=float).ravel()
     if x.shape != y.shape:
@@ -202,19 +201,21 @@ def finite_xy(x, y, positive: bool = False):
     ok = np.isfinite(x) & np.isfinite(y)
     if positive:
         ok &= y > 0
+    return x, y, ok
+
+
+def finite_xy(x, y, positive: bool = False):
+    """Arrays ``x, y`` as float with the points where either is not finite removed
+    (and, with ``positive``, where ``y <= 0``, for log axes).  Also handles scalars,
+    lists and length mismatch (raises ValueError)."""
+    x, y, ok = _finite_mask(x, y, positive)
     return x[ok], y[ok]
 
 
 def masked_xy(x, y, positive: bool = False):
     """Like :func:`finite_xy` but keeps the length, with NaN where not finite (lines break
     at gaps instead of jumping across them).  Returns (x, y, n_finite)."""
-    x = np.asarray(x, dtype=float).ravel()
-    y = np.asarray(y, dtype=float).ravel()
-    if x.shape != y.shape:
-        raise ValueError(f"x and y lengths differ ({x.size} vs {y.size})")
-    ok = np.isfinite(x) & np.isfinite(y)
-    if positive:
-        ok &= y > 0
+    x, y, ok = _finite_mask(x, y, positive)
     y = np.where(ok, y, np.nan)
     return x, y, int(ok.sum())
 
