@@ -28,13 +28,37 @@ def add_arguments(p):
     p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
 
 
+def gust_seed(args) -> int | None:
+    """The seed of the gust generator the flags give (``None`` without wind).
+
+    ``--seed`` with ``--wind none`` draws nothing: it is dropped with a one-line warning
+    on stderr (the flight and its output are those without ``--seed``).  With wind and
+    no ``--seed``, the perfect-attitude flight uses seed 0.
+
+    Raises
+    ------
+    ConfigError
+        ``--seed`` is negative.
+    """
+    from rlvstab.errors import ConfigError
+    seed = args.seed
+    if seed is not None and seed < 0:
+        raise ConfigError(f"must be an integer >= 0, got {seed}", source="--seed", value=seed)
+    if args.wind == "none":
+        if seed is not None:
+            print(f"rlvstab {NAME}: warning: --seed {seed} is unused with --wind none (no "
+                  "gusts to draw)", file=sys.stderr)
+        return None
+    if args.attitude == "perfect" and seed is None:
+        return 0
+    return seed
+
+
 def run_simulation(args):
     """Run the simulation the arguments describe; returns ``(MissionConfig, MissionResult)``."""
     from rlvstab.config.loader import load_vehicle
     from rlvstab.studies.flights import fly, resolve_inputs
-    seed = args.seed
-    if args.attitude == "perfect" and args.wind != "none" and seed is None:
-        seed = 0
+    seed = gust_seed(args)
     vehicle, mission = resolve_inputs(load_vehicle(args.vehicle), args.mission)
     return mission, fly(vehicle, mission, attitude=args.attitude, wind=args.wind, seed=seed)
 

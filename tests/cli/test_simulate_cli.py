@@ -70,3 +70,19 @@ def test_unknown_mission_and_wind_are_rejected():
     assert proc.returncode == 2 and "unknown mission 'mars'" in proc.stderr
     proc = run("--wind", "hurricane")
     assert proc.returncode == 2 and "hurricane" in proc.stderr
+
+
+def test_seed_without_wind_warns_in_one_line_and_is_dropped(tmp_path):
+    out = tmp_path / "drl.json"
+    proc = run("--seed", "3", "--wind", "none", "--json", str(out))
+    assert proc.returncode == 0, proc.stderr
+    warnings = [ln for ln in proc.stderr.splitlines() if "warning" in ln]
+    assert warnings == ["rlvstab simulate: warning: --seed 3 is unused with --wind none "
+                        "(no gusts to draw)"]
+    assert json.loads(out.read_text())["seed"] is None
+
+
+def test_negative_seed_names_the_flag():
+    proc = run("--seed", "-1", "--wind", "severe")
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip() == "rlvstab simulate: error: --seed: must be an integer >= 0, got -1"
