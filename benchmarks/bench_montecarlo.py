@@ -22,7 +22,6 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "fixtures"))
 import mc_fake_physics as fp  # noqa: E402
-import numpy as np  # noqa: E402
 
 from rlvstab.campaign import Campaign, load_runs, run_campaign  # noqa: E402
 from rlvstab.campaign.stats import summarize_runs  # noqa: E402

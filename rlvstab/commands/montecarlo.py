@@ -43,9 +43,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scheduler", default=None, metavar="ADDR",
                         help="Dask scheduler address, e.g. tcp://host:8786 (runs on the cluster)")
     parser.add_argument("--scheduler-timeout", type=float, default=5.0, metavar="S",
-                        dest="scheduler_timeout", help="scheduler connection timeout, s (default 5)")
+                        dest="scheduler_timeout",
+                        help="scheduler connection timeout, s (default 5)")
     parser.add_argument("--out", default=None, metavar="DIR",
-                        help="output directory (default reports/montecarlo-MISSION-WIND-seedSEED-Nruns)")
+                        help="output directory "
+                             "(default reports/montecarlo-MISSION-WIND-seedSEED-Nruns)")
     parser.add_argument("--resume", action="store_true",
                         help="continue the campaign found in --out (its stored definition; "
                              "flags given must agree with it)")

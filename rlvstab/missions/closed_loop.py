@@ -317,7 +317,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     cols.update(_attitude_columns(setup, rec, ctl))
     cols.update(ctl)
     meta = dict(res.meta)
-    meta.update(attitude="closed-loop", control_rate_hz=control_rate_hz_used(mission, control_rate_hz),
+    meta.update(attitude="closed-loop",
+                control_rate_hz=control_rate_hz_used(mission, control_rate_hz),
                 wn=float(schedule.wn), zeta=float(schedule.zeta),
                 sigma_d_s=float(sigma_d_s), k_phi_s=float(k_phi_s),
                 allocation={k: getattr(alloc, k) for k in alloc.__dataclass_fields__},

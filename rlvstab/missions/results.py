@@ -77,7 +77,10 @@ def derive_columns(vehicle, setup, record) -> dict:
     c_n = cl * ca + cd * sa                                      # Eq. (19)
     mp_on = mass_properties(vehicle, mprop, payload_attached=True)
     mp_off = mass_properties(vehicle, mprop, payload_attached=False)
-    pick = (lambda a, b: np.where(stage, b, a))
+
+    def pick(with_payload, stage_only):
+        return np.where(stage, stage_only, with_payload)
+
     mass = pick(mp_on.mass_kg, mp_off.mass_kg)
     x_cg = pick(mp_on.x_cg_m, mp_off.x_cg_m)
     heat = aero.k_h * np.sqrt(atm.density / aero.r_ref_m) * speed ** 3   # Eq. (20)

@@ -106,7 +106,8 @@ def build_setup(vehicle, mission: MissionConfig, wind=None, pad: Pad | None = No
         gravity_residual=residual, gravity_update_s=mission.gravity_update_s,
         wind=wind if wind is not None else wind_models.NoWind(),
         wind_n_e=w_n_e, wind_e_e=w_e_e, C_l_e=_floats(C_l_e), r_launch_e=_floats(r_launch),
-        C_r_e=_floats(C_r_e), r_pad_e=_floats(r_pad), m_dry_kg=vehicle.dry.mass_kg, m_payload_kg=vehicle.payload.mass_kg,
+        C_r_e=_floats(C_r_e), r_pad_e=_floats(r_pad), m_dry_kg=vehicle.dry.mass_kg,
+        m_payload_kg=vehicle.payload.mass_kg,
         thrust_min_n=vehicle.engine.thrust_min_n, thrust_max_n=vehicle.engine.thrust_max_n,
         mission=mission, engine=vehicle.engine)
 

@@ -393,7 +393,8 @@ def layout(report: Report) -> dict:
                         value, status = (c.value, c.status) if isinstance(c, Cell) else (c, None)
                         numeric = ((isinstance(value, (int, float)) and not isinstance(value, bool))
                                    or type(value).__module__ == "numpy"
-                                   or (isinstance(value, str) and _NUMERIC.match(value) is not None))
+                                   or (isinstance(value, str)
+                                       and _NUMERIC.match(value) is not None))
                         text = format_value(value)
                         cells.append({"text": text, "status": status, "num": bool(numeric),
                                       "short": len(text) <= 10})

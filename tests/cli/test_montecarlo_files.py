@@ -70,7 +70,8 @@ def test_resume_of_a_missing_folder_is_refused(tmp_path):
 def _interrupted_campaign(out: Path, runs: int, seed: int, at: int):
     """A campaign of ``runs`` runs stopped by Ctrl-C at run ``at`` (the runs before it
     recorded), as ``rlvstab montecarlo`` leaves it."""
-    proc = run_montecarlo("--runs", str(runs), "--seed", str(seed), "--out", str(out), "--workers", "1",
+    proc = run_montecarlo("--runs", str(runs), "--seed", str(seed), "--out", str(out),
+                          "--workers", "1",
                "--quiet", "--no-figures", "--run-function",
                "mc_fake_physics:interrupting_run_one",
                env=mc_env(RLVSTAB_FAKE_INTERRUPT_AT=str(at)))

@@ -161,7 +161,8 @@ def test_identical_runs_serial_two_workers_and_dask(tmp_path):
     assert len(ref) == 40 and [json.loads(x)["run"] for x in ref] == list(range(40))
     assert _sorted_lines(tmp_path / "pool") == ref
     assert _sorted_lines(tmp_path / "dask") == ref
-    assert _summary(tmp_path / "pool") == _summary(tmp_path / "serial") == _summary(tmp_path / "dask")
+    serial = _summary(tmp_path / "serial")
+    assert _summary(tmp_path / "pool") == serial == _summary(tmp_path / "dask")
 
 
 def test_each_record_stores_seed_and_every_sampled_input(tmp_path):
@@ -288,7 +289,8 @@ def test_progress_lines_when_not_a_terminal(tmp_path):
     run_campaign(Campaign(runs=6), fp.fake_run_one, tmp_path, workers=1, progress=True,
                  progress_stream=stream, progress_interval_s=0.0)
     lines = stream.getvalue().splitlines()
-    pat = re.compile(r"^montecarlo: (\d+)/6 runs, \d+\.\d runs/s, ETA (\d+ s|\d+ min( \d\d s)?|\?)$")
+    pat = re.compile(r"^montecarlo: (\d+)/6 runs, \d+\.\d runs/s, "
+                     r"ETA (\d+ s|\d+ min( \d\d s)?|\?)$")
     assert lines and all(pat.match(x) for x in lines)
     assert pat.match(lines[-1]).group(1) == "6"
     assert format_duration(172) == "2 min 52 s" and format_duration(45) == "45 s"
@@ -353,7 +355,8 @@ def test_a_directory_in_use_by_another_campaign_process_is_refused(tmp_path):
     held = DirLock(out, 0.0)
     held.acquire()  # what another process running this campaign holds
     try:
-        with pytest.raises(ConfigError, match=rf"in use by another campaign process \(pid {os.getpid()}\)"):
+        busy = rf"in use by another campaign process \(pid {os.getpid()}\)"
+        with pytest.raises(ConfigError, match=busy):
             run_campaign(Campaign(runs=3), fp.fake_run_one, out, workers=1, progress=False)
         assert not (out / mc.RUNS_FILE).exists() and not (out / mc.CAMPAIGN_FILE).exists()
         threading.Timer(0.3, held.release).start()

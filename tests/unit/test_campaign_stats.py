@@ -104,7 +104,8 @@ def test_summary_of_a_known_campaign_and_order_independence():
     assert ci["low"] < s["landed_fraction"] < ci["high"]
     # 3 sqrt(lambda_max) of diag(0.04^2, 0.02^2): 0.12 m
     assert s["touchdown_rxy_3sigma_m"] == pytest.approx(0.12, rel=0.05)
-    assert s["touchdown_position"]["ellipse_3sigma"]["semi_minor_m"] == pytest.approx(0.06, rel=0.05)
+    ellipse = s["touchdown_position"]["ellipse_3sigma"]
+    assert ellipse["semi_minor_m"] == pytest.approx(0.06, rel=0.05)
     speeds = [math.hypot(r["touchdown"]["v_z_mps"], r["touchdown"]["v_xy_mps"])
               for r in recs if r["touchdown"]]
     assert s["touchdown_speed_above_threshold_fraction"] == pytest.approx(
@@ -114,8 +115,9 @@ def test_summary_of_a_known_campaign_and_order_independence():
     assert s["max_q_kpa"]["recovery"]["mean"] == pytest.approx(100.0, abs=0.15)
     assert s["max_q_kpa"]["recovery"]["sigma"] == pytest.approx(2.0, rel=0.05)
     assert s["max_q_kpa"]["launch"]["n"] == 2970
-    assert s["propellant_burnt_pct"] == {"launch": s["indicators"]["launch.propellant_burnt_pct"],
-                                         "recovery": s["indicators"]["recovery.propellant_burnt_pct"]}
+    ind = s["indicators"]
+    assert s["propellant_burnt_pct"] == {"launch": ind["launch.propellant_burnt_pct"],
+                                         "recovery": ind["recovery.propellant_burnt_pct"]}
     assert "landed" not in s["indicators"]  # booleans are not distributions
     assert s["errors"] == {"SimulationError: boom": 30}
     shuffled = list(recs)

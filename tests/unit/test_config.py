@@ -131,7 +131,7 @@ def test_input_hash_tracks_every_input_file(tmp_path, vehicle):
 
 
 def test_table_paths_are_relative_to_the_file_not_the_cwd(tmp_path, monkeypatch):
-    path = _copy_default(tmp_path)
+    _copy_default(tmp_path)
     monkeypatch.chdir(tmp_path / "aero")                  # somewhere else
     v = load_vehicle(Path("..") / "vehicle" / "v.toml")
     assert Path(v.aero.full_vehicle_path) == (tmp_path / "aero" / "full_vehicle.csv").resolve()

@@ -112,7 +112,7 @@ def test_discrete_pd_reproduces_eq52_step_response():
     from rlvstab.control.pd import PDChannel
 
     mu, wn, zeta, sigma = 2.0, 4.0, 0.8, 0.2
-    kp, kd = 16.0 + mu, 6.4
+    kp, kd = wn * wn + mu, 2.0 * zeta * wn       # pole placement of Eq. (52)
     dt_c = 0.001                                  # fast sampling -> continuous limit
     pd = PDChannel(sigma_d_s=sigma, dt_s=dt_c)
     pd.reset(0.0)

@@ -1,7 +1,8 @@
 """The package imports downward only (issue 11, build item 3).
 
 Every module's imports, including those inside functions (lazy imports count) and
-``importlib.import_module("rlvstab...")`` with a literal name, are parsed with :mod:`ast`; a module may import its own layer or a lower one, never a higher one.
+``importlib.import_module("rlvstab...")`` with a literal name, are parsed with :mod:`ast`; a
+module may import its own layer or a lower one, never a higher one.
 ``rlvstab/__init__.py`` is exempt (the public API aggregator, its lazy attributes point
 anywhere); ``rlvstab/__main__.py`` sits with the CLI.
 """

@@ -39,7 +39,8 @@ import numpy as np
 
 from rlvstab.analysis.trim.conditions import DEG, CNCallable, FlightCondition
 
-__all__ = ["perturbed_alpha", "signed_c_n", "aero_term", "tvc_term", "fin_term", "trim_residual", "tvc_for_fin", "fin_for_tvc"]
+__all__ = ["perturbed_alpha", "signed_c_n", "aero_term", "tvc_term", "fin_term", "trim_residual",
+           "tvc_for_fin", "fin_for_tvc"]
 
 def perturbed_alpha(alpha0_rad, airspeed_mps, wind_mps):
     """Angle of attack under a normal wind ``v_w``, Eq. (57) with the quadrant kept.

@@ -38,7 +38,8 @@ from rlvstab.errors import ConfigError
 from rlvstab.io_utils import atomic_write_bytes
 
 __all__ = ["STYLE", "TEXT_WIDTH_IN", "COLOURS", "EmptyFigureError", "styled", "new_figure",
-           "fig_to_svg", "FIGURE_FORMATS", "figure_format", "save_figure", "require_unit", "finite_xy", "masked_xy", "apply_grid", "line_kwargs"]
+           "fig_to_svg", "FIGURE_FORMATS", "figure_format", "save_figure", "require_unit",
+           "finite_xy", "masked_xy", "apply_grid", "line_kwargs"]
 
 #: Width of the A4 text block (210 mm - 2 x 17 mm margins = 176 mm), inches.
 TEXT_WIDTH_IN = 6.7

@@ -178,8 +178,12 @@ def histogram(values, xlabel: str, ylabel: str = "Runs (-)", bins="auto",
     else:
         fig = ax.figure
     if np.ptp(v) == 0:
-        bins = np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] == 0 else \
-            np.array([v[0] * 0.95, v[0] * 1.05]) if v[0] > 0 else np.array([v[0] * 1.05, v[0] * 0.95])
+        if v[0] == 0:
+            bins = np.array([v[0] - 0.5, v[0] + 0.5])
+        elif v[0] > 0:
+            bins = np.array([v[0] * 0.95, v[0] * 1.05])
+        else:
+            bins = np.array([v[0] * 1.05, v[0] * 0.95])
     edges = np.histogram_bin_edges(v, bins=bins)
     ax.hist(v, bins=edges, color=COLOURS[0], alpha=0.85, edgecolor="white", lw=0.4,
             density=density, label=f"{v.size} samples" + (f" ({n_bad} not finite, omitted)"
