@@ -70,6 +70,8 @@ def run(args) -> int:
     from rlvstab.validation.summary import summary_table
     check_output_flags(args, "json", "csv")
     mission, result = run_simulation(args)
+    for note in mission.notes:
+        print(f"rlvstab {NAME}: note: {note}", file=sys.stderr)
     print(summary_table(result, mission))
     if args.json:
         # exactly the documented shape (issue 4); the closed loop's extra "control"

@@ -96,6 +96,9 @@ class MissionConfig:
     landing_vxy_max_mps: float
     landing_rxy_max_m: float
     landing_contact_m: float
+    #: Where data files named by the mission came from when not beside it (one line each,
+    #: e.g. the package's ascent profile used by a copied mission file).
+    notes: tuple[str, ...] = ()
 
     def replace(self, **changes) -> "MissionConfig":
         """Copy with some fields changed (``dataclasses.replace``)."""
@@ -248,7 +251,7 @@ def load_mission(name_or_path="drl") -> MissionConfig:
         raise bad_value(src, "gravity.order", f"value {grav['order']} exceeds degree = "
                         f"{grav['degree']}", f"an integer in [0, {grav['degree']}]",
                         grav["order"])
-    prof_path = (path.parent / v["ascent"]["profile"]).resolve()
+    prof_path, notes = _data_file(path, v["ascent"]["profile"], "ascent.profile")
     ascent = load_ascent_profile(prof_path)
     if ascent.time_s[-1] < tim["meco_s"]:
         raise bad_value(str(prof_path), "t_s", f"the profile ends at {ascent.time_s[-1]:g} "
@@ -266,7 +269,32 @@ def load_mission(name_or_path="drl") -> MissionConfig:
         pad=_pad(pad_t, src), gravity_degree=grav["degree"], gravity_order=grav["order"],
         gravity_update_s=grav["update_s"],
         landing_vz_max_mps=land["vz_max_mps"], landing_vxy_max_mps=land["vxy_max_mps"],
-        landing_rxy_max_m=land["rxy_max_m"], landing_contact_m=land["contact_height_m"])
+        landing_rxy_max_m=land["rxy_max_m"], landing_contact_m=land["contact_height_m"],
+        notes=notes)
+
+
+def _data_file(mission_path: Path, name: str, key: str) -> tuple[Path, tuple[str, ...]]:
+    """The data file ``name`` of a mission file and a note on where it was found.
+
+    A relative ``name`` is taken beside the mission file.  If it is not there (a copy of a
+    packaged mission in another folder), the same relative path from the package's
+    ``data/missions`` folder is used when that file exists, and the note says so.
+
+    Raises
+    ------
+    ConfigError
+        Neither file exists (the message says how to fix it).
+    """
+    beside = (mission_path.parent / name).resolve()
+    if Path(name).is_absolute() or beside.exists():
+        return beside, ()
+    packaged = (Path(str(resources.files("rlvstab") / "data" / "missions")) / name).resolve()
+    if packaged.exists():
+        return packaged, (f"{key} = {name!r} is not beside {mission_path}: the package's "
+                          f"{packaged} is used",)
+    raise ConfigError(f"file {name!r} not found beside the mission file ({beside}) nor in "
+                      "the package data; copy it beside the mission file or give an "
+                      "absolute path", source=str(mission_path), key=key, value=name)
 
 
 def _boostback(b: dict | None) -> Boostback | None:

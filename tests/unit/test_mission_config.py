@@ -97,3 +97,48 @@ def test_bad_ascent_table_names_file_column_and_allowed(tmp_path, row, key):
         load_ascent_profile(bad)
     msg = str(err.value)
     assert msg.startswith(f"{bad}: {key}: ") and "; allowed: " in msg and "\n" not in msg
+
+
+def _copy_of_drl(folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    copy = folder / "my.toml"
+    shutil.copy(load_mission("drl").source, copy)
+    return copy
+
+
+def test_a_copied_mission_uses_the_packaged_data_it_does_not_ship_and_says_so(tmp_path):
+    drl = load_mission("drl")
+    copy = _copy_of_drl(tmp_path / "elsewhere")
+    m = load_mission(str(copy))
+    assert m.ascent.source == drl.ascent.source
+    assert (m.ascent.thrust_n == drl.ascent.thrust_n).all()
+    assert m.source == str(copy) and drl.notes == ()
+    assert len(m.notes) == 1 and "ascent.profile" in m.notes[0]
+    assert "is not beside" in m.notes[0] and drl.ascent.source in m.notes[0]
+
+
+def test_a_data_file_shipped_beside_the_copy_wins(tmp_path):
+    copy = _copy_of_drl(tmp_path / "missions")
+    (tmp_path / "ascent").mkdir()
+    mine = tmp_path / "ascent" / "ascent_profile.csv"
+    shutil.copy(load_mission("drl").ascent.source, mine)
+    m = load_mission(str(copy))
+    assert m.ascent.source == str(mine.resolve()) and m.notes == ()
+
+
+def test_a_data_file_found_nowhere_says_how_to_fix_it(tmp_path, capsys):
+    copy = _copy_of_drl(tmp_path)
+    copy.write_text(re.sub(r'profile = "[^"]*"', 'profile = "mine.csv"', copy.read_text()))
+    assert main(["simulate", "--mission", str(copy)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"{copy}: ascent.profile: file 'mine.csv' not found" in err
+    assert "copy it beside the mission file or give an absolute path" in err
+
+
+def test_simulate_flies_a_copy_passed_as_mission(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("RLVSTAB_CACHE", "off")
+    copy = _copy_of_drl(tmp_path / "elsewhere")
+    assert main(["simulate", "--mission", str(copy)]) == 0
+    out, err = capsys.readouterr()
+    assert "rlvstab DRL" in out
+    assert err.startswith("rlvstab simulate: note: ascent.profile = '../ascent/")
