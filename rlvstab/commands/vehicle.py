@@ -1,7 +1,8 @@
 """``rlvstab vehicle``: load and validate a vehicle file and print its summary.
 
 Prints the masses, CG and inertia at lift-off, at MECO and after separation (Eqs. 37-46),
-the actuator limits, the effectiveness coefficients' geometry and the aero tables' ranges;
+the actuator limits (the recovery throttle range beside the ascent profile's lift-off and
+peak thrust), the effectiveness coefficients' geometry and the aero tables' ranges;
 ``--json PATH`` also writes the configuration and the summary as JSON (atomic write).
 The summary is :func:`rlvstab.studies.vehicle.summary`.
 """
@@ -29,7 +30,20 @@ def add_arguments(parser) -> None:
                              "the paper's 90.3%% burnt)")
 
 
-def _print_summary(vehicle, s: dict) -> None:
+def ascent_thrust(mission: str = "drl") -> dict:
+    """Lift-off and peak thrust of a mission's ascent profile (Fig. 6), N.
+
+    The vehicle's ``engine.thrust_min_n``/``thrust_max_n`` bound the recovery throttle
+    only; the ascent follows the mission's thrust table.
+    """
+    from rlvstab.missions import load_mission
+    a = load_mission(mission).ascent
+    i = int(a.thrust_n.argmax())
+    return {"mission": mission, "lift_off_thrust_n": float(a.thrust_n[0]),
+            "peak_thrust_n": float(a.thrust_n[i]), "peak_t_s": float(a.time_s[i])}
+
+
+def _print_summary(vehicle, s: dict, ascent: dict) -> None:
     print(f"vehicle: {vehicle.name}")
     print(f"file:    {vehicle.source}")
     print(f"hash:    {vehicle.input_hash[:16]}")
@@ -44,9 +58,12 @@ def _print_summary(vehicle, s: dict) -> None:
     a = s["actuators"]
     print()
     print("actuators")
-    print(f"  engine      thrust {a['thrust_range_n'][0] / 1e3:g}-{a['thrust_range_n'][1] / 1e3:g}"
-          f" kN (boostback {a['boostback_thrust_n'] / 1e3:g} kN), Isp "
-          f"{vehicle.engine.isp_s:g} s")
+    print(f"  engine      recovery throttle range {a['thrust_range_n'][0] / 1e3:g}-"
+          f"{a['thrust_range_n'][1] / 1e3:g} kN (boostback {a['boostback_thrust_n'] / 1e3:g}"
+          f" kN), Isp {vehicle.engine.isp_s:g} s")
+    print(f"              ascent ({ascent['mission']} profile): "
+          f"{ascent['lift_off_thrust_n'] / 1e3:.0f} kN at lift-off, peak "
+          f"{ascent['peak_thrust_n'] / 1e3:.0f} kN at t = {ascent['peak_t_s']:g} s")
     print(f"  TVC         +/-{a['tvc_max_deg']:g} deg, pivot x = {a['x_pvp_m']:g} m")
     print(f"  fins        4 x {a['fin_area_m2']:g} m2, C_fin_max {a['c_fin_max']:g}, "
           f"+/-{a['fin_max_deflection_deg']:g} deg, x = {a['x_fin_m']:g} m")
@@ -75,10 +92,12 @@ def run(args) -> int:
     check_output_flags(args, "json")
     vehicle = load_vehicle(args.vehicle)
     s = summary(vehicle, args.meco_fraction)
-    _print_summary(vehicle, s)
+    ascent = ascent_thrust()
+    _print_summary(vehicle, s, ascent)
     if args.json:
         try:
-            write_json(args.json, {"vehicle": vehicle.to_dict(), "summary": s}, indent=2)
+            write_json(args.json, {"vehicle": vehicle.to_dict(), "summary": s,
+                                   "ascent_thrust": ascent}, indent=2)
         except OSError as exc:
             raise ConfigError(f"cannot write {args.json!r}: {exc.strerror}", source="--json",
                               value=str(args.json)) from None

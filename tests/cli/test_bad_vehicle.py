@@ -172,3 +172,21 @@ def test_json_that_cannot_be_written_is_one_line_before_the_summary(tmp_path, ca
     code = main(["vehicle", "--json", str(tmp_path / "afile" / "v.json")])
     out, err = capsys.readouterr()
     assert code == 2 and "--json" in err and err.count("\n") == 1 and out == ""
+
+
+def test_engine_line_names_the_recovery_throttle_and_the_ascent_peak(tmp_path, capsys):
+    import json
+
+    from rlvstab.missions import load_mission
+
+    out_json = tmp_path / "v.json"
+    assert main(["vehicle", "--json", str(out_json)]) == 0
+    out = capsys.readouterr().out
+    thrust = load_mission("drl").ascent.thrust_n
+    assert "engine      recovery throttle range 10-800 kN (boostback 600 kN)" in out
+    assert "engine      thrust" not in out
+    assert (f"ascent (drl profile): {thrust[0] / 1e3:.0f} kN at lift-off, peak "
+            f"{thrust.max() / 1e3:.0f} kN at t = ") in out
+    assert thrust[0] > 2.2e6                       # the 2.2 MN lift-off, not 800 kN
+    doc = json.loads(out_json.read_text())["ascent_thrust"]
+    assert doc["peak_thrust_n"] == thrust.max() and doc["lift_off_thrust_n"] == thrust[0]
