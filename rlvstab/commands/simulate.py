@@ -55,12 +55,20 @@ def gust_seed(args) -> int | None:
 
 
 def run_simulation(args):
-    """Run the simulation the arguments describe; returns ``(MissionConfig, MissionResult)``."""
+    """Run the simulation the arguments describe; returns ``(MissionConfig, MissionResult)``.
+
+    The flight is read from the disk cache (:class:`rlvstab.cache.DiskCache` at
+    ``$RLVSTAB_CACHE``, keyed on the vehicle, the mission, the attitude mode, the wind,
+    the seed and the code fingerprint) when an identical command ran before, and stored
+    there otherwise; ``RLVSTAB_CACHE=off`` flies every time.
+    """
+    from rlvstab.cache import DiskCache
     from rlvstab.config.loader import load_vehicle
     from rlvstab.studies.flights import fly, resolve_inputs
     seed = gust_seed(args)
     vehicle, mission = resolve_inputs(load_vehicle(args.vehicle), args.mission)
-    return mission, fly(vehicle, mission, attitude=args.attitude, wind=args.wind, seed=seed)
+    return mission, fly(vehicle, mission, attitude=args.attitude, wind=args.wind, seed=seed,
+                        disk=DiskCache.from_env())
 
 
 def run(args) -> int:

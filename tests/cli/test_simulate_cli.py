@@ -19,6 +19,15 @@ KEYS = {
 }
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _cache(tmp_path_factory):
+    """A private mission cache for this module (``simulate`` reads and writes it)."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("RLVSTAB_CACHE", str(tmp_path_factory.mktemp("cache")))
+    yield
+    mp.undo()
+
+
 def run(*args):
     return subprocess.run([sys.executable, "-m", "rlvstab", "simulate", *args],
                           capture_output=True, text=True)
