@@ -18,13 +18,8 @@ REQUIRED = ("t_s, q_pa, mach, alpha_eff_deg, thrust_n, mass_kg, x_cg_m, x_cp_m, 
             "gain_margin_db, phase_margin_deg, mode").split(", ")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _cache(tmp_path_factory):
-    """A private mission cache for this module (the DRL is simulated once)."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("RLVSTAB_CACHE", str(tmp_path_factory.mktemp("cache")))
-    yield
-    mp.undo()
+#: A private mission cache for this module (tests/cli/conftest.py).
+pytestmark = pytest.mark.usefixtures("module_cache")
 
 
 def run(capsys, *args):

@@ -19,13 +19,8 @@ KEYS = {
 }
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _cache(tmp_path_factory):
-    """A private mission cache for this module (``simulate`` reads and writes it)."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("RLVSTAB_CACHE", str(tmp_path_factory.mktemp("cache")))
-    yield
-    mp.undo()
+#: A private mission cache for this module (tests/cli/conftest.py).
+pytestmark = pytest.mark.usefixtures("module_cache")
 
 
 def run(*args):

@@ -19,13 +19,8 @@ KEY_POINT_KEYS = {"fin_only_no_wind_deg", "split_tvc_deg", "split_fin_deg",
                   "max_wind_fins_only_mps", "max_wind_fixed_fin_tvc_mps", "max_wind_both_mps"}
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _cache(tmp_path_factory):
-    """A private mission cache for this module (the DRL is simulated once)."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("RLVSTAB_CACHE", str(tmp_path_factory.mktemp("cache")))
-    yield
-    mp.undo()
+#: A private mission cache for this module (tests/cli/conftest.py).
+pytestmark = pytest.mark.usefixtures("module_cache")
 
 
 def run(capsys, *args):
