@@ -14,12 +14,12 @@ __all__ = ["report_data"]
 
 def report_data(vehicle=None, runs: int = 1000, mission: str = "drl", wind: str = "severe",
                 seed: int = 1, out_dir=None, workers: int | None = None, run_one=None,
-                progress: bool = True) -> dict:
+                progress: bool = True, parent_dir=None) -> dict:
     """Campaign for the stability report (``rlvstab report --mc-runs N``).
 
     Runs (or resumes) the campaign in ``out_dir`` (default
-    ``reports/montecarlo-<definition hash[:12]>``, so that the same campaign is never
-    flown twice) and returns ``{"summary", "runs", "out_dir"}``: the summary of
+    ``<parent_dir>/montecarlo-<definition hash[:12]>``, ``parent_dir`` defaulting to
+    ``reports``, so that the same campaign is never flown twice) and returns ``{"summary", "runs", "out_dir"}``: the summary of
     :func:`run_campaign` and the run records sorted by index, each with a ``landing``
     view of its trajectory ``{"t_s", "r_r_x_m", "r_r_y_m", "altitude_m"}`` (recovery-pad
     frame; altitude is the height above the pad).
@@ -36,7 +36,8 @@ def report_data(vehicle=None, runs: int = 1000, mission: str = "drl", wind: str 
             vehicle_path = str(Path(src).resolve())
     camp = Campaign(mission=mission, attitude="perfect", wind=wind, runs=runs, seed=seed,
                     vehicle_path=vehicle_path)
-    out = Path(out_dir) if out_dir else Path("reports", f"montecarlo-{camp.definition_hash()[:12]}")
+    parent = Path(parent_dir) if parent_dir else Path("reports")
+    out = Path(out_dir) if out_dir else parent / f"montecarlo-{camp.definition_hash()[:12]}"
     res = run_campaign(camp, run_one, out, workers=workers,
                        resume=(out / CAMPAIGN_FILE).exists(), progress=progress,
                        lock_timeout_s=600.0)

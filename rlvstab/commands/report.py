@@ -65,7 +65,8 @@ def options_from_args(args) -> pipeline.ReportOptions:
     argv = sys.argv[2:] if len(sys.argv) > 2 and sys.argv[1] == NAME else []
     return pipeline.ReportOptions(mission=args.mission, wn_radps=args.wn, zeta=args.zeta,
                                   mc_runs=_count(args.mc_runs), vehicle_path=args.vehicle,
-                                  command=" ".join(["rlvstab report"] + argv))
+                                  command=" ".join(["rlvstab report"] + argv),
+                                  out_dir=str(args.out))
 
 
 class _Progress:

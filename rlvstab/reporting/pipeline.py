@@ -69,6 +69,9 @@ class ReportOptions:
         Vehicle file (None: the embedded reference booster).
     command : str
         The command line, shown in the configuration section.
+    out_dir : str, optional
+        The report's output folder; the Monte-Carlo campaign runs in a
+        ``montecarlo-<definition hash>`` folder inside it (None: ``reports/``).
     """
 
     mission: str = "drl"
@@ -77,6 +80,7 @@ class ReportOptions:
     mc_runs: int = 0
     vehicle_path: str | None = None
     command: str = ""
+    out_dir: str | None = None
 
 
 @dataclass(frozen=True)
@@ -204,7 +208,7 @@ def stage_montecarlo(ctx: PipelineContext) -> dict:
     from rlvstab.campaign.report_data import report_data
     opt = ctx.options
     data = report_data(ctx.vehicle, runs=opt.mc_runs, mission=opt.mission, wind="severe",
-                       seed=MC_SEED)
+                       seed=MC_SEED, parent_dir=opt.out_dir)
     return {"summary": data["summary"], "runs": data["runs"],
             "campaign": {"mission": opt.mission, "wind": "severe", "seed": MC_SEED}}
 

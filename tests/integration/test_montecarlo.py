@@ -400,3 +400,15 @@ def test_report_data_runs_then_reuses_the_campaign(tmp_path):
                            workers=1, progress=False)
     assert again["summary"] == first["summary"]
     assert len((tmp_path / mc.RUNS_FILE).read_text().splitlines()) == 6  # nothing flown twice
+
+
+def test_report_campaign_runs_inside_the_report_folder(tmp_path, monkeypatch):
+    """``rlvstab report --out DIR --mc-runs N`` keeps its campaign under DIR (issue 14)."""
+    from rlvstab.campaign.report_data import report_data
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "my-report"
+    data = report_data(None, runs=2, run_one=fp.fake_run_one, parent_dir=out, workers=1,
+                       progress=False)
+    assert Path(data["out_dir"]).parent == out
+    assert len(data["runs"]) == 2
+    assert not (tmp_path / "reports").exists()
