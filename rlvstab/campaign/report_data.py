@@ -19,10 +19,11 @@ def report_data(vehicle=None, runs: int = 1000, mission: str = "drl", wind: str 
 
     Runs (or resumes) the campaign in ``out_dir`` (default
     ``<parent_dir>/montecarlo-<definition hash[:12]>``, ``parent_dir`` defaulting to
-    ``reports``, so that the same campaign is never flown twice) and returns ``{"summary", "runs", "out_dir"}``: the summary of
-    :func:`run_campaign` and the run records sorted by index, each with a ``landing``
-    view of its trajectory ``{"t_s", "r_r_x_m", "r_r_y_m", "altitude_m"}`` (recovery-pad
-    frame; altitude is the height above the pad).
+    ``reports``, so that the same campaign is never flown twice) and returns
+    ``{"summary", "runs", "out_dir"}``: the summary of :func:`run_campaign` and the run
+    records sorted by index, each with a ``landing`` view of its trajectory
+    ``{"t_s", "r_r_x_m", "r_r_y_m", "altitude_m"}`` (recovery-pad frame; altitude is the
+    height above the pad).
 
     Parameters
     ----------
