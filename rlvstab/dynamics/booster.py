@@ -27,7 +27,8 @@ from rlvstab.vehicle.actuators import make_booster_model
 from rlvstab.vehicle.angles import aero_angles
 from rlvstab.vehicle.mass import mass_model
 
-__all__ = ["BoosterBody", "BoosterInput", "booster_6dof"]
+__all__ = ["BoosterBody", "BoosterInput", "booster_6dof", "booster_mass_forces_moments",
+           "propellant_rate"]
 
 
 class BoosterInput(NamedTuple):
@@ -79,52 +80,80 @@ class BoosterBody:
 
     def mass_forces_moments(self, t, x, u):
         """:meth:`mass_inertia` and :meth:`forces_moments` in one pass (one mass-model
-        evaluation): ``(mass_kg, J, F_i, M_b)``."""
+        evaluation): ``(mass_kg, J, F_i, M_b)``; :func:`booster_mass_forces_moments`."""
         env = self.env
-        W = env.omega
         (thrust, tvc_y, tvc_z, fin1, fin2, fin3, fin4, thr_y, thr_z, (wex, wey, wez),
          (grx, gry, grz), payload, coefficients) = u
-        rx, ry, rz, vx, vy, vz, q1, q2, q3, q4 = x[:10]
-        ang = W * t
-        c, sn = math.cos(ang), math.sin(ang)
-        # air-relative velocity, Eq. (11), in ECI then body
-        vax = vx + W * ry - (c * wex - sn * wey)
-        vay = vy - W * rx - (sn * wex + c * wey)
-        vaz = vz - wez
-        c00, c01, c02, c10, c11, c12, c20, c21, c22 = quat_to_dcm_scalar(q1, q2, q3, q4)
-        ub = c00 * vax + c01 * vay + c02 * vaz
-        vb = c10 * vax + c11 * vay + c12 * vaz
-        wb = c20 * vax + c21 * vay + c22 * vaz
-        mass, xcg, ja, jn = self._mm(x[13], payload)
-        h = altitude_fast(c * rx + sn * ry, -sn * rx + c * ry, rz, env.a_m, env.b_m)
-        v2 = ub * ub + vb * vb + wb * wb
-        if h < env.h_aero_max_m and v2 > 0.0:
-            rho, a_snd = env.density_sound(h)
-            qd = 0.5 * rho * v2
-            cd, cl, xcp = coefficients(aero_angles(ub, vb, wb)[2], math.sqrt(v2) / a_snd)
-        else:
-            qd, cd, cl, xcp = 0.0, 0.0, 0.0, xcg
-        fx, fy, fz, mx, my, mz = self._booster(cd, cl, xcp, qd, ub, vb, wb, xcg, thrust,
-                                               tvc_y, tvc_z, fin1, fin2, fin3, fin4, thr_y,
-                                               thr_z)
-        return (mass, (ja, jn, jn),
-                (c00 * fx + c10 * fy + c20 * fz + mass * (c * grx - sn * gry),
-                 c01 * fx + c11 * fy + c21 * fz + mass * (sn * grx + c * gry),
-                 c02 * fx + c12 * fy + c22 * fz + mass * grz),
-                (mx, my, mz))
+        return booster_mass_forces_moments(
+            t, x, thrust, tvc_y, tvc_z, fin1, fin2, fin3, fin4, thr_y, thr_z, wex, wey, wez,
+            grx, gry, grz, payload, env.omega, env.a_m, env.b_m, env.h_aero_max_m,
+            env.density_sound, (), coefficients, (), self._mm, (), self._booster, ())
 
     def extra_derivatives(self, t, x, u):
         """Propellant depletion, Eq. (26)."""
-        return (-u.thrust_n * self.env.inv_isp_g0,)
+        return (propellant_rate(u.thrust_n, self.env.inv_isp_g0),)
+
+
+def propellant_rate(thrust_n, inv_isp_g0):
+    """Propellant mass rate ``dm/dt = -T / (I_sp g0)``, Eq. (26), kg/s."""
+    return -thrust_n * inv_isp_g0
+
+
+def booster_mass_forces_moments(t, x, thrust, tvc_y, tvc_z, fin1, fin2, fin3, fin4, thr_y,
+                                thr_z, wex, wey, wez, grx, gry, grz, payload, omega, a_m, b_m,
+                                h_aero_max_m, density_sound, density_args, coefficients,
+                                coefficient_args, mass_fn, mass_args, body_fn, body_args):
+    """Mass, inertia, ECI force and body moment of the booster at one state.
+
+    The air-relative velocity of Eq. (11) in body axes, the dynamic pressure (Eq. 10), the
+    aerodynamic coefficients at (alpha_eff, Mach) and the body forces and moments of the
+    effectors, the force rotated to ECI plus ``m`` times the held gravity residual.  Each
+    model is a function called as ``fn(inputs..., *args)``: ``density_sound(h)``,
+    ``coefficients(alpha_eff, mach)``, ``mass_fn(m_prop, payload)`` (:func:`rlvstab.
+    vehicle.mass.mass_point`'s contract) and ``body_fn(cd, cl, x_cp, q, u_b, v_b, w_b,
+    x_cg, thrust, commands...)`` (:func:`rlvstab.vehicle.actuators.booster_body_point`'s).
+    Plain floats: the Python path passes the bound models with empty ``*_args``, the
+    compiled closed loop the same functions' compiled forms with their table arrays.
+
+    Returns
+    -------
+    ``(mass_kg, (J_A, J_N, J_N), F_i, M_b)``
+    """
+    W = omega
+    rx, ry, rz, vx, vy, vz = x[0], x[1], x[2], x[3], x[4], x[5]
+    ang = W * t
+    c, sn = math.cos(ang), math.sin(ang)
+    # air-relative velocity, Eq. (11), in ECI then body
+    vax = vx + W * ry - (c * wex - sn * wey)
+    vay = vy - W * rx - (sn * wex + c * wey)
+    vaz = vz - wez
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = quat_to_dcm_scalar(x[6], x[7], x[8], x[9])
+    ub = c00 * vax + c01 * vay + c02 * vaz
+    vb = c10 * vax + c11 * vay + c12 * vaz
+    wb = c20 * vax + c21 * vay + c22 * vaz
+    mass, xcg, ja, jn = mass_fn(x[13], payload, *mass_args)
+    h = altitude_fast(c * rx + sn * ry, -sn * rx + c * ry, rz, a_m, b_m)
+    v2 = ub * ub + vb * vb + wb * wb
+    if h < h_aero_max_m and v2 > 0.0:
+        rho, a_snd = density_sound(h, *density_args)
+        qd = 0.5 * rho * v2
+        cd, cl, xcp = coefficients(aero_angles(ub, vb, wb)[2], math.sqrt(v2) / a_snd,
+                                   *coefficient_args)
+    else:
+        qd, cd, cl, xcp = 0.0, 0.0, 0.0, xcg
+    fx, fy, fz, mx, my, mz = body_fn(cd, cl, xcp, qd, ub, vb, wb, xcg, thrust, tvc_y, tvc_z,
+                                     fin1, fin2, fin3, fin4, thr_y, thr_z, *body_args)
+    return (mass, (ja, jn, jn),
+            (c00 * fx + c10 * fy + c20 * fz + mass * (c * grx - sn * gry),
+             c01 * fx + c11 * fy + c21 * fz + mass * (sn * grx + c * gry),
+             c02 * fx + c12 * fy + c22 * fz + mass * grz),
+            (mx, my, mz))
 
 
 def booster_6dof(vehicle, env) -> RigidBody6DOF:
     """The booster's 6-DOF system: :class:`RigidBody6DOF` with :class:`BoosterBody` and J2
     gravity (the mission's GM, radius and J2) in ECI."""
-    gm, r_ref, j2 = env.gm, env.radius_m, env.j2
-
-    def field(x, y, z):
-        return j2_acceleration_ecef(x, y, z, gm, r_ref, j2)
-
-    return RigidBody6DOF(BoosterBody(vehicle, env), EciGravity(field, env.omega),
+    field_args = (env.gm, env.radius_m, env.j2)
+    return RigidBody6DOF(BoosterBody(vehicle, env),
+                         EciGravity(j2_acceleration_ecef, env.omega, field_args=field_args),
                          extra_state_names=("propellant_kg",))

@@ -32,7 +32,8 @@ from rlvstab.frames import OMEGA_EARTH_RADPS
 __all__ = [
     "STATE_NAMES", "N_RIGID_STATES", "QUATERNION_INDEX",
     "RigidBodyModel", "GravityModel", "EciGravity", "NoGravity",
-    "RigidBody6DOF", "inverse_3x3",
+    "RigidBody6DOF", "inverse_3x3", "eci_acceleration", "euler_rates_diagonal",
+    "rigid_body_rates",
 ]
 
 #: Names of the 13 rigid-body states, in order (SI units in the suffix).
@@ -109,10 +110,13 @@ class EciGravity:
         ``acceleration_ecef(r_ecef_m) -> ndarray`` (e.g. ``EGM2008(120, 120)``).
     omega_radps : float
         Earth rotation rate, rad/s.
+    field_args : tuple
+        Extra arguments of a callable ``field`` after the position (e.g. GM, R, J2).
     """
 
-    def __init__(self, field, omega_radps: float = OMEGA_EARTH_RADPS):
+    def __init__(self, field, omega_radps: float = OMEGA_EARTH_RADPS, field_args=()):
         self.field = field
+        self.field_args = tuple(field_args)
         self.omega_radps = float(omega_radps)
         if hasattr(field, "acceleration_xyz"):
             self._g_e = field.acceleration_xyz
@@ -133,14 +137,40 @@ class EciGravity:
     def acceleration_i(self, t: float, x: float, y: float, z: float
                        ) -> tuple[float, float, float]:
         """Gravitational acceleration in ECI at time ``t`` (Eq. 5), m/s^2."""
-        ang = self.omega_radps * t
-        c = math.cos(ang)
-        s = math.sin(ang)
-        gx, gy, gz = self._g_e(c * x + s * y, -s * x + c * y, z)
-        return c * gx - s * gy, s * gx + c * gy, gz
+        return eci_acceleration(self._g_e, self.field_args, t, x, y, z, self.omega_radps)
 
     def __repr__(self) -> str:
         return f"EciGravity({self.field!r})"
+
+
+def eci_acceleration(field, field_args, t, x, y, z, omega_radps):
+    """``C_e_i(t)^T g_e(C_e_i(t) r_i)``, Eq. (5), with ``g_e = field(x_e, y_e, z_e,
+    *field_args)``; plain floats (also compiled by the closed loop), m/s^2."""
+    ang = omega_radps * t
+    c = math.cos(ang)
+    s = math.sin(ang)
+    gx, gy, gz = field(c * x + s * y, -s * x + c * y, z, *field_args)
+    return c * gx - s * gy, s * gx + c * gy, gz
+
+
+def euler_rates_diagonal(mx, my, mz, jx, jy, jz, wx, wy, wz):
+    """Eq. (8) with ``J = diag(jx, jy, jz)``: ``J^-1 (M - w x J w)`` component-wise."""
+    return ((mx - (jz - jy) * wy * wz) / jx,
+            (my - (jx - jz) * wz * wx) / jy,
+            (mz - (jy - jx) * wx * wy) / jz)
+
+
+def rigid_body_rates(vx, vy, vz, q1, q2, q3, q4, wx, wy, wz, gx, gy, gz, fx, fy, fz, inv_m,
+                     dwx, dwy, dwz) -> list:
+    """The 13 rigid-body derivatives: ``dr = v``, Eq. (7) ``dv = g + F/m``, Eq. (9)
+    ``dq = 1/2 Xi(q) w`` and the given ``dw`` (Eq. 8); plain floats, a list."""
+    return [vx, vy, vz,
+            gx + fx * inv_m, gy + fy * inv_m, gz + fz * inv_m,                 # Eq. (7)
+            0.5 * (q4 * wx - q3 * wy + q2 * wz),                               # Eq. (9)
+            0.5 * (q3 * wx + q4 * wy - q1 * wz),
+            0.5 * (-q2 * wx + q1 * wy + q4 * wz),
+            0.5 * (-q1 * wx - q2 * wy - q3 * wz),
+            dwx, dwy, dwz]
 
 
 def inverse_3x3(J) -> tuple[tuple[float, float, float], ...]:
@@ -260,11 +290,8 @@ class RigidBody6DOF:
         gx, gy, gz = self._g(t, rx, ry, rz)
         im = 1.0 / m
         if self._diagonal:
-            # Eq. (8) with J = diag(jx, jy, jz): J^-1 (M - w x J w), component-wise
             jx, jy, jz = J
-            dw = ((M[0] - (jz - jy) * wy * wz) / jx,
-                  (M[1] - (jx - jz) * wz * wx) / jy,
-                  (M[2] - (jy - jx) * wx * wy) / jz)
+            dw = euler_rates_diagonal(M[0], M[1], M[2], jx, jy, jz, wx, wy, wz)
         else:
             (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = (
                 self._J if J is self._J_obj else self._inertia(J)[0])
@@ -279,13 +306,8 @@ class RigidBody6DOF:
             dw = (i00 * tx + i01 * ty + i02 * tz,
                   i10 * tx + i11 * ty + i12 * tz,
                   i20 * tx + i21 * ty + i22 * tz)
-        d = [vx, vy, vz,
-             gx + F[0] * im, gy + F[1] * im, gz + F[2] * im,                    # Eq. (7)
-             0.5 * (q4 * wx - q3 * wy + q2 * wz),                               # Eq. (9)
-             0.5 * (q3 * wx + q4 * wy - q1 * wz),
-             0.5 * (-q2 * wx + q1 * wy + q4 * wz),
-             0.5 * (-q1 * wx - q2 * wy - q3 * wz),
-             dw[0], dw[1], dw[2]]
+        d = rigid_body_rates(vx, vy, vz, q1, q2, q3, q4, wx, wy, wz, gx, gy, gz, F[0], F[1],
+                             F[2], im, dw[0], dw[1], dw[2])
         if self._extra is not None:
             d.extend(self._extra(t, x, u))
         return d

@@ -55,6 +55,8 @@ __all__ = [
     "AtmosphereProperties",
     "ussa1976",
     "AtmosphereTable",
+    "grid_density_sound",
+    "isothermal_top",
     "default_table",
     "Z_MIN_M",
     "Z_AMBIANCE_MAX_M",
@@ -243,6 +245,13 @@ class AtmosphereTable:
         self._a86 = math.sqrt(GAMMA_AIR * R_AIR_JPKGK * self._t86)
         self._k_iso = G0_MPS2 / (R_AIR_JPKGK * self._t86)
         self._rho86 = self._p86 / (R_AIR_JPKGK * self._t86)
+        self._top = (self._a86, self._k_iso, self._h86, self._rho86, self._p86)
+        self._scalar_args = (self.z_min_m, self._inv_step, self._n_last, self._lr, self._dlr,
+                             self._a, self._da, self._top)
+        self._kernel_args = (self.z_min_m, self._inv_step, self._n_last,
+                             *(np.array(v, dtype=float) for v in (self._lr, self._dlr,
+                                                                  self._a, self._da)),
+                             self._top)
 
     # ---- fast scalar path -----------------------------------------------------------------
     def density_sound(self, altitude_m: float) -> tuple[float, float]:
@@ -250,42 +259,29 @@ class AtmosphereTable:
 
         Plain-float hot-path version without validation: a NaN altitude returns NaN
         (caught by the simulation's divergence check), +inf returns zero density.
+        :func:`grid_density_sound` on this table's lists.
         """
-        x = (altitude_m - self.z_min_m) * self._inv_step
-        if x <= 0.0:
-            return math.exp(self._lr[0]), self._a[0]
-        try:
-            i = int(x)
-        except (ValueError, OverflowError):  # NaN or +inf
-            return self._above_top(altitude_m)[:2]
-        if i >= self._n_last:
-            return self._above_top(altitude_m)[:2]
-        f = x - i
-        return math.exp(self._lr[i] + f * self._dlr[i]), self._a[i] + f * self._da[i]
+        return grid_density_sound(altitude_m, *self._scalar_args)
+
+    def kernel_args(self) -> tuple:
+        """The arguments of :func:`grid_density_sound` after the altitude, as numpy arrays
+        (the same values as the lists of the scalar path), for compiled callers."""
+        return self._kernel_args
 
     def density_sound_pressure(self, altitude_m: float) -> tuple[float, float, float]:
         """Density (kg/m^3), speed of sound (m/s) and pressure (Pa), plain floats."""
         x = (altitude_m - self.z_min_m) * self._inv_step
         if x <= 0.0:
             return math.exp(self._lr[0]), self._a[0], math.exp(self._lp[0])
-        try:
-            i = int(x)
-        except (ValueError, OverflowError):  # NaN or +inf
+        if not x < self._n_last:   # at or past the top row, +inf or NaN
             return self._above_top(altitude_m)
-        if i >= self._n_last:
-            return self._above_top(altitude_m)
+        i = int(x)
         f = x - i
         return (math.exp(self._lr[i] + f * self._dlr[i]), self._a[i] + f * self._da[i],
                 math.exp(self._lp[i] + f * self._dlp[i]))
 
     def _above_top(self, altitude_m: float) -> tuple[float, float, float]:
-        if not math.isfinite(altitude_m):  # NaN propagates; +inf is vacuum
-            if altitude_m > 0.0:
-                return 0.0, self._a86, 0.0
-            return math.nan, math.nan, math.nan
-        h = R0_M * altitude_m / (R0_M + altitude_m)
-        decay = math.exp(-self._k_iso * (h - self._h86))
-        return self._rho86 * decay, self._a86, self._p86 * decay
+        return isothermal_top(altitude_m, *self._top)
 
     # ---- vectorised path ------------------------------------------------------------------
     def properties(self, altitude_m) -> AtmosphereProperties:
@@ -322,6 +318,42 @@ class AtmosphereTable:
                                     pressure=np.exp(ln_p).reshape(shape),
                                     temperature=temperature.reshape(shape),
                                     speed_of_sound=sound.reshape(shape))
+
+
+def isothermal_top(altitude_m, a86_mps, k_iso_pm, h86_m, rho86_kgpm3, p86_pa):
+    """Density, speed of sound and pressure above 86 km: the isothermal extension.
+
+    ``rho = rho_86 exp(-k (H - H_86))`` (likewise the pressure) with the geopotential
+    altitude ``H = R0 z / (R0 + z)`` and ``k = g0 / (R T_86)``; the speed of sound is held.
+    NaN propagates; +inf is vacuum.  Plain floats (also compiled by the closed loop).
+    """
+    if not math.isfinite(altitude_m):
+        if altitude_m > 0.0:
+            return 0.0, a86_mps, 0.0
+        return math.nan, math.nan, math.nan
+    h = R0_M * altitude_m / (R0_M + altitude_m)
+    decay = math.exp(-k_iso_pm * (h - h86_m))
+    return rho86_kgpm3 * decay, a86_mps, p86_pa * decay
+
+
+def grid_density_sound(altitude_m, z_min_m, inv_step, n_last, ln_rho, d_ln_rho, sound,
+                       d_sound, top):
+    """Density and speed of sound from the uniform grid of :class:`AtmosphereTable`.
+
+    Linear in log-density and in the speed of sound within a cell, the lowest row below
+    the grid, :func:`isothermal_top` (``top`` its constants) at or above the last row and
+    for NaN.  ``ln_rho``, ``sound`` and their forward differences ``d_*`` are lists (the
+    scalar path) or numpy arrays (compiled callers): the one formula for both.
+    """
+    x = (altitude_m - z_min_m) * inv_step
+    if x <= 0.0:
+        return math.exp(ln_rho[0]), sound[0]
+    if not x < n_last:   # at or past the top row, +inf or NaN
+        rho, a_snd, _ = isothermal_top(altitude_m, top[0], top[1], top[2], top[3], top[4])
+        return rho, a_snd
+    i = int(x)
+    f = x - i
+    return math.exp(ln_rho[i] + f * d_ln_rho[i]), sound[i] + f * d_sound[i]
 
 
 @functools.lru_cache(maxsize=1)

@@ -74,7 +74,10 @@ class ClosedLoopAttitude:
     (``rate_limit`` is its ``reference_rate_limit_radps``, ``use_limiter`` its
     ``alpha_limiter``); ``burn_recovery=False`` flies the pad run (below the ignition
     altitude the stage is held base-first into the air flow); ``store`` memoises the
-    trim limits of the reference shaping (they depend on the vehicle only).
+    trim limits of the reference shaping (they depend on the vehicle only);
+    ``compiled=True`` integrates with the numba-compiled step of
+    :mod:`rlvstab.missions.booster_kernel` when numba is installed (bit-identical to the
+    Python RK4, which ``compiled=False`` or a missing numba uses).
     """
 
     name = "closed-loop"
@@ -85,7 +88,7 @@ class ClosedLoopAttitude:
                  control_rate, rate_limit=None, use_limiter=True, trim_margin=0.8,
                  thrust_gate_rad=math.radians(30.0), burn_recovery=True,
                  engine_off_rejected=True, aero_steer=True, slew_rate=None,
-                 max_tilt=math.pi, ap_blend=None, tilt_cap=None, store=None):
+                 max_tilt=math.pi, ap_blend=None, tilt_cap=None, store=None, compiled=True):
         env = setup.env
         rec = mission.recovery
         self.setup, self.mission, self.env = setup, mission, env
@@ -97,6 +100,10 @@ class ClosedLoopAttitude:
         self.tilt_cap = tilt_cap
         self.system = booster_6dof(vehicle, env)
         self._f = self.system.derivatives
+        self._kernel = None
+        if compiled:
+            from rlvstab.missions.booster_kernel import compiled_booster_step  # numba: lazy
+            self._kernel = compiled_booster_step(self.system)
         self.mm = mass_model(vehicle)
         self.lim_tvc = vehicle.engine.tvc_max_rad
         self.lim_fin = vehicle.fins.max_deflection_rad
@@ -169,7 +176,8 @@ class ClosedLoopAttitude:
 
     def step(self, t, s, dt, u):
         """One RK4 step of the 6-DOF, quaternion renormalised, propellant floored at 0."""
-        out = _RK4_14(self._f, t, s, u, dt)
+        out = (self._kernel(t, s, u, dt) if self._kernel is not None
+               else _RK4_14(self._f, t, s, u, dt))
         n = 1.0 / math.sqrt(out[6] ** 2 + out[7] ** 2 + out[8] ** 2 + out[9] ** 2)
         out[6] *= n
         out[7] *= n

@@ -37,7 +37,7 @@ __all__ = [
     "fin_forces_body", "fins_force_moment_body", "yaw_fin_pair",
     "thruster_force_body", "thruster_positions_b", "thruster_moment_body",
     "mu_c", "mu_f", "mu_t",
-    "booster_forces_moments_body", "make_booster_model",
+    "booster_forces_moments_body", "make_booster_model", "booster_body_point",
 ]
 
 _sin, _cos, _sqrt, _atan2, _asin = math.sin, math.cos, math.sqrt, math.atan2, math.asin
@@ -140,70 +140,87 @@ def make_booster_model(vehicle, apply_limits: bool = True) -> Callable[..., tupl
     l_fin = float(vehicle.fins.max_deflection_rad) if apply_limits else big
     l_thr = float(vehicle.thrusters.max_command) if apply_limits else big
 
+    consts = (s_ref, x_pvp, k_fin, x_fin, t_thr, x_thr, l_tvc, l_fin, l_thr)
+
     def f(cd, cl, x_cp_m, q_pa, vx, vy, vz, x_cg_m, thrust_n, tvc_y=0.0, tvc_z=0.0,
           fin1=0.0, fin2=0.0, fin3=0.0, fin4=0.0, thr_y=0.0, thr_z=0.0):
-        # limits (saturate, inline): deflections and commands clipped to +-limit
-        tvc_y = l_tvc if tvc_y > l_tvc else (-l_tvc if tvc_y < -l_tvc else tvc_y)
-        tvc_z = l_tvc if tvc_z > l_tvc else (-l_tvc if tvc_z < -l_tvc else tvc_z)
-        fin1 = l_fin if fin1 > l_fin else (-l_fin if fin1 < -l_fin else fin1)
-        fin2 = l_fin if fin2 > l_fin else (-l_fin if fin2 < -l_fin else fin2)
-        fin3 = l_fin if fin3 > l_fin else (-l_fin if fin3 < -l_fin else fin3)
-        fin4 = l_fin if fin4 > l_fin else (-l_fin if fin4 < -l_fin else fin4)
-        thr_y = l_thr if thr_y > l_thr else (-l_thr if thr_y < -l_thr else thr_y)
-        thr_z = l_thr if thr_z > l_thr else (-l_thr if thr_z < -l_thr else thr_z)
-        # aerodynamics (Eqs. 13-16, 19) and fin angles (Eq. 12)
-        v_perp2 = vy * vy + vz * vz
-        speed2 = vx * vx + v_perp2
-        fx = fy = fz = 0.0
-        if speed2 > 0.0:
-            speed = _sqrt(speed2)
-            v_perp = _sqrt(v_perp2)
-            cae, sae = vx / speed, v_perp / speed
-            qs = q_pa * s_ref
-            fx = -qs * (cd * cae - cl * sae)
-            if v_perp > 0.0:
-                k = -qs * (cl * cae + cd * sae) / v_perp
-                fy, fz = k * vy, k * vz
-            alpha = _atan2(vz, vx)
-            s = vy / speed
-            beta = _asin(1.0 if s > 1.0 else (-1.0 if s < -1.0 else s))
-        else:
-            alpha = beta = 0.0
-        d = x_cp_m - x_cg_m
-        my = -d * fz
-        mz = d * fy
-        # TVC (Eqs. 21, 23)
-        cy = _cos(tvc_y)
-        tx = thrust_n * cy * _cos(tvc_z)
-        ty_ = thrust_n * cy * _sin(tvc_z)
-        tz_ = -thrust_n * _sin(tvc_y)
-        d = x_pvp - x_cg_m
-        fx += tx
-        fy += ty_
-        fz += tz_
-        my -= d * tz_
-        mz += d * ty_
-        # fins (Eqs. 27-31), forces on the axis at x_fin
-        qk = q_pa * k_fin
-        n1 = qk * _sin(fin1 - alpha)
-        n2 = qk * _sin(fin2 - alpha)
-        n3 = qk * _sin(-fin3 - beta)
-        n4 = qk * _sin(-fin4 - beta)
-        gz = n1 * _cos(fin1) + n2 * _cos(fin2)
-        gy = n3 * _cos(fin3) + n4 * _cos(fin4)
-        fx += -n1 * _sin(fin1) - n2 * _sin(fin2) + n3 * _sin(fin3) + n4 * _sin(fin4)
-        fy += gy
-        fz += gz
-        d = x_fin - x_cg_m
-        my -= d * gz
-        mz += d * gy
-        # thrusters (Eqs. 34-35)
-        hy, hz = -t_thr * thr_z, t_thr * thr_y
-        d = x_thr - x_cg_m
-        fy += hy
-        fz += hz
-        my -= d * hz
-        mz += d * hy
-        return fx, fy, fz, 0.0, my, mz
+        return booster_body_point(cd, cl, x_cp_m, q_pa, vx, vy, vz, x_cg_m, thrust_n, tvc_y,
+                                  tvc_z, fin1, fin2, fin3, fin4, thr_y, thr_z, *consts)
 
+    #: the constants after the inputs of :func:`booster_body_point` (compiled callers)
+    f.kernel_args = consts
     return f
+
+
+def booster_body_point(cd, cl, x_cp_m, q_pa, vx, vy, vz, x_cg_m, thrust_n, tvc_y, tvc_z,
+                       fin1, fin2, fin3, fin4, thr_y, thr_z, s_ref, x_pvp, k_fin, x_fin,
+                       t_thr, x_thr, l_tvc, l_fin, l_thr):
+    """Body force and moment of :func:`make_booster_model` from the vehicle constants.
+
+    ``k_fin = S_fin C_fin_max``; ``l_*`` the limits (``inf``: none).  Plain floats (also
+    compiled by the closed loop); returns ``(fx, fy, fz, mx, my, mz)``.
+    """
+    # limits (saturate, inline): deflections and commands clipped to +-limit
+    tvc_y = l_tvc if tvc_y > l_tvc else (-l_tvc if tvc_y < -l_tvc else tvc_y)
+    tvc_z = l_tvc if tvc_z > l_tvc else (-l_tvc if tvc_z < -l_tvc else tvc_z)
+    fin1 = l_fin if fin1 > l_fin else (-l_fin if fin1 < -l_fin else fin1)
+    fin2 = l_fin if fin2 > l_fin else (-l_fin if fin2 < -l_fin else fin2)
+    fin3 = l_fin if fin3 > l_fin else (-l_fin if fin3 < -l_fin else fin3)
+    fin4 = l_fin if fin4 > l_fin else (-l_fin if fin4 < -l_fin else fin4)
+    thr_y = l_thr if thr_y > l_thr else (-l_thr if thr_y < -l_thr else thr_y)
+    thr_z = l_thr if thr_z > l_thr else (-l_thr if thr_z < -l_thr else thr_z)
+    # aerodynamics (Eqs. 13-16, 19) and fin angles (Eq. 12)
+    v_perp2 = vy * vy + vz * vz
+    speed2 = vx * vx + v_perp2
+    fx = fy = fz = 0.0
+    if speed2 > 0.0:
+        speed = _sqrt(speed2)
+        v_perp = _sqrt(v_perp2)
+        cae, sae = vx / speed, v_perp / speed
+        qs = q_pa * s_ref
+        fx = -qs * (cd * cae - cl * sae)
+        if v_perp > 0.0:
+            k = -qs * (cl * cae + cd * sae) / v_perp
+            fy, fz = k * vy, k * vz
+        alpha = _atan2(vz, vx)
+        s = vy / speed
+        beta = _asin(1.0 if s > 1.0 else (-1.0 if s < -1.0 else s))
+    else:
+        alpha = beta = 0.0
+    d = x_cp_m - x_cg_m
+    my = -d * fz
+    mz = d * fy
+    # TVC (Eqs. 21, 23)
+    cy = _cos(tvc_y)
+    tx = thrust_n * cy * _cos(tvc_z)
+    ty_ = thrust_n * cy * _sin(tvc_z)
+    tz_ = -thrust_n * _sin(tvc_y)
+    d = x_pvp - x_cg_m
+    fx += tx
+    fy += ty_
+    fz += tz_
+    my -= d * tz_
+    mz += d * ty_
+    # fins (Eqs. 27-31), forces on the axis at x_fin
+    qk = q_pa * k_fin
+    n1 = qk * _sin(fin1 - alpha)
+    n2 = qk * _sin(fin2 - alpha)
+    n3 = qk * _sin(-fin3 - beta)
+    n4 = qk * _sin(-fin4 - beta)
+    gz = n1 * _cos(fin1) + n2 * _cos(fin2)
+    gy = n3 * _cos(fin3) + n4 * _cos(fin4)
+    fx += -n1 * _sin(fin1) - n2 * _sin(fin2) + n3 * _sin(fin3) + n4 * _sin(fin4)
+    fy += gy
+    fz += gz
+    d = x_fin - x_cg_m
+    my -= d * gz
+    mz += d * gy
+    # thrusters (Eqs. 34-35)
+    hy, hz = -t_thr * thr_z, t_thr * thr_y
+    d = x_thr - x_cg_m
+    fy += hy
+    fz += hz
+    my -= d * hz
+    mz += d * hy
+    return fx, fy, fz, 0.0, my, mz
+

@@ -33,7 +33,7 @@ from rlvstab.vehicle.angles import aero_angles  # noqa: F401  (re-exported, Eqs.
 from rlvstab.vehicle.angles import alpha_first_quadrant
 
 __all__ = [
-    "AeroTable", "AeroTables", "COLUMNS", "load_aero_table", "default_tables",
+    "AeroTable", "AeroTables", "COLUMNS", "bilinear_cell", "load_aero_table", "default_tables",
     "dynamic_pressure", "aero_angles", "aero_force_body", "aero_moment_body",
     "heat_flux_sutton_graves", "q_alpha",
 ]
@@ -112,17 +112,15 @@ class AeroTable:
         set_(self, "_m", m_list)
         set_(self, "_a_inv", [1.0 / (a_list[i + 1] - a_list[i]) for i in range(len(a_list) - 1)])
         set_(self, "_m_inv", [1.0 / (m_list[j + 1] - m_list[j]) for j in range(len(m_list) - 1)])
-        # rows[i] = (cd_row, cl_row, xcp_row) for fast access
-        set_(self, "_rows", [(cd[i], cl[i], xcp[i]) for i in range(len(a_list))])
         set_(self, "_a_lo", a_list[0])
         set_(self, "_a_hi", a_list[-1])
         set_(self, "_m_lo", m_list[0])
         set_(self, "_m_hi", m_list[-1])
-        set_(self, "_na2", len(a_list) - 2)
-        set_(self, "_nm2", len(m_list) - 2)
         set_(self, "_a_np", np.asarray(a_list))
         set_(self, "_m_np", np.asarray(m_list))
         set_(self, "_cube", np.array([cd, cl, xcp], dtype=float))
+        set_(self, "_scalar_args", (a_list, m_list, self._a_inv, self._m_inv, cd, cl, xcp))
+        set_(self, "_kernel_args", tuple(np.array(v, dtype=float) for v in self._scalar_args))
 
     # ---- fast scalar path -------------------------------------------------------------
     def coefficients(self, alpha_eff_rad: float, mach: float) -> tuple[float, float, float]:
@@ -140,26 +138,15 @@ class AeroTable:
         cd, cl, xcp_m : float
             C_D, C_L (Eq. 13) and x_CP in m from the first-stage base (Eq. 16).
         """
-        # cell i of alpha_eff and j of Mach with the fractions ta, tm, clamped to the ends
         # (bisect_right - 1 is -1 below the grid and past the last cell at or above its end)
-        i, last = bisect_right(self._a, alpha_eff_rad) - 1, self._na2
-        ta = 0.0 if i < 0 else (1.0 if i > last else (alpha_eff_rad - self._a[i]) * self._a_inv[i])
-        i = 0 if i < 0 else (last if i > last else i)
-        j, last = bisect_right(self._m, mach) - 1, self._nm2
-        tm = 0.0 if j < 0 else (1.0 if j > last else (mach - self._m[j]) * self._m_inv[j])
-        j = 0 if j < 0 else (last if j > last else j)
-        cd0, cl0, xc0 = self._rows[i]
-        cd1, cl1, xc1 = self._rows[i + 1]
-        j1 = j + 1
-        ua = 1.0 - ta
-        um = 1.0 - tm
-        w00 = ua * um
-        w01 = ua * tm
-        w10 = ta * um
-        w11 = ta * tm
-        return (cd0[j] * w00 + cd0[j1] * w01 + cd1[j] * w10 + cd1[j1] * w11,
-                cl0[j] * w00 + cl0[j1] * w01 + cl1[j] * w10 + cl1[j1] * w11,
-                xc0[j] * w00 + xc0[j1] * w01 + xc1[j] * w10 + xc1[j1] * w11)
+        return bilinear_cell(bisect_right(self._a, alpha_eff_rad) - 1,
+                             bisect_right(self._m, mach) - 1, alpha_eff_rad, mach,
+                             *self._scalar_args)
+
+    def kernel_args(self) -> tuple:
+        """The arguments of :func:`bilinear_cell` after the point, as numpy arrays (the
+        same values as the lists of :meth:`coefficients`), for compiled callers."""
+        return self._kernel_args
 
     # ---- vectorised ----------------------------------------------------------------------
     def coefficients_array(self, alpha_eff_rad, mach):
@@ -392,6 +379,40 @@ def default_tables() -> AeroTables:
 # --------------------------------------------------------------------------------------
 # Physics (hot path, plain floats)
 # --------------------------------------------------------------------------------------
+def bilinear_cell(i: int, j: int, alpha_eff_rad: float, mach: float, alpha_grid, mach_grid,
+                  alpha_inv, mach_inv, cd, cl, xcp) -> tuple[float, float, float]:
+    """Bilinear interpolation of the three tables in cell ``(i, j)``: the one formula.
+
+    ``i``, ``j`` are the grid indices found for alpha_eff and Mach (``bisect_right - 1``:
+    -1 below the grid, the last index at or above its end); outside the grid the nearest
+    edge value is taken (the point is clamped).  The tables are lists of rows (the scalar
+    path of :class:`AeroTable`) or 2-D numpy arrays (compiled callers), ``*_inv`` the
+    reciprocal cell widths.
+
+    Returns
+    -------
+    cd, cl, xcp_m : float
+    """
+    last = len(alpha_grid) - 2
+    ta = 0.0 if i < 0 else (1.0 if i > last else (alpha_eff_rad - alpha_grid[i]) * alpha_inv[i])
+    i = 0 if i < 0 else (last if i > last else i)
+    last = len(mach_grid) - 2
+    tm = 0.0 if j < 0 else (1.0 if j > last else (mach - mach_grid[j]) * mach_inv[j])
+    j = 0 if j < 0 else (last if j > last else j)
+    cd0, cl0, xc0 = cd[i], cl[i], xcp[i]
+    cd1, cl1, xc1 = cd[i + 1], cl[i + 1], xcp[i + 1]
+    j1 = j + 1
+    ua = 1.0 - ta
+    um = 1.0 - tm
+    w00 = ua * um
+    w01 = ua * tm
+    w10 = ta * um
+    w11 = ta * tm
+    return (cd0[j] * w00 + cd0[j1] * w01 + cd1[j] * w10 + cd1[j1] * w11,
+            cl0[j] * w00 + cl0[j1] * w01 + cl1[j] * w10 + cl1[j1] * w11,
+            xc0[j] * w00 + xc0[j1] * w01 + xc1[j] * w10 + xc1[j1] * w11)
+
+
 def dynamic_pressure(rho: float, speed: float) -> float:
     """Dynamic pressure Q = rho |v_air|^2 / 2, Pa (Eq. 10).
 

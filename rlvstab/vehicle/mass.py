@@ -20,7 +20,7 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-__all__ = ["MassProperties", "mass_properties", "mass_model"]
+__all__ = ["MassProperties", "mass_properties", "mass_model", "mass_point"]
 
 
 class MassProperties(NamedTuple):
@@ -154,18 +154,32 @@ def mass_model(vehicle) -> Callable[[float, bool], tuple[float, float, float, fl
     rig_on = (md + mp, md * xd + mp * xp, float(dry.moi_axial_kgm2) + float(pl.moi_axial_kgm2),
               rig_off[3] + float(pl.moi_lateral_kgm2) + mp * xp * xp)
 
-    def f(propellant_mass_kg: float, payload_attached: bool = True):
-        m_prop = propellant_mass_kg
-        if m_prop < 0.0:
-            m_prop = 0.0
-        elif m_prop > m_prop0:
-            m_prop = m_prop0
-        eta = m_prop * inv_m0
-        rm, rs, rja, rjn = rig_on if payload_attached else rig_off
-        m = m_prop + rm
-        x_cg = (eta * (a1 + a2 * eta) + rs) / m
-        j_a = half_r2 * m_prop + rja
-        j_n = eta * (b0 + eta * (b1 + eta * b2)) + rjn - m * x_cg * x_cg
-        return m, x_cg, j_a, j_n
+    consts = (m_prop0, inv_m0, a1, a2, b0, b1, b2, half_r2, rig_on, rig_off)
 
+    def f(propellant_mass_kg: float, payload_attached: bool = True):
+        return mass_point(propellant_mass_kg, payload_attached, *consts)
+
+    #: the constants after the two inputs of :func:`mass_point` (for compiled callers)
+    f.kernel_args = consts
     return f
+
+
+def mass_point(propellant_mass_kg, payload_attached, m_prop0, inv_m0, a1, a2, b0, b1, b2,
+               half_r2, rig_on, rig_off):
+    """Eqs. (37)-(46) at one point from the pre-computed coefficients of :func:`mass_model`.
+
+    Returns ``(mass_kg, x_cg_m, j_axial_kgm2, j_lateral_kgm2)``; the propellant mass is
+    clamped to [0, m_prop(0)].  Plain floats (also compiled by the closed loop).
+    """
+    m_prop = propellant_mass_kg
+    if m_prop < 0.0:
+        m_prop = 0.0
+    elif m_prop > m_prop0:
+        m_prop = m_prop0
+    eta = m_prop * inv_m0
+    rm, rs, rja, rjn = rig_on if payload_attached else rig_off
+    m = m_prop + rm
+    x_cg = (eta * (a1 + a2 * eta) + rs) / m
+    j_a = half_r2 * m_prop + rja
+    j_n = eta * (b0 + eta * (b1 + eta * b2)) + rjn - m * x_cg * x_cg
+    return m, x_cg, j_a, j_n
