@@ -116,6 +116,13 @@ def _compiled():
     return numba.njit(cache=True)(booster_step)
 
 
+def _compiled_rhs():
+    """:func:`booster_rhs` compiled on its own (for the tests)."""
+    import numba
+    _compiled()
+    return numba.njit(cache=True)(booster_rhs)
+
+
 def compiled_booster_step(system):
     """A compiled RK4 step for the booster's 6-DOF ``system``, or ``None``.
 
@@ -144,25 +151,28 @@ def compiled_booster_step(system):
          atmosphere.kernel_args(), None, body._mm.kernel_args, body._booster.kernel_args,
          tuple(float(v) for v in grav.field_args), float(env.inv_isp_g0))
     tables = []                  # (AeroTable, p with its arrays): one per configuration
+    last = [None, None]          # the last coefficients callable and its p
 
     def params(coefficients):
+        if coefficients is last[0]:
+            return last[1]
         table = getattr(coefficients, "__self__", None)
-        if not isinstance(table, AeroTable):
+        if not isinstance(table, AeroTable) or coefficients.__func__ is not AeroTable.coefficients:
             raise TypeError("the compiled booster step needs AeroTable.coefficients")
         for known, pk in tables:
             if known is table:
-                return pk
-        pk = p[:5] + (table.kernel_args(),) + p[6:]
-        tables.append((table, pk))
+                break
+        else:
+            pk = p[:5] + (table.kernel_args(),) + p[6:]
+            tables.append((table, pk))
+        last[0], last[1] = coefficients, pk
         return pk
 
     def step(t, x, u, h):
-        (thrust, tvc_y, tvc_z, fin1, fin2, fin3, fin4, thr_y, thr_z, wind_e, g_res, payload,
-         coefficients) = u
-        ui = (float(thrust), float(tvc_y), float(tvc_z), float(fin1), float(fin2),
-              float(fin3), float(fin4), float(thr_y), float(thr_z), float(wind_e[0]),
-              float(wind_e[1]), float(wind_e[2]), float(g_res[0]), float(g_res[1]),
-              float(g_res[2]), bool(payload))
-        return kernel(float(t), tuple(x), ui, params(coefficients), float(h)).tolist()
+        # floats, numpy floats and the bool flag as they come: the same numba types
+        wind_e, g_res = u[9], u[10]
+        ui = (u[0], u[1], u[2], u[3], u[4], u[5], u[6], u[7], u[8], wind_e[0], wind_e[1],
+              wind_e[2], g_res[0], g_res[1], g_res[2], u[11])
+        return kernel(t, tuple(x), ui, params(u[12]), h).tolist()
 
     return step
