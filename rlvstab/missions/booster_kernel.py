@@ -24,15 +24,17 @@ The compiled code does the same IEEE operations in the same order (no fast-math,
 same libm), so the closed-loop trajectory is bit-identical to the Python path (tested).
 numba is imported when the first closed-loop flight builds its step (not by ``rlvstab
 --help`` or the perfect-attitude missions); ``cache=True`` keeps the machine code on
-disk, so the compile (about a second) happens once per machine.  The numba cache is keyed
-on this module's source: after editing one of the functions above, clear it
-(``__pycache__/*.nbi``, ``*.nbc``) or the compiled step keeps the old code (the unit test
-comparing both paths would then fail).
+disk, so the compile (about a second) happens once per machine and source: the cache
+directory is named after a hash of the source files of all the functions above (numba
+itself would only notice an edit of this module).
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
+import inspect
+from pathlib import Path
 
 import numpy as np
 
@@ -106,21 +108,43 @@ def numba_available() -> bool:
     return True
 
 
+def _source_digest() -> str:
+    """SHA-256 of the source files of every compiled function (the disk cache's key)."""
+    digest = hashlib.sha256()
+    for path in sorted({inspect.getsourcefile(fn) for fn in (*_SHARED, booster_step)}):
+        digest.update(Path(path).read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _jit_cached(fn):
+    """``numba.njit(cache=True)(fn)`` with the cache in a directory named after
+    :func:`_source_digest`: numba checks only the compiled function's own file, so an edit
+    of a callee (``mass_point``, ``bilinear_cell``...) gets a new cache, not the old code.
+    Falls back to numba's own cache locations where that directory is not writable."""
+    import numba
+    from numba.core import config
+    saved = config.CACHE_DIR
+    config.CACHE_DIR = str(Path(__file__).resolve().parent / "__pycache__"
+                           / f"numba-{_source_digest()}")
+    try:
+        return numba.njit(cache=True)(fn)
+    finally:
+        config.CACHE_DIR = saved
+
+
 @functools.lru_cache(maxsize=1)
 def _compiled():
     """The compiled :func:`booster_step` (machine code, no data: built once a process)."""
-    import numba
     from numba.extending import register_jitable
     for fn in (*_SHARED, table_coefficients, booster_rhs):
         register_jitable(fn)
-    return numba.njit(cache=True)(booster_step)
+    return _jit_cached(booster_step)
 
 
 def _compiled_rhs():
     """:func:`booster_rhs` compiled on its own (for the tests)."""
-    import numba
     _compiled()
-    return numba.njit(cache=True)(booster_rhs)
+    return _jit_cached(booster_rhs)
 
 
 def compiled_booster_step(system):
