@@ -155,8 +155,86 @@ def test_impossible_start_is_reported_not_raised():
 
 @pytest.mark.parametrize("key, value", [("pointing_half_angle_rad", 0.0),
                                         ("pointing_half_angle_rad", math.pi / 2),
-                                        ("thrust_max_n", TMIN), ("isp_s", -1.0)])
+                                        ("thrust_max_n", TMIN), ("isp_s", -1.0),
+                                        ("touchdown_speed_mps", -1.0)])
 def test_bad_spec_names_the_key(key, value):
     with pytest.raises(ConfigError) as err:
         _spec(**{key: value})
     assert key in str(err.value)
+
+
+# ---- lift: the aerodynamic normal force with the body axis along the thrust ------------
+def _table(alpha, mach):
+    """A first-stage-like table near alpha = pi: C_L < 0 (-0.56 at 160 deg, -0.19 at 170),
+    C_L / sin(alpha) not constant, C_D rising off the axis."""
+    s = math.sin(alpha)
+    return 1.2 + 0.5 * s * s, -(0.6 * s + 3.0 * s * s), 0.0
+
+
+def _loop_aero(r, v, u, m, s_ref):
+    """The mission loop's aerodynamic acceleration (dynamics.translational, Eqs. 10-15)
+    with x_b = u / |u|: independent of the planner's model and its linearisation."""
+    from types import SimpleNamespace
+
+    from rlvstab.dynamics.translational import aero_acceleration
+    radius = 6.0e6
+    env = SimpleNamespace(a_m=radius, b_m=radius, h_aero_max_m=1e6, s_ref=s_ref,
+                          density_sound=_exp_air)
+    out = np.zeros_like(v)
+    for k in range(len(m)):
+        xb = u[k] / np.linalg.norm(u[k])
+        out[k] = aero_acceleration(radius + r[k, 2], r[k, 0], r[k, 1], *v[k], *xb, 0.0, 0.0,
+                                   0.0, m[k], _table, env)
+    return out
+
+
+def test_planner_aero_model_is_the_loops_and_lift_opposes_lateral_thrust():
+    from rlvstab.guidance.convex.aero import aero_acceleration_nodes
+    v = np.array([[300.0, 0.0, -800.0]])
+    w = v[0] / np.linalg.norm(v[0])
+    side = np.cross(w, [0.0, 1.0, 0.0])
+    u = (-w * math.cos(math.radians(15.0)) + side * math.sin(math.radians(15.0)))[None] * 20.0
+    r, m = np.array([[0.0, 0.0, 8000.0]]), np.array([11000.0])
+    mine = aero_acceleration_nodes(r, v, u, m, 7.07, _exp_air, _table, np.zeros(3))
+    assert np.allclose(mine, _loop_aero(r, v, u, m, 7.07), rtol=1e-9, atol=1e-12)
+    lateral = mine[0] - np.dot(mine[0], w) * w
+    assert np.dot(lateral, side) < 0.0          # base first, C_L < 0: against the thrust
+    assert np.dot(mine[0], w) < 0.0             # drag along -v_air
+
+
+@pytest.fixture(scope="module")
+def lift_descent():
+    spec = _spec(thrust_plan_fraction=1.0)
+    socp = DescentSOCP(spec, n_nodes=40)
+    assert socp.problem.is_dpp()
+    r0, v0, m0, tf = [-6000.0, 0.0, 25000.0], [350.0, 0.0, -1370.0], 11700.0, 100.0
+    plan = plan_descent(socp, r0, v0, m0, tf, G, _exp_air, lambda M: 1.2,
+                        coefficients=_table)
+    return spec, socp, plan, (r0, v0, m0, tf)
+
+
+def test_plan_with_lift_obeys_the_nonlinear_lift_at_convergence(lift_descent):
+    spec, _, plan, (*_, tf) = lift_descent
+    assert plan.converged, plan.status
+    acc = plan.u_mps2 + G + _loop_aero(plan.r_m, plan.v_mps, plan.u_mps2, plan.m_kg,
+                                       spec.s_ref_m2)
+    dt = tf / (len(plan.m_kg) - 1)
+    res = plan.v_mps[1:] - plan.v_mps[:-1] - 0.5 * dt * (acc[:-1] + acc[1:])
+    assert np.abs(res).max() < 0.05
+    # the drag-only model would not obey it: the lift is not negligible in this plan
+    assert dynamics_defect(plan.r_m, plan.v_mps, plan.u_mps2, plan.m_kg, tf, G, spec,
+                           _exp_air, lambda M: _table(math.pi, M)[0]) > 0.5
+
+
+def test_without_lift_the_plan_is_the_drag_only_plan(descent):
+    """C_L = 0 and C_D(alpha) = C_D(pi): the lift path is the drag-only plan (no trust
+    region on u where the aerodynamics do not depend on the thrust direction);
+    ``coefficients=None`` is the drag-only planner itself (the tests above)."""
+    spec, plan, (r0, v0, m0, tf) = descent
+    socp = DescentSOCP(spec, n_nodes=40)
+    flat = plan_descent(socp, r0, v0, m0, tf, G, _exp_air, lambda M: 1.2,
+                        coefficients=lambda a, M: (1.2, 0.0))
+    assert flat.converged
+    assert flat.iterations == plan.iterations
+    assert flat.propellant_kg == pytest.approx(plan.propellant_kg, rel=1e-6)
+    assert np.allclose(flat.r_m, plan.r_m, atol=1e-3)

@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rlvstab.guidance.cone import project_into_cone
-from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent
+from rlvstab.guidance.convex.aero import direction_jacobians
+from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent, resample_plan
 
 __all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan"]
 
@@ -69,10 +70,7 @@ class FollowerSettings:
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, n: int) -> dict:
     """The remainder of a plan after ``t_elapsed_s``, resampled on ``n`` nodes (a warm start)."""
-    t_end = plan.t_s[-1]
-    s = np.linspace(t_elapsed_s, t_end, n)
-    col = lambda a: np.column_stack([np.interp(s, plan.t_s, a[:, i]) for i in range(3)])  # noqa: E731
-    return {"r": col(plan.r_m), "v": col(plan.v_mps), "m": np.interp(s, plan.t_s, plan.m_kg)}
+    return resample_plan(plan, np.linspace(t_elapsed_s, plan.t_s[-1], n))
 
 
 @dataclass
@@ -96,6 +94,9 @@ class ConvexDescentGuidance:
     atmosphere, cd_of_mach : callable
         Models of the planner (see :func:`~rlvstab.guidance.convex.scvx.linearise`).
     settings : FollowerSettings
+    coefficients : callable, optional
+        The stage's ``(alpha_eff, mach) -> (C_D, C_L, ...)``: the re-plans model the lift
+        (:func:`~rlvstab.guidance.convex.scvx.plan_descent`); ``None``: drag only.
     """
 
     socp: object
@@ -104,6 +105,7 @@ class ConvexDescentGuidance:
     atmosphere: object
     cd_of_mach: object
     settings: FollowerSettings = field(default_factory=FollowerSettings)
+    coefficients: object = None
 
     def __post_init__(self):
         self.active = _Active(self.first_plan, float(self.t_start_s))
@@ -116,14 +118,35 @@ class ConvexDescentGuidance:
         self.iterations: list = []
 
     # ---- following --------------------------------------------------------------------
-    def _track(self, act: _Active, t_s, r, v):
+    def _track(self, act: _Active, t_s, r, v, m_kg):
         p = act.plan
         tau = min(max(t_s - act.t0_s, 0.0), p.t_s[-1])
         u = np.array([np.interp(tau, p.t_s, p.u_mps2[:, i]) for i in range(3)])
         rp = np.array([np.interp(tau, p.t_s, p.r_m[:, i]) for i in range(3)])
         vp = np.array([np.interp(tau, p.t_s, p.v_mps[:, i]) for i in range(3)])
         s = self.settings
-        return u - s.k_pos_per_s2 * (r - rp) - s.k_vel_per_s * (v - vp)
+        corr = -s.k_pos_per_s2 * (r - rp) - s.k_vel_per_s * (v - vp)
+        return u + self._invert_aero(r, v, u, m_kg, corr)
+
+    def _invert_aero(self, r, v, u, m_kg, corr):
+        """The thrust-acceleration change that yields the acceleration change ``corr``.
+
+        With the body axis along the thrust a change of the thrust direction changes the
+        aerodynamic force too, ``da = (I + J) du`` (``J`` of
+        :func:`~rlvstab.guidance.convex.aero.direction_jacobians`; base first at the
+        engine floor its lateral gain is ``1 + K``, ``K`` down to -100 at high Q: the
+        lateral response inverts); ``du = (I + J)^-1 corr``.  Without ``coefficients``
+        (drag only) ``du = corr``.
+        """
+        if self.coefficients is None or not np.any(u):
+            return corr
+        jac, _ = direction_jacobians(r[None], v[None], u[None], np.array([m_kg]),
+                                     self.socp.spec, self.atmosphere, self.coefficients,
+                                     np.zeros(3))
+        gain = np.eye(3) + jac[0]
+        if np.linalg.cond(gain) > 1e6:
+            return corr
+        return np.linalg.solve(gain, corr)
 
     def command(self, t_s: float, r_m, v_mps, m_kg: float, g_mps2):
         """Thrust acceleration (pad frame, m/s^2) and thrust (N) at ``t_s``.
@@ -135,10 +158,10 @@ class ConvexDescentGuidance:
         t_go = self.t_final_s - t_s
         if t_s >= self.t_next_plan_s and t_go > self.settings.replan_min_t_go_s:
             self._replan(t_s, r, v, m_kg, g_mps2, t_go)
-        a = self._track(self.active, t_s, r, v)
+        a = self._track(self.active, t_s, r, v, m_kg)
         if self.previous is not None and t_s < self.t_switch_s + self.settings.blend_s:
             w = (t_s - self.t_switch_s) / self.settings.blend_s
-            a = w * a + (1.0 - w) * self._track(self.previous, t_s, r, v)
+            a = w * a + (1.0 - w) * self._track(self.previous, t_s, r, v, m_kg)
         spec = self.socp.spec
         if float(np.linalg.norm(v)) > spec.pointing_speed_mps:
             # the plan obeys the cone; its PD correction must too (base first)
@@ -161,7 +184,8 @@ class ConvexDescentGuidance:
         for factor in self.settings.t_go_factors:
             plan = plan_descent(self.socp, r, v, m_kg, t_go * factor, g_mps2,
                                 self.atmosphere, self.cd_of_mach, ref=ref,
-                                max_iter=self.settings.max_iter)
+                                max_iter=self.settings.max_iter,
+                                coefficients=self.coefficients)
             self.iterations.append(plan.iterations)
             if plan.converged or (len(plan.t_s) and plan.max_virtual_mps
                                   < self.settings.accept_defect_mps):

@@ -5,7 +5,7 @@ on the deck), posed by lossless convexification (Açıkmeşe & Ploen 2007; Black
 Açıkmeşe & Scharf 2010) with the states ``r, v`` and the log-mass ``z = ln m``, the
 thrust acceleration ``u = T / m`` and its slack ``sigma >= |u|``:
 
-    dr/dt = v,   dv/dt = u + g + D(r, v, z),   dz/dt = -sigma / (Isp g0)
+    dr/dt = v,   dv/dt = u + g + D(r, v, z, u/|u|),   dz/dt = -sigma / (Isp g0)
 
     |u| <= sigma
     T_min e^{-zr} [1 - dz + dz^2 / 2] <= sigma <= T_max e^{-zr} [1 - dz],  dz = z - zr
@@ -16,16 +16,17 @@ lightest reachable mass ``ln(m0 - T_max t / (Isp g0))``; with this booster's thr
 weight ratio of ~7 that mass falls below the dry mass within the burn, so the expansion is
 taken about the iterate, exact at convergence), and ``ln(max(m0 - T_max t / (Isp g0),
 m_dry)) <= z <= ln(m0 - T_min t / (Isp g0))``.  The
-aerodynamic drag of the stage flown base-first, ``D = -(rho S C_D / 2 m) |v| v``, is
-linearised about a reference trajectory (successive convexification, Mao, Szmuk &
+aerodynamic drag of the stage flown base-first, ``D = -(rho S C_D / 2 m) |v| v`` (or the
+table's drag and lift with the body axis along the thrust, affine in ``u`` per node after
+linearisation: ``scvx.linearise``), is linearised about a reference trajectory (successive convexification, Mao, Szmuk &
 Açıkmeşe 2016) with a virtual control that keeps every subproblem feasible and a
 quadratic trust-region penalty (the penalised trust region of Malyuta et al., IEEE
 Control Systems 2022).  Further constraints: the thrust within ``kappa`` of ``-v``
 (base first: the engine faces the flow) while the speed is above a threshold, a glide
 slope over the pad, a tilt limit from the vertical in the last nodes, an optional
 dynamic-pressure ceiling (linearised), a landing-approach limit on the descent rate, a
-thrust margin left to the follower, and the terminal state ``r = v = 0`` with a
-vertical thrust.
+thrust margin left to the follower, and the terminal state ``r = 0``, ``v = (0, 0,
+-touchdown_speed_mps)`` with a vertical thrust.
 
 The problem is built once per node count with cvxpy parameters (disciplined parametrised
 programming), so a re-plan only changes parameter values; the solver is Clarabel.
@@ -80,6 +81,11 @@ class DescentSpec:
         The plan uses at most this fraction of ``thrust_max_n``, in (0, 1]: the rest is
         the follower's authority to correct deviations from the plan (a plan that needs
         full thrust in its final burn leaves none).
+    touchdown_speed_mps : float
+        Planned descent rate at touchdown, m/s (the terminal state is ``r = 0``, ``v = (0,
+        0, -touchdown_speed_mps)``): a stage whose engine floor exceeds its weight cannot
+        hover, and a plan ending at rest stops it just above the deck, from where the
+        floor lifts it again.
     approach_time_s, approach_speed_mps : float
         Landing-approach limit on the descent rate, ``-v_z <= approach_speed_mps + z /
         approach_time_s`` (``approach_time_s = inf``: none): the final braking starts
@@ -100,6 +106,7 @@ class DescentSpec:
     thrust_plan_fraction: float = 0.8
     approach_time_s: float = 4.0
     approach_speed_mps: float = 3.0
+    touchdown_speed_mps: float = 0.0
 
     def __post_init__(self):
         checks = (
@@ -123,6 +130,8 @@ class DescentSpec:
              "a fraction in (0, 1] leaving the planned maximum above thrust_min_n"),
             ("approach_time_s", self.approach_time_s > 0.0, "a time > 0 s (inf: none)"),
             ("approach_speed_mps", self.approach_speed_mps >= 0.0, "a speed >= 0"),
+            ("touchdown_speed_mps", 0.0 <= self.touchdown_speed_mps
+             <= self.approach_speed_mps, "a speed in [0, approach_speed_mps]"),
         )
         for key, ok, allowed in checks:
             value = getattr(self, key)
@@ -183,13 +192,17 @@ class DescentSOCP:
             "dcst_dt": P((n, 3)), "dz_dt": P((n, 3)), "dh_dt": P((n, 3)),
             "axis": P((n, 3)), "cos_k": P(n), "rbar": P((n, 3)), "vbar": P((n, 3)),
             "q_lin_v": P((n, 3)), "q_lin_h": P(n), "q_rhs": P(n),
+            "wu": P(nonneg=True), "wu_ubar": P((n, 3)),
         }
         self.dv_dt = [P((3, 3)) for _ in range(n)]
+        self.lu_dt = [P((3, 3)) for _ in range(n)]     # lift per unit thrust acceleration
         cons = [r[0] == p["r0"], v[0] == p["v0"], z[0] == p["zinit"],
-                r[n - 1] == 0, v[n - 1] == 0, u[n - 1, 0:2] == 0,
+                r[n - 1] == 0,
+                v[n - 1] == np.array([0.0, 0.0, -self.spec.touchdown_speed_mps / self.V]),
+                u[n - 1, 0:2] == 0,
                 dz == z - p["zref"], z >= p["zmin"], z <= p["zmax"]]
         drag = [p["dcst_dt"][k] + self.dv_dt[k] @ v[k] + p["dz_dt"][k] * z[k]
-                + p["dh_dt"][k] * r[k, 2] for k in range(n)]
+                + p["dh_dt"][k] * r[k, 2] + self.lu_dt[k] @ u[k] for k in range(n)]
         for k in range(n - 1):
             cons += [r[k + 1] == r[k] + 0.5 * p["dt"] * (v[k] + v[k + 1]),
                      v[k + 1] == v[k] + 0.5 * p["dt"] * (u[k] + u[k + 1]) + p["g_dt"]
@@ -213,7 +226,7 @@ class DescentSOCP:
             cons.append(cp.sum(cp.multiply(p["q_lin_v"], v), axis=1)
                         + cp.multiply(p["q_lin_h"], r[:, 2]) <= p["q_rhs"])
         trust = cp.sum_squares(r - p["rbar"]) + cp.sum_squares(v - p["vbar"]) \
-            + cp.sum_squares(dz)
+            + cp.sum_squares(dz) + cp.sum_squares(p["wu"] * u - p["wu_ubar"])
         self.objective = -w_fuel * z[n - 1] + w_vc * cp.sum(cp.abs(nu)) + w_tr * trust
         self.problem = cp.Problem(cp.Minimize(self.objective), cons)
         if not self.problem.is_dpp():  # pragma: no cover - a construction error
@@ -236,7 +249,7 @@ class DescentSOCP:
         ref : dict
             Reference trajectory ``{"r", "v"}`` (SI, shape (n, 3)).
         lin : dict
-            Drag linearisation and pointing data (SI), from
+            Drag and lift linearisation and pointing data (SI), from
             :func:`rlvstab.guidance.convex.scvx.linearise`.
 
         Returns
@@ -272,6 +285,7 @@ class DescentSOCP:
         p["dh_dt"].value = lin["d_h"] * L / A * h
         for k in range(n):
             self.dv_dt[k].value = lin["d_v"][k] * V / A * h
+            self.lu_dt[k].value = lin["l_u"][k] * h if "l_u" in lin else np.zeros((3, 3))
         p["axis"].value = lin["axis"]
         p["cos_k"].value = lin["cos_k"]
         p["rbar"].value = ref["r"] / L
@@ -279,6 +293,11 @@ class DescentSOCP:
         p["q_lin_v"].value = lin["q_v"] * V
         p["q_lin_h"].value = lin["q_h"] * L
         p["q_rhs"].value = lin["q_rhs"]
+        # trust region on the thrust acceleration: where the aerodynamics depend on the
+        # thrust direction (lift) their linearisation holds near the reference only
+        wu = float(lin.get("trust_u", 0.0))
+        p["wu"].value = wu
+        p["wu_ubar"].value = wu * ref["u"] / A if wu > 0.0 else np.zeros((n, 3))
         try:
             with warnings.catch_warnings():  # an inaccurate solve is reported by status
                 warnings.simplefilter("ignore", UserWarning)

@@ -1,12 +1,14 @@
-"""Successive convexification of the powered descent with drag (penalised trust region).
+"""Successive convexification of the powered descent with aerodynamics (trust regions).
 
-Each iteration linearises the drag of the stage flown base first (and the optional
-dynamic-pressure ceiling) about the last iterate (:func:`linearise`), solves the convex
-subproblem of :class:`~rlvstab.guidance.convex.problem.DescentSOCP` and takes its solution
-as the next reference.  A virtual control on the velocity dynamics keeps every subproblem
-feasible; the iteration has converged when the virtual control is negligible (the plan
-obeys the nonlinear drag to that tolerance) and the iterate no longer moves (Mao, Szmuk &
-Açıkmeşe 2016; Malyuta et al. 2022).  :func:`plan_descent` runs it for one time of flight,
+Each iteration linearises the drag of the stage flown base first (optionally the table's
+drag and lift off the axis with the body axis along the thrust,
+:mod:`rlvstab.guidance.convex.aero`, then with a trust region on the thrust acceleration
+too) and the optional dynamic-pressure ceiling about the last iterate (:func:`linearise`),
+solves the convex subproblem of :class:`~rlvstab.guidance.convex.problem.DescentSOCP`
+and takes its solution as the next reference.  A virtual control on the velocity
+dynamics keeps every subproblem feasible; the iteration has converged when the plan obeys
+the nonlinear aerodynamics to a velocity defect per node (:func:`dynamics_defect`) and
+the iterate no longer moves (Mao, Szmuk & Açıkmeşe 2016; Malyuta et al. 2022).  :func:`plan_descent` runs it for one time of flight,
 :func:`plan_free_time` adds the 1-D search on the time of flight.
 """
 
@@ -18,13 +20,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rlvstab.guidance.convex.aero import aero_acceleration_nodes, direction_jacobians
 from rlvstab.guidance.convex.problem import DescentSOCP
 
-__all__ = ["DescentPlan", "linearise", "dynamics_defect", "plan_descent", "plan_free_time", "initial_guess"]
+__all__ = ["DescentPlan", "linearise", "dynamics_defect", "plan_descent", "plan_free_time",
+           "initial_guess", "resample_plan"]
 
 #: Scale of the dynamic-pressure rows of the subproblem, Pa.
 Q_SCALE_PA = 1.0e4
 _DH_M = 50.0
+#: Weight of the thrust-acceleration trust region (scaled units) when the lift is modelled.
+TRUST_U = 30.0
 
 
 @dataclass
@@ -79,8 +85,12 @@ class DescentPlan:
         return float(self.m_kg[0] - self.m_kg[-1])
 
 
-def _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind):
-    """Base-first drag ``D = -(rho S C_D / 2 m)|v_a| v_a`` and its derivatives at nodes."""
+def _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind, cd_nodes=None):
+    """Drag ``D = -(rho S C_D / 2 m)|v_a| v_a`` and its derivatives at nodes.
+
+    ``C_D`` is ``cd_of_mach`` (base first) or, when given, ``cd_nodes[k]`` (the table's
+    value at the reference's ``alpha_eff``).
+    """
     n = len(m)
     va = v - wind
     d = np.zeros((n, 3))
@@ -89,6 +99,7 @@ def _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind):
     q = np.zeros(n)
     q_v = np.zeros((n, 3))
     q_h = np.zeros(n)
+    dlnrho = np.zeros(n)
     for k in range(n):
         h = float(r[k, 2])
         rho, a_snd = atmosphere(h)
@@ -99,22 +110,27 @@ def _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind):
         q[k] = 0.5 * rho * sp * sp
         q_v[k] = rho * va[k]
         q_h[k] = 0.5 * sp * sp * drho
+        if rho > 0.0:
+            dlnrho[k] = drho / rho
         if rho <= 0.0 or sp == 0.0:
             continue
-        kk = 0.5 * rho * spec.s_ref_m2 * cd_of_mach(sp / a_snd) / m[k]
+        cd = cd_of_mach(sp / a_snd) if cd_nodes is None else cd_nodes[k]
+        kk = 0.5 * rho * spec.s_ref_m2 * cd / m[k]
         d[k] = -kk * sp * va[k]
         d_v[k] = -kk * (sp * np.eye(3) + np.outer(va[k], va[k]) / sp)
-        d_h[k] = d[k] * (drho / rho)
-    return d, d_v, d_h, q, q_v, q_h
+        d_h[k] = d[k] * dlnrho[k]
+    return d, d_v, d_h, q, q_v, q_h, dlnrho
 
 
-def linearise(ref: dict, spec, atmosphere, cd_of_mach, wind_mps=(0.0, 0.0, 0.0)) -> dict:
-    """Drag, pointing and dynamic-pressure data of a reference trajectory.
+def linearise(ref: dict, spec, atmosphere, cd_of_mach, wind_mps=(0.0, 0.0, 0.0),
+              coefficients=None) -> dict:
+    """Drag, lift, pointing and dynamic-pressure data of a reference trajectory.
 
     Parameters
     ----------
     ref : dict
-        ``{"r", "v", "m"}`` at the nodes (SI; ``r[:, 2]`` the height above the pad).
+        ``{"r", "v", "m"}`` at the nodes (SI; ``r[:, 2]`` the height above the pad), and
+        ``"u"`` (thrust acceleration) for the lift.
     spec : DescentSpec
     atmosphere : callable
         ``altitude_m -> (density_kgpm3, speed_of_sound_mps)``.
@@ -122,18 +138,41 @@ def linearise(ref: dict, spec, atmosphere, cd_of_mach, wind_mps=(0.0, 0.0, 0.0))
         ``mach -> C_D`` of the stage flown base first.
     wind_mps : array_like, shape (3,)
         Wind assumed over the descent (pad frame), m/s.
+    coefficients : callable, optional
+        ``(alpha_eff_rad, mach) -> (C_D, C_L, ...)``, the stage's table off the axis: the
+        drag takes ``C_D`` at the reference's ``alpha_eff`` (body axis along the thrust)
+        and its dependence on the thrust direction, lift included, is linearised
+        (:func:`rlvstab.guidance.convex.aero.direction_jacobians`).
+        ``None``: base-first drag only (``cd_of_mach``).  A reference without ``"u"``
+        (the first straight line) is linearised without lift.
 
     Returns
     -------
     dict
-        ``d_const, d_v, d_z, d_h`` (the affine drag model ``D ~ d_const + d_v v + d_z z +
-        d_h r_z`` per node), ``axis, cos_k`` (pointing cone per node), ``q_v, q_h, q_rhs``
+        ``d_const, d_v, d_z, d_h, l_u`` (the affine aerodynamic model ``D ~ d_const + d_v
+        v + d_z z + d_h r_z + l_u u`` per node), ``axis, cos_k`` (pointing cone per
+        node), ``q_v, q_h, q_rhs``
         (linearised dynamic-pressure ceiling, scaled by :data:`Q_SCALE_PA`).
     """
     r, v, m = ref["r"], ref["v"], ref["m"]
     wind = np.asarray(wind_mps, dtype=float)
     z = np.log(m)
-    d, d_v, d_h, q, q_v, q_h = _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind)
+    n = len(m)
+    l_u, cd_nodes = np.zeros((n, 3, 3)), None
+    lift = coefficients is not None and ref.get("u") is not None and spec.s_ref_m2 > 0.0
+    if lift:
+        l_u, cd_nodes = direction_jacobians(r, v, ref["u"], m, spec, atmosphere,
+                                            coefficients, wind)
+    d, d_v, d_h, q, q_v, q_h, dlnrho = _drag_terms(r, v, m, spec, atmosphere, cd_of_mach,
+                                                   wind, cd_nodes)
+    if lift:  # the whole aerodynamic acceleration at the reference; the lift ~ Q, rho, 1/m
+        a_ref = aero_acceleration_nodes(r, v, ref["u"], m, spec.s_ref_m2, atmosphere,
+                                        coefficients, wind)
+        va = v - wind
+        sp2 = np.maximum(np.einsum("ki,ki->k", va, va), 1e-12)
+        d_v = d_v + np.einsum("ki,kj->kij", a_ref - d, 2.0 * va / sp2[:, None])
+        d = a_ref
+        d_h = d * dlnrho[:, None]
     d_z = -d
     d_const = (d - np.einsum("kij,kj->ki", d_v, v) - d_z * z[:, None]
                - d_h * r[:, 2:3])
@@ -150,24 +189,31 @@ def linearise(ref: dict, spec, atmosphere, cd_of_mach, wind_mps=(0.0, 0.0, 0.0))
     cos_k = np.where(active, math.cos(spec.pointing_half_angle_rad), -1.0)
     q_rhs = (spec.q_max_pa - q + np.einsum("ki,ki->k", q_v, v) + q_h * r[:, 2]) \
         if math.isfinite(spec.q_max_pa) else np.full(len(m), 1e9)
-    return {"d_const": d_const, "d_v": d_v, "d_z": d_z, "d_h": d_h, "axis": axis,
+    return {"d_const": d_const, "d_v": d_v, "d_z": d_z, "d_h": d_h, "l_u": l_u,
+            "trust_u": TRUST_U if np.any(l_u) else 0.0, "axis": axis,
             "cos_k": cos_k, "q_v": q_v / Q_SCALE_PA, "q_h": q_h / Q_SCALE_PA,
             "q_rhs": q_rhs / Q_SCALE_PA if math.isfinite(spec.q_max_pa) else q_rhs,
             "q_pa": q}
 
 
 def dynamics_defect(plan_r, plan_v, plan_u, plan_m, t_flight_s, g_mps2, spec, atmosphere,
-                    cd_of_mach, wind_mps=(0.0, 0.0, 0.0)) -> float:
-    """Largest velocity defect of a trajectory against the nonlinear drag, m/s.
+                    cd_of_mach, wind_mps=(0.0, 0.0, 0.0), coefficients=None) -> float:
+    """Largest velocity defect of a trajectory against the nonlinear aerodynamics, m/s.
 
-    The trapezoidal velocity update with the true drag at the nodes, ``v[k+1] - v[k] -
-    dt/2 (u[k] + u[k+1] + 2 g + D[k] + D[k+1])``: how far a plan built on the
-    linearised drag is from obeying the nonlinear model.
+    The trapezoidal velocity update with the true aerodynamic acceleration at the nodes,
+    ``v[k+1] - v[k] - dt/2 (u[k] + u[k+1] + 2 g + D[k] + D[k+1])``: how far a plan built
+    on the linearised model is from obeying the nonlinear one.  ``D`` is the base-first
+    drag (``cd_of_mach``) or, with ``coefficients``, Eq. (13)'s drag and lift with the body
+    axis along the thrust (:func:`rlvstab.guidance.convex.aero.aero_acceleration_nodes`).
     """
     n = len(plan_m)
     dt = t_flight_s / (n - 1)
-    d = _drag_terms(plan_r, plan_v, plan_m, spec, atmosphere, cd_of_mach,
-                    np.asarray(wind_mps, dtype=float))[0]
+    wind = np.asarray(wind_mps, dtype=float)
+    if coefficients is not None and spec.s_ref_m2 > 0.0:
+        d = aero_acceleration_nodes(plan_r, plan_v, plan_u, plan_m, spec.s_ref_m2,
+                                    atmosphere, coefficients, wind)
+    else:
+        d = _drag_terms(plan_r, plan_v, plan_m, spec, atmosphere, cd_of_mach, wind)[0]
     acc = plan_u + np.asarray(g_mps2, dtype=float) + d
     res = plan_v[1:] - plan_v[:-1] - 0.5 * dt * (acc[:-1] + acc[1:])
     return float(np.max(np.abs(res)))
@@ -189,8 +235,8 @@ def initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, spec) -> dict:
 
 def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atmosphere,
                  cd_of_mach, *, wind_mps=(0.0, 0.0, 0.0), ref=None, max_iter: int = 40,
-                 tol_defect_mps: float = 0.05, tol_propellant: float = 1e-3
-                 ) -> DescentPlan:
+                 tol_defect_mps: float = 0.05, tol_propellant: float = 1e-3,
+                 coefficients=None) -> DescentPlan:
     """Fuel-optimal descent for a fixed time of flight by successive convexification.
 
     Parameters
@@ -210,16 +256,21 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
     wind_mps : array_like
         Wind assumed over the descent.
     ref : dict, optional
-        First reference ``{"r", "v", "m"}`` (default :func:`initial_guess`), e.g. the
-        previous plan shifted in time (warm start).
+        First reference ``{"r", "v", "m"}`` and optionally ``"u"`` (default
+        :func:`initial_guess`), e.g. the previous plan shifted in time (warm start).
     max_iter : int
-        Most subproblems solved.
+        Most subproblems solved (with ``coefficients`` and no thrust in ``ref``: first
+        up to ``max_iter`` for the drag-only plan that starts the lift's iteration, then
+        up to ``max_iter`` more).
     tol_defect_mps : float
         Convergence: the iterate obeys the nonlinear drag model to this velocity defect
         per node (:func:`dynamics_defect`), m/s ...
     tol_propellant : float
         ... and its propellant changed by less than this fraction of the initial mass
         since the last iterate.
+    coefficients : callable, optional
+        The stage's ``(alpha_eff, mach) -> (C_D, C_L, ...)``: model the lift and the drag
+        off the axis (:func:`linearise`); ``None``: base-first drag only.
 
     Returns
     -------
@@ -227,13 +278,21 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
     """
     wall0 = time.perf_counter()
     n = socp.n
+    times, status, sol, it0 = [], "max-iterations", None, 0
+    if coefficients is not None and (ref is None or ref.get("u") is None):
+        # the lift's linearisation needs a thrust direction: start from the drag-only plan
+        first = plan_descent(socp, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atmosphere,
+                             cd_of_mach, wind_mps=wind_mps, ref=ref, max_iter=max_iter,
+                             tol_defect_mps=tol_defect_mps, tol_propellant=tol_propellant)
+        it0, times = first.iterations, list(first.solve_times_s)
+        if len(first.t_s):
+            ref = resample_plan(first, first.t_s)
     if ref is None:
         ref = initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, socp.spec)
-    times, status, sol, it = [], "max-iterations", None, 0
-    converged = False
+    converged, it = False, it0
     vc = math.inf
-    for it in range(1, max_iter + 1):
-        lin = linearise(ref, socp.spec, atmosphere, cd_of_mach, wind_mps)
+    for it in range(it0 + 1, it0 + max_iter + 1):
+        lin = linearise(ref, socp.spec, atmosphere, cd_of_mach, wind_mps, coefficients)
         out = socp.solve(r0_m=r0_m, v0_mps=v0_mps, m0_kg=m0_kg, t_flight_s=t_flight_s,
                          g_mps2=g_mps2, ref=ref, lin=lin)
         if "r" not in out:
@@ -241,10 +300,10 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
             break
         times.append(float(out.get("solve_time_s") or 0.0))
         vc = dynamics_defect(out["r"], out["v"], out["u"], out["m"], t_flight_s, g_mps2,
-                             socp.spec, atmosphere, cd_of_mach, wind_mps)
+                             socp.spec, atmosphere, cd_of_mach, wind_mps, coefficients)
         d_prop = abs(float(out["m"][-1] - ref["m"][-1])) / m0_kg
         sol = out
-        ref = {"r": out["r"], "v": out["v"], "m": out["m"]}
+        ref = {"r": out["r"], "v": out["v"], "m": out["m"], "u": out["u"]}
         if vc < tol_defect_mps and d_prop < tol_propellant:
             converged, status = True, "converged"
             break
@@ -259,20 +318,29 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
                        converged, status, it, vc, times, time.perf_counter() - wall0)
 
 
+def resample_plan(plan: DescentPlan, t_s) -> dict:
+    """A plan's ``{"r", "v", "u", "m"}`` interpolated at the plan times ``t_s`` (a reference)."""
+    t_s = np.asarray(t_s, dtype=float)
+
+    def col(a):
+        return np.column_stack([np.interp(t_s, plan.t_s, a[:, i]) for i in range(3)])
+
+    return {"r": col(plan.r_m), "v": col(plan.v_mps), "u": col(plan.u_mps2),
+            "m": np.interp(t_s, plan.t_s, plan.m_kg)}
+
+
 def _scaled_ref(plan: DescentPlan, n: int) -> dict:
     """A converged plan resampled to ``n`` nodes, as the reference of another solve."""
-    s_old = np.linspace(0.0, 1.0, len(plan.t_s))
-    s_new = np.linspace(0.0, 1.0, n)
-    return {"r": np.column_stack([np.interp(s_new, s_old, plan.r_m[:, i]) for i in range(3)]),
-            "v": np.column_stack([np.interp(s_new, s_old, plan.v_mps[:, i])
-                                  for i in range(3)]),
-            "m": np.interp(s_new, s_old, plan.m_kg)}
+    return resample_plan(plan, np.linspace(0.0, plan.t_s[-1], n))
 
 
 def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, cd_of_mach,
                    *, t_bounds_s=(30.0, 200.0), n_scan: int = 7, n_refine: int = 8,
-                   wind_mps=(0.0, 0.0, 0.0), max_iter: int = 40) -> tuple:
+                   wind_mps=(0.0, 0.0, 0.0), max_iter: int = 40,
+                   coefficients=None) -> tuple:
     """Minimum-propellant time of flight: a scan then a golden-section refinement.
+
+    ``coefficients`` as for :func:`plan_descent`.
 
     Returns
     -------
@@ -286,10 +354,12 @@ def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, c
     def fuel(tf: float) -> float:
         ref = _scaled_ref(best[0], socp.n) if best[0] is not None else None
         p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
-                         wind_mps=wind_mps, ref=ref, max_iter=max_iter)
+                         wind_mps=wind_mps, ref=ref, max_iter=max_iter,
+                         coefficients=coefficients)
         if not p.converged and ref is not None:  # retry from the straight line
             p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
-                             wind_mps=wind_mps, max_iter=max_iter)
+                             wind_mps=wind_mps, max_iter=max_iter,
+                             coefficients=coefficients)
         f = p.propellant_kg if p.converged and p.m_kg[-1] >= socp.spec.dry_mass_kg \
             else math.inf
         tried.append((tf, f))
