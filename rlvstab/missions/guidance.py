@@ -169,9 +169,9 @@ class DragAwareCtvLaw:
 def _convex_law(setup, recovery):
     """The convex descent law (imported on use: it needs cvxpy).
 
-    Not yet a mission-file choice: in this loop it does not land the default DRL (the
-    planner has no lift; ``docs/convex-guidance.md``); reachable through the API with
-    ``MissionGuidance(..., law=ConvexLaw(setup, recovery))`` for issue 12.
+    Not yet a mission-file choice: it lands the default DRL with the pad moved 5-12 km
+    uprange under perfect attitude only (``docs/convex-guidance.md``); reachable through
+    the API with ``MissionGuidance(..., law=ConvexLaw(setup, recovery))`` for issue 12.
     """
     from rlvstab.missions.convex_law import ConvexLaw
     return ConvexLaw(setup, recovery)

@@ -5,8 +5,9 @@ separate: :class:`ConvexDescentGuidance` re-plans from the current state and tru
 a fixed cadence towards the fixed touchdown time ``t_f`` of the first plan (warm-started
 from the last plan, so a re-plan needs few iterations), and between re-plans commands the
 plan's thrust acceleration interpolated in time plus a PD correction towards the plan's
-state, projected into the plan's pointing cone about ``-v`` (base first).  At a re-plan the command moves from the old plan's to the new plan's over
-``blend_s``, so the thrust command never steps.  A failed or inaccurate re-plan keeps the
+state, projected into the plan's pointing cone about ``-v`` (base first).  At a re-plan
+the command moves from the old plan's to the new plan's over ``blend_s``, so the thrust
+command never steps.  A failed or inaccurate re-plan keeps the
 last plan and is counted.
 
 Interface of a recovery guidance law (the mission loop's strategy): ``command(t_s, r_m,

@@ -18,8 +18,9 @@ taken about the iterate, exact at convergence), and ``ln(max(m0 - T_max t / (Isp
 m_dry)) <= z <= ln(m0 - T_min t / (Isp g0))``.  The
 aerodynamic drag of the stage flown base-first, ``D = -(rho S C_D / 2 m) |v| v`` (or the
 table's drag and lift with the body axis along the thrust, affine in ``u`` per node after
-linearisation: ``scvx.linearise``), is linearised about a reference trajectory (successive convexification, Mao, Szmuk &
-Açıkmeşe 2016) with a virtual control that keeps every subproblem feasible and a
+linearisation: ``scvx.linearise``), is linearised about a reference trajectory
+(successive convexification, Mao, Szmuk & Açıkmeşe 2016) with a virtual control that
+keeps every subproblem feasible and a
 quadratic trust-region penalty (the penalised trust region of Malyuta et al., IEEE
 Control Systems 2022).  Further constraints: the thrust within ``kappa`` of ``-v``
 (base first: the engine faces the flow) while the speed is above a threshold, a glide

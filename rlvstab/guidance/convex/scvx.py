@@ -8,8 +8,9 @@ solves the convex subproblem of :class:`~rlvstab.guidance.convex.problem.Descent
 and takes its solution as the next reference.  A virtual control on the velocity
 dynamics keeps every subproblem feasible; the iteration has converged when the plan obeys
 the nonlinear aerodynamics to a velocity defect per node (:func:`dynamics_defect`) and
-the iterate no longer moves (Mao, Szmuk & Açıkmeşe 2016; Malyuta et al. 2022).  :func:`plan_descent` runs it for one time of flight,
-:func:`plan_free_time` adds the 1-D search on the time of flight.
+the iterate no longer moves (Mao, Szmuk & Açıkmeşe 2016; Malyuta et al. 2022).
+:func:`plan_descent` runs it for one time of flight, :func:`plan_free_time` adds the 1-D
+search on the time of flight.
 """
 
 from __future__ import annotations
