@@ -27,7 +27,8 @@ import numpy as np
 from rlvstab.vehicle.axis import Vec3
 
 __all__ = [
-    "fin_moment_per_pair", "fin_term_m3", "mu_f", "mu_f_array", "fin_normal_coefficient", "fin_normal_force_n",
+    "fin_moment_per_pair", "fin_term_m3", "mu_f", "mu_f_array", "fin_normal_coefficient",
+    "fin_normal_force_n",
     "pitch_fin_force_body", "yaw_fin_force_body", "fin_forces_body",
     "fins_force_moment_body", "yaw_fin_pair",
 ]
