@@ -91,12 +91,7 @@ class FirstOrderReference:
 class PDChannel(FirstOrderReference):
     """One PD channel with the first-order reference-rate filter (mutable filter state).
 
-    Parameters
-    ----------
-    sigma_d_s : float
-        Filter time constant, s (Fig. 7: 0.2 s).
-    dt_s : float
-        Sample period, s (10 Hz: 0.1 s).
+    Constructed as :class:`FirstOrderReference` (``sigma_d_s``, ``dt_s``).
     """
 
     __slots__ = ()

@@ -476,25 +476,21 @@ def simulate(system, x0: Sequence[float], t_final_s: float, *, t0_s: float = 0.0
                     fired = []
                 fired.append(j)
 
-        if fired is None:
-            t, x, gvals = t_next, x_new, g_new
-            store(t, x, ip)
-            k += 1
-            if t >= tf:
-                break
-            continue
-
-        located = []
-        for j in fired:
-            ev = rt.events[j]
-            tau, xe = _locate(f, t, x, u, h, ev.g, ev.direction, gvals[j], g_new[j], tol, qi)
-            located.append((tau, j, xe))
-        stopping = [item for item in located if rt.kinds[item[1]] != 0]
+        stopping = []
+        if fired is not None:
+            located = []
+            for j in fired:
+                ev = rt.events[j]
+                tau, xe = _locate(f, t, x, u, h, ev.g, ev.direction, gvals[j], g_new[j], tol,
+                                  qi)
+                located.append((tau, j, xe))
+            stopping = [item for item in located if rt.kinds[item[1]] != 0]
+            if not stopping:  # only recording events: log them and take the whole step
+                for tau, j, _ in sorted(located):
+                    name = rt.events[j].name
+                    event_log.append((name, t + tau))
+                    event_times.setdefault(name, t + tau)
         if not stopping:
-            for tau, j, _ in sorted(located):
-                name = rt.events[j].name
-                event_log.append((name, t + tau))
-                event_times.setdefault(name, t + tau)
             t, x, gvals = t_next, x_new, g_new
             store(t, x, ip)
             k += 1
