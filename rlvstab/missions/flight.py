@@ -5,49 +5,18 @@
 :func:`rlvstab.missions.loop.fly_mission`: a fixed RK4 step with every input held over a
 step, guidance at its own rate (10 Hz by default, as the paper), a finer step in a
 configurable window before ``t_f`` and touchdown located inside a step by cubic Hermite
-interpolation of the pad-frame height.  The names of the former single module (setup,
-record, phases, guidance helpers) are re-exported here.
+interpolation of the pad-frame height.  The setup, record and phases live in
+:mod:`rlvstab.missions.setup`, the guidance helpers in :mod:`rlvstab.missions.guidance`.
 """
 
 from __future__ import annotations
 
 from rlvstab.missions.attitude import PerfectAttitude
-from rlvstab.missions.guidance import (
-    MissionGuidance,
-    propagate_zero_effort,
-    retro_cone,
-    translational_step,
-)
+from rlvstab.missions.guidance import MissionGuidance
 from rlvstab.missions.loop import fly_mission
-from rlvstab.missions.setup import (
-    BOOSTBACK,
-    COAST,
-    EXO,
-    LAUNCH,
-    PHASES,
-    RECOVERY,
-    TERMINAL,
-    FlightRecord,
-    FlightSetup,
-    update_wind,
-)
+from rlvstab.missions.setup import FlightRecord, FlightSetup
 
-__all__ = [
-    "BOOSTBACK",
-    "COAST",
-    "EXO",
-    "LAUNCH",
-    "PHASES",
-    "RECOVERY",
-    "TERMINAL",
-    "FlightRecord",
-    "FlightSetup",
-    "fly",
-    "propagate_zero_effort",
-    "retro_cone",
-    "translational_step",
-    "update_wind",
-]
+__all__ = ["fly"]
 
 
 def fly(setup: FlightSetup, state0, t0: float, *, burn_recovery=True, burn_boostback=True,

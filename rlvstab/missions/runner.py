@@ -20,7 +20,8 @@ from rlvstab.environment import atmosphere, gravity, wind as wind_models
 from rlvstab.errors import ConfigError
 from rlvstab.guidance.ctv import thrust_direction_angles
 from rlvstab.missions.config import MissionConfig, Pad, load_mission
-from rlvstab.missions.flight import FlightSetup, fly
+from rlvstab.missions.flight import fly
+from rlvstab.missions.setup import FlightSetup
 
 __all__ = ["build_setup", "initial_state", "ballistic_impact", "apply_pad_offset",
            "simulate_mission", "RecoveryPlan", "plan_recovery", "recovery_pad",

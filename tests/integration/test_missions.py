@@ -170,7 +170,7 @@ def test_drl_lands_in_gusts(vehicle, level):
 
 
 def test_retro_cone_is_the_euclidean_projection_onto_the_cone():
-    from rlvstab.missions.flight import retro_cone
+    from rlvstab.missions.guidance import retro_cone
     v_air = (100.0, 0.0, -100.0)                  # axis -v_air = (-1, 0, 1)/sqrt(2)
     axis = np.array([-1.0, 0.0, 1.0]) / math.sqrt(2)
     half = math.radians(30.0)
