@@ -229,6 +229,25 @@ class Section:
         self.error = error if not self.error else f"{self.error}; {error}"
         return self
 
+    def findings(self) -> list:
+        """The flags raised in this section and its subsections, as text.
+
+        Every table cell marked ``'fail'`` or ``'warn'`` (a margin below its threshold, a
+        criterion not met, a limit reached) gives one finding
+        ``"<row label> / <column>: <value>"``, in the order of the pages.
+        """
+        out = []
+        for sec in self.walk():
+            for block in sec.content:
+                if not isinstance(block, Table):
+                    continue
+                for row in block.rows:
+                    label = _cell_text(row[0]) if row else ""
+                    for col, cell in zip(block.columns, row):
+                        if isinstance(cell, Cell) and cell.status in ("fail", "warn"):
+                            out.append(f"{label} / {col}: {_cell_text(cell)}")
+        return out
+
     def walk(self):
         """Yield this section and every nested subsection, depth first."""
         yield self
@@ -271,6 +290,12 @@ class Report:
 
 
 # --------------------------------------------------------------------------------------
+def _cell_text(cell) -> str:
+    """Plain text of a table cell (a :class:`Cell` or a value)."""
+    value = cell.value if isinstance(cell, Cell) else cell
+    return value if isinstance(value, str) else format_value(value)
+
+
 def format_value(value: Any) -> str:
     """Format a table value as plain text.
 

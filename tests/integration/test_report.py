@@ -477,3 +477,24 @@ def test_save_figure_formats_atomic_and_bad_extension(tmp_path):
     with pytest.raises(ConfigError, match="--plot"):
         save_figure(fig, tmp_path / "f.jpg")
     assert sorted(p.name for p in (tmp_path / "sub").iterdir()) == ["f.pdf", "f.png", "f.svg"]
+
+
+def test_summary_status_carries_each_sections_flags():
+    """A section whose tables mark a value (a margin below its threshold, a criterion not
+    met) is "flagged" in the summary's status table, with the finding; one without marks is
+    "ok" (issue 14: the status must agree with the pages)."""
+    from rlvstab.reporting.sections.summary import _status_table
+    flagged = Section("stability", "Stability")
+    flagged.table("Margins", ["Phase", "Min |GM| (dB)", "Min PM (deg)"],
+                  [["recovery", Cell(5.237, "fail"), Cell(45.0, "pass")],
+                   ["launch", Cell(9.1, "pass"), Cell(50.0, "pass")]])
+    clean = Section("trim", "Trim")
+    clean.table("Key points", ["Point", "Wind (m/s)"], [["(1)", Cell(16.0, "pass")]])
+    summary = Section("summary", "Summary")
+    _status_table(summary, [flagged, clean])
+    rows = {r[0]: r for r in summary.content[-1].rows}
+    assert rows["Stability"][1].status == "fail"
+    assert rows["Stability"][1].value.startswith("flagged (1)")
+    assert "recovery / Min |GM| (dB): 5.237" in rows["Stability"][2]
+    assert rows["Trim"][1].value == "ok" and rows["Trim"][2] == ""
+    assert flagged.findings() == ["recovery / Min |GM| (dB): 5.237"]

@@ -99,9 +99,18 @@ def _montecarlo_bullet(mc) -> list:
 
 
 def _status_table(sec: Section, sections) -> None:
+    """One row per section: failed or skipped as the section says; otherwise "flagged"
+    with its first findings (:meth:`Section.findings`) when any of its tables marks a
+    value, "ok" only when none does."""
     rows = []
     for s in sections:
         if s is None or s.key == "summary":
+            continue
+        findings = s.findings() if s.status == "ok" else []
+        if findings:
+            more = f" (+{len(findings) - 2} more)" if len(findings) > 2 else ""
+            rows.append([s.title, Cell(f"flagged ({len(findings)})", "fail"),
+                         "; ".join(findings[:2]) + more])
             continue
         cls = {"ok": "pass", "failed": "fail", "skipped": "muted"}[s.status]
         note = (s.error or "").splitlines()[0][:110] if s.error else ""
