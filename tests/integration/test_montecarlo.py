@@ -127,20 +127,21 @@ def test_bad_campaign_values_name_flag_value_and_allowed(field, value, allowed):
     assert msg.startswith(f"--{field}: ") and repr(value) in msg and allowed in msg
 
 
-def test_bad_campaign_file_names_file_and_key(tmp_path):
+@pytest.mark.parametrize("text, message", [
+    ('[campaign]\nwind = "gale"\n', r"c\.toml: campaign\.wind: 'gale' is not allowed"),
+    ('[campaign]\nrunz = 3\n', r"campaign\.runz.*allowed: mission"),
+    ('[dispersions.isp_s]\nnominal = 282.0\nsigma = -1.0\n', r"dispersions\.isp_s\.sigma"),
+    ('[dispersions.warp_factor]\nnominal = 1.0\n', r"unknown dispersion 'warp_factor'"),
+])
+def test_bad_campaign_file_names_file_and_key(tmp_path, text, message):
     p = tmp_path / "c.toml"
-    p.write_text('[campaign]\nwind = "gale"\n')
-    with pytest.raises(ConfigError, match=r"c\.toml: campaign\.wind: 'gale' is not allowed"):
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=message):
         load_campaign(p)
-    p.write_text('[campaign]\nrunz = 3\n')
-    with pytest.raises(ConfigError, match=r"campaign\.runz.*allowed: mission"):
-        load_campaign(p)
-    p.write_text('[dispersions.isp_s]\nnominal = 282.0\nsigma = -1.0\n')
-    with pytest.raises(ConfigError, match=r"dispersions\.isp_s\.sigma"):
-        load_campaign(p)
-    p.write_text('[dispersions.warp_factor]\nnominal = 1.0\n')
-    with pytest.raises(ConfigError, match=r"unknown dispersion 'warp_factor'"):
-        load_campaign(p)
+
+
+def test_campaign_file_values_and_flag_overrides(tmp_path):
+    p = tmp_path / "c.toml"
     p.write_text('[campaign]\nruns = 12\nseed = 4\n[dispersions.isp_s]\nnominal = 280.0\n'
                  'sigma = 1.5\ndistribution = "uniform"\n')
     c = load_campaign(p, {"runs": (None, "--runs"), "seed": (9, "--seed")})
