@@ -238,7 +238,7 @@ def table(doc: Mapping, section: str, source: str | None, *, required: bool = Tr
 
 
 def read_section(doc: Mapping, section: str, fields: Sequence[Field], source: str | None,
-                 *, required: bool = True) -> dict:
+                 *, required: bool = True, subtables: Sequence[str] = ()) -> dict:
     """Validate one TOML table against its field list.
 
     Parameters
@@ -255,6 +255,9 @@ def read_section(doc: Mapping, section: str, fields: Sequence[Field], source: st
         File name for error messages.
     required : bool
         Whether a missing table is an error.
+    subtables : sequence of str
+        Keys of the table that are sub-tables read on their own (e.g. ``convex`` of
+        ``[recovery.convex]``): allowed, not returned.
 
     Returns
     -------
@@ -272,7 +275,7 @@ def read_section(doc: Mapping, section: str, fields: Sequence[Field], source: st
         found = table(doc, name, source, required=required, dotted=section,
                       needs=", ".join(f.key for f in fields))
         tab = {} if found is None else found
-        check_keys(tab, [f.key for f in fields], source, section)
+        check_keys(tab, [f.key for f in fields] + list(subtables), source, section)
     else:
         tab = doc
     out = {}

@@ -9,6 +9,8 @@ ranges and defaults written once, degrees converted at load) and raises
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -19,12 +21,18 @@ import numpy as np
 from rlvstab.config.fields import Field, bad_value, check_keys, load_toml, read_section, table
 from rlvstab.errors import ConfigError
 from rlvstab.guidance.ascent import AscentProfile
+from rlvstab.units import DEG
 
-__all__ = ["MissionConfig", "Boostback", "Recovery", "Pad", "load_mission", "MISSIONS",
-           "load_ascent_profile", "MISSION_SPEC"]
+__all__ = ["MissionConfig", "Boostback", "Recovery", "ConvexSettings", "Pad", "load_mission",
+           "MISSIONS", "load_ascent_profile", "MISSION_SPEC", "GUIDANCE_LAWS"]
 
 #: Names of the embedded missions.
 MISSIONS = ("drl", "rtls")
+
+#: Recovery guidance laws of ``[recovery] guidance`` (alias: ``terminal_law``).
+GUIDANCE_LAWS = ("convex", "ctv", "ctv-drag")
+#: The law of a mission file that names none.
+DEFAULT_GUIDANCE = "ctv"
 
 
 @dataclass(frozen=True)
@@ -39,8 +47,81 @@ class Boostback:
 
 
 @dataclass(frozen=True)
+class ConvexSettings:
+    """Settings of the convex powered-descent law (``[recovery.convex]``, SI, radians).
+
+    The descent-problem fields (:class:`rlvstab.guidance.convex.DescentSpec`) are given to
+    the law as ``spec_overrides`` (:meth:`spec_overrides`); the rest are the law's own.
+
+    Attributes
+    ----------
+    cone_rad : float
+        ``kappa``: the thrust within this angle of ``-v`` above ``pointing_speed_mps``.
+    pointing_speed_mps : float
+        Speed above which the cone applies, m/s.
+    glide_slope_rad, tilt_max_rad : float
+        Minimum elevation seen from the pad; thrust tilt from the vertical at the end.
+    q_max_pa : float
+        Dynamic-pressure ceiling of the plan, Pa (``inf``: none).
+    thrust_plan_fraction : float
+        Fraction of the maximum thrust the plan may use (the rest is the follower's).
+    approach_time_s, approach_speed_mps : float
+        Landing-approach descent-rate limit ``-v_z <= speed + z / time``.
+    touchdown_speed_mps : float
+        Planned descent rate at touchdown, m/s.
+    n_nodes : int
+        Nodes of the convex subproblem.
+    t_flight_min_s, t_flight_max_s : float
+        Bounds of the time-of-flight search at re-ignition, s.
+    lift : bool
+        Plan with the stage's lift and off-axis drag (``False``: base-first drag only).
+    """
+
+    cone_rad: float = 20.0 * DEG
+    pointing_speed_mps: float = 30.0
+    glide_slope_rad: float = 30.0 * DEG
+    tilt_max_rad: float = 10.0 * DEG
+    q_max_pa: float = math.inf
+    thrust_plan_fraction: float = 0.8
+    approach_time_s: float = 4.0
+    approach_speed_mps: float = 3.0
+    touchdown_speed_mps: float = 1.0
+    n_nodes: int = 40
+    t_flight_min_s: float = 40.0
+    t_flight_max_s: float = 120.0
+    lift: bool = True
+
+    def spec_overrides(self) -> dict:
+        """The :class:`~rlvstab.guidance.convex.DescentSpec` fields these settings set."""
+        return dict(pointing_half_angle_rad=self.cone_rad,
+                    pointing_speed_mps=self.pointing_speed_mps,
+                    glide_slope_rad=self.glide_slope_rad, tilt_max_rad=self.tilt_max_rad,
+                    q_max_pa=self.q_max_pa, thrust_plan_fraction=self.thrust_plan_fraction,
+                    approach_time_s=self.approach_time_s,
+                    approach_speed_mps=self.approach_speed_mps,
+                    touchdown_speed_mps=self.touchdown_speed_mps)
+
+    @property
+    def t_bounds_s(self) -> tuple:
+        """``(t_flight_min_s, t_flight_max_s)``: the time-of-flight search range, s."""
+        return (self.t_flight_min_s, self.t_flight_max_s)
+
+
+#: Mission-file key (in ``[recovery.convex]``) of a ``DescentSpec`` field of another name.
+CONVEX_KEYS = MappingProxyType({
+    "pointing_half_angle_rad": "cone_deg", "glide_slope_rad": "glide_slope_deg",
+    "tilt_max_rad": "tilt_max_deg", "q_max_pa": "q_max_kpa"})
+
+
+@dataclass(frozen=True)
 class Recovery:
-    """Closed-loop recovery with CTV guidance (Sec. III.B)."""
+    """Closed-loop recovery (Sec. III.B) and the recovery guidance law that flies it.
+
+    ``guidance`` is one of :data:`GUIDANCE_LAWS`: ``'ctv'`` (Eqs. 47-49), ``'ctv-drag'``
+    (Eq. 47 on a propagated ZEM/ZEV) or ``'convex'`` (powered-descent guidance with the
+    settings ``convex``).  The CTV laws fly to ``t_final_s``; the convex law chooses its
+    own touchdown time.
+    """
 
     ignition_altitude_m: float
     t_final_s: float
@@ -50,8 +131,14 @@ class Recovery:
     guidance_rate_hz: float
     terminal_window_s: float
     terminal_step_s: float
-    terminal_law: str
+    guidance: str
     retro_cone_rad: float
+    convex: ConvexSettings = ConvexSettings()
+
+    @property
+    def terminal_law(self) -> str:
+        """The former name of :attr:`guidance` (mission key ``terminal_law``)."""
+        return self.guidance
 
 
 @dataclass(frozen=True)
@@ -135,9 +222,36 @@ MISSION_SPEC = MappingProxyType({
                  Field("terminal_window_s", lo=0.0, hi=100.0, unit="s", default=0.0),
                  Field("terminal_step_s", hi=1.0, unit="s (default: timing.dt_s)",
                        default=None, **_POS),
-                 Field("terminal_law", kind="choice", choices=("ctv", "ctv-drag"),
-                       default="ctv"),
+                 # the recovery law; terminal_law: its former name (same values)
+                 Field("guidance", kind="choice", choices=GUIDANCE_LAWS, default=None),
+                 Field("terminal_law", kind="choice", choices=GUIDANCE_LAWS, default=None),
                  Field("retro_cone_deg", lo=0.0, hi=180.0, unit="deg", default=0.0)),
+    # settings of the convex law, a sub-table of [recovery]; defaults: ConvexSettings
+    "recovery.convex": (
+        Field("cone_deg", lo=0.0, hi=90.0, lo_open=True, hi_open=True, unit="deg",
+              default=ConvexSettings.cone_rad),
+        Field("pointing_speed_mps", lo=0.0, hi=1000.0, unit="m/s",
+              default=ConvexSettings.pointing_speed_mps),
+        Field("glide_slope_deg", lo=0.0, hi=90.0, hi_open=True, unit="deg",
+              default=ConvexSettings.glide_slope_rad),
+        Field("tilt_max_deg", lo=0.0, hi=90.0, lo_open=True, unit="deg",
+              default=ConvexSettings.tilt_max_rad),
+        Field("q_max_kpa", hi=1000.0, unit="kPa (absent: no ceiling)", default=None,
+              **_POS),
+        Field("thrust_plan_fraction", hi=1.0, default=ConvexSettings.thrust_plan_fraction,
+              **_POS),
+        Field("approach_time_s", hi=1000.0, unit="s", default=ConvexSettings.approach_time_s,
+              **_POS),
+        Field("approach_speed_mps", lo=0.0, hi=100.0, unit="m/s",
+              default=ConvexSettings.approach_speed_mps),
+        Field("touchdown_speed_mps", lo=0.0, hi=100.0, unit="m/s",
+              default=ConvexSettings.touchdown_speed_mps),
+        Field("n_nodes", kind="integer", lo=5, hi=400, default=ConvexSettings.n_nodes),
+        Field("t_flight_min_s", hi=1000.0, unit="s", default=ConvexSettings.t_flight_min_s,
+              **_POS),
+        Field("t_flight_max_s", hi=1000.0, unit="s", default=ConvexSettings.t_flight_max_s,
+              **_POS),
+        Field("lift", kind="bool", default=ConvexSettings.lift)),
     "pad": (Field("mode", kind="choice", choices=("ballistic", "fixed")),
             Field("latitude_deg", lo=-90.0, hi=90.0, unit="deg", default=None),
             Field("longitude_deg", lo=-180.0, hi=360.0, unit="deg", default=None),
@@ -231,16 +345,18 @@ def load_mission(name_or_path="drl") -> MissionConfig:
     path = _mission_path(name_or_path)
     src = str(path)
     doc = load_toml(path, "mission file")
-    check_keys(doc, [f.key for f in _TOP] + list(MISSION_SPEC), src)
+    sections = [sec for sec in MISSION_SPEC if "." not in sec]
+    check_keys(doc, [f.key for f in _TOP] + sections, src)
     top = read_section(doc, "", _TOP, src)
     kind = top["kind"]
     flip_doc = table(doc, "flip", src, needs="delay_s, rate_deg_s") or {}
     auto = flip_doc.get("end_theta_deg") == "auto"
     if auto:
         doc = dict(doc, flip={k: x for k, x in flip_doc.items() if k != "end_theta_deg"})
-    v = {sec: read_section(doc, sec, fields, src) for sec, fields in MISSION_SPEC.items()
-         if sec != "boostback" or "boostback" in doc or kind == "rtls"}
+    v = {sec: read_section(doc, sec, MISSION_SPEC[sec], src, subtables=_SUBTABLES.get(sec, ()))
+         for sec in sections if sec != "boostback" or "boostback" in doc or kind == "rtls"}
     tim, rec, pad_t, grav = v["timing"], v["recovery"], v["pad"], v["gravity"]
+    rec = _recovery_law(rec, doc, src)
     sep = tim["separation_s"]
     if sep < tim["meco_s"]:
         raise bad_value(src, "timing.separation_s", f"value {sep:g} is before meco_s = "
@@ -271,6 +387,46 @@ def load_mission(name_or_path="drl") -> MissionConfig:
         landing_vz_max_mps=land["vz_max_mps"], landing_vxy_max_mps=land["vxy_max_mps"],
         landing_rxy_max_m=land["rxy_max_m"], landing_contact_m=land["contact_height_m"],
         notes=notes)
+
+
+#: Sub-tables of a mission table, read on their own (``[recovery.convex]``).
+_SUBTABLES = {"recovery": ("convex",)}
+
+
+def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
+    """``[recovery]`` with the law resolved (``guidance`` or its alias ``terminal_law``)
+    and the ``[recovery.convex]`` settings read.
+
+    Raises
+    ------
+    ConfigError
+        ``guidance`` and ``terminal_law`` both given and different; a time-of-flight
+        search range that is empty.
+    """
+    rec = dict(rec)
+    law, alias = rec.pop("guidance"), rec.pop("terminal_law")
+    if law is not None and alias is not None and law != alias:
+        raise bad_value(src, "recovery.terminal_law", f"{alias!r} differs from "
+                        f"recovery.guidance = {law!r} (terminal_law is its former name)",
+                        f"the same law as recovery.guidance ({law}) or no terminal_law",
+                        alias)
+    rec["guidance"] = law or alias or DEFAULT_GUIDANCE
+    c = read_section(doc.get("recovery", {}), "recovery.convex", MISSION_SPEC["recovery.convex"],
+                     src, required=False)
+    if not c["t_flight_min_s"] < c["t_flight_max_s"]:
+        raise bad_value(src, "recovery.convex.t_flight_max_s", f"value "
+                        f"{c['t_flight_max_s']:g} is not above t_flight_min_s = "
+                        f"{c['t_flight_min_s']:g}", f"({c['t_flight_min_s']:g}, 1000] s",
+                        c["t_flight_max_s"])
+    if not c["touchdown_speed_mps"] <= c["approach_speed_mps"]:
+        raise bad_value(src, "recovery.convex.touchdown_speed_mps", f"value "
+                        f"{c['touchdown_speed_mps']:g} exceeds approach_speed_mps = "
+                        f"{c['approach_speed_mps']:g}",
+                        f"[0, {c['approach_speed_mps']:g}] m/s", c["touchdown_speed_mps"])
+    q_kpa = c.pop("q_max_kpa")
+    c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
+    rec["convex"] = ConvexSettings(**c)
+    return rec
 
 
 def _data_file(mission_path: Path, name: str, key: str) -> tuple[Path, tuple[str, ...]]:

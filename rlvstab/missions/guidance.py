@@ -12,10 +12,13 @@ A recovery law turns the pad-frame state into a commanded thrust acceleration; p
 (what the vehicle would do without thrust) and following (Eq. 47 on that prediction) are
 separate methods:
 
-- :class:`CtvLaw` (``terminal_law = 'ctv'``): Eqs. (47)-(49), uniform gravity, no drag;
-- :class:`DragAwareCtvLaw` (``'ctv-drag'``, default): Eq. (47) on the ZEM/ZEV of a
-  propagated zero-effort trajectory (gravity, Earth rotation, drag of the stage held
-  base-first into the wind).
+- :class:`CtvLaw` (``[recovery] guidance = 'ctv'``): Eqs. (47)-(49), uniform gravity, no
+  drag;
+- :class:`DragAwareCtvLaw` (``'ctv-drag'``): Eq. (47) on the ZEM/ZEV of a propagated
+  zero-effort trajectory (gravity, Earth rotation, drag of the stage held base-first into
+  the wind);
+- ``'convex'``: :class:`rlvstab.missions.convex_law.ConvexLaw`, powered-descent guidance
+  with the mission's ``[recovery.convex]`` settings.
 """
 
 from __future__ import annotations
@@ -167,17 +170,31 @@ class DragAwareCtvLaw:
 
 
 def _convex_law(setup, recovery):
-    """The convex descent law (imported on use: it needs cvxpy).
+    """The convex descent law with the mission's ``[recovery.convex]`` settings.
 
-    Not yet a mission-file choice: it lands the default DRL with the pad moved 5-12 km
-    uprange under perfect attitude only (``docs/convex-guidance.md``); reachable through
-    the API with ``MissionGuidance(..., law=ConvexLaw(setup, recovery))`` for issue 12.
+    Imported on use (it needs cvxpy).  A setting the descent problem rejects with this
+    vehicle (e.g. a planned thrust fraction whose maximum falls below the engine's floor)
+    is reported against the mission file's key.
     """
+    from rlvstab.errors import ConfigError
+    from rlvstab.missions.config import CONVEX_KEYS
     from rlvstab.missions.convex_law import ConvexLaw
-    return ConvexLaw(setup, recovery)
+    c = recovery.convex
+    try:
+        return ConvexLaw(setup, recovery, spec_overrides=c.spec_overrides(),
+                         n_nodes=c.n_nodes, t_bounds_s=c.t_bounds_s, lift=c.lift)
+    except ConfigError as exc:
+        if exc.source is not None or exc.key is None:
+            raise
+        key = f"recovery.convex.{CONVEX_KEYS.get(exc.key, exc.key)}"
+        allowed = str(exc).split(": ", 1)[-1].removeprefix("must be ")
+        raise ConfigError(f"value {exc.value!r} does not fit the vehicle's throttle range "
+                          f"{setup.thrust_min_n:g}-{setup.thrust_max_n:g} N; allowed: "
+                          f"{allowed}", source=getattr(setup.mission, "source", None),
+                          key=key, value=exc.value) from None
 
 
-#: Recovery laws by the mission's ``recovery.terminal_law``.
+#: Recovery laws by the mission's ``recovery.guidance``.
 RECOVERY_LAWS = {"ctv": CtvLaw, "ctv-drag": DragAwareCtvLaw, "convex": _convex_law}
 
 
@@ -196,7 +213,7 @@ class MissionGuidance:
         Start time, s.
     law : object, optional
         Recovery law (``acceleration(...)``, ``applied(...)``); default: the mission's
-        ``recovery.terminal_law`` from :data:`RECOVERY_LAWS`.
+        ``recovery.guidance`` from :data:`RECOVERY_LAWS`.
     """
 
     def __init__(self, setup, burn_recovery: bool, burn_boostback: bool,
@@ -214,8 +231,9 @@ class MissionGuidance:
         self.frozen = None
         self.t_recovery = None
         self._last = (0.0, math.pi / 2.0, 0.0)
-        self.law = law if law is not None else RECOVERY_LAWS[m.recovery.terminal_law](
-            setup, m.recovery)
+        if law is None and burn_recovery:       # a flight without the burn needs no law
+            law = RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery)
+        self.law = law
 
     def _post_separation_attitude(self, t):
         m = self.m

@@ -32,7 +32,7 @@ class ValidationContext:
         from rlvstab.missions import load_mission
         m = load_mission(name)
         if law is not None:
-            m = m.replace(recovery=dataclasses.replace(m.recovery, terminal_law=law))
+            m = m.replace(recovery=dataclasses.replace(m.recovery, guidance=law))
         return fly(self.vehicle, m, wind=wind, seed=seed, store=self.store)
 
     def closed_loop(self, name: str = "drl"):

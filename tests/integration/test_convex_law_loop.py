@@ -59,7 +59,7 @@ def test_convex_law_lands_the_drl_with_the_lift_modelled():
     vehicle = load_vehicle()
     mission = load_mission("drl")
     mission = mission.replace(
-        recovery=dataclasses.replace(mission.recovery, terminal_law="convex"),
+        recovery=dataclasses.replace(mission.recovery, guidance="convex"),
         pad=dataclasses.replace(mission.pad, offset_downrange_m=-8000.0))
     res = simulate_mission(vehicle, mission)
     assert res.meta.get("outcome") == "touchdown"

@@ -110,7 +110,7 @@ def test_the_loop_flies_the_strategies_it_is_given(vehicle):
     from rlvstab.missions.runner import recovery_pad
     mission = load_mission("drl")
     mission = dataclasses.replace(mission, recovery=dataclasses.replace(
-        mission.recovery, terminal_law="ctv"))
+        mission.recovery, guidance="ctv"))
     pad, theta_end, _ = recovery_pad(vehicle, mission)
     setup = build_setup(vehicle, mission, pad=pad)
     s0 = initial_state(vehicle, setup)

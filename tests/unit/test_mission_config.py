@@ -43,8 +43,24 @@ def _mission_file(tmp_path, **edits) -> str:
     ("degree = 120", "degree = 12.5", "gravity.degree", "an integer in [0, 120]"),
     ("order = 120", "order = 121", "gravity.order", "[0, 120]"),
     ("separation_s = 112.0", "separation_s = 100.0", "timing.separation_s", "[110, 1000] s"),
-    ('terminal_law = "ctv-drag"', 'terminal_law = "pid"', "recovery.terminal_law",
-     "allowed: ctv, ctv-drag"),
+    ('guidance = "ctv-drag"', 'guidance = "pid"', "recovery.guidance",
+     "allowed: convex, ctv, ctv-drag"),
+    ('guidance = "ctv-drag"', 'terminal_law = "pid"', "recovery.terminal_law",
+     "allowed: convex, ctv, ctv-drag"),
+    ('guidance = "ctv-drag"', 'guidance = "ctv"\nterminal_law = "convex"',
+     "recovery.terminal_law", "the same law as recovery.guidance (ctv)"),
+    ("cone_deg = 20.0", "cone_deg = 0.0", "recovery.convex.cone_deg",
+     "a finite number in (0, 90) deg"),
+    ("cone_deg = 20.0", "cone_deg = 90.0", "recovery.convex.cone_deg",
+     "a finite number in (0, 90) deg"),
+    ("cone_deg = 20.0", "cone_deg = -5", "recovery.convex.cone_deg", "(0, 90) deg"),
+    ("n_nodes = 40", "n_nodes = 40.5", "recovery.convex.n_nodes", "an integer in [5, 400]"),
+    ("t_flight_max_s = 120.0", "t_flight_max_s = 30.0", "recovery.convex.t_flight_max_s",
+     "(40, 1000] s"),
+    ("# q_max_kpa = 45.0", "q_max_kpa = 0", "recovery.convex.q_max_kpa", "(0, 1000] kPa"),
+    ("lift = true", "lift = 1", "recovery.convex.lift", "true or false"),
+    ("lift = true", "lift = true\nkappa_deg = 5", "recovery.convex.kappa_deg",
+     "allowed: cone_deg, pointing_speed_mps"),
     ("[landing]", "[landing]\nbogus = 1", "landing.bogus", "allowed: vz_max_mps"),
 ])
 def test_bad_value_is_one_line_naming_file_key_value_and_allowed(tmp_path, old, new, key,
@@ -74,7 +90,77 @@ def test_degrees_are_converted_once_at_load(tmp_path):
     assert math.isnan(m.flip_end_theta_rad)                              # "auto"
 
 
+def test_the_recovery_law_is_named_by_guidance_or_its_former_key(tmp_path):
+    law = 'guidance = "ctv-drag"'
+    assert load_mission("drl").recovery.guidance == "ctv-drag"
+    for text in ('terminal_law = "ctv"', 'guidance = "ctv"\nterminal_law = "ctv"'):
+        folder = tmp_path / str(len(text))
+        folder.mkdir()
+        m = load_mission(_mission_file(folder, **{law: text}))
+        assert m.recovery.guidance == m.recovery.terminal_law == "ctv"
+
+
+def test_convex_settings_are_read_in_si_and_reach_the_law(tmp_path):
+    pytest.importorskip("cvxpy")
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.guidance.convex import DescentSpec
+    from rlvstab.missions.guidance import RECOVERY_LAWS
+    from rlvstab.missions.runner import build_setup
+    m = load_mission(_mission_file(tmp_path, **{
+        'guidance = "ctv-drag"': 'guidance = "convex"', "cone_deg = 20.0": "cone_deg = 12.5",
+        "# q_max_kpa = 45.0": "q_max_kpa = 45", "n_nodes = 40": "n_nodes = 30",
+        "t_flight_min_s = 40.0": "t_flight_min_s = 50"}))
+    c = m.recovery.convex
+    assert (c.cone_rad, c.q_max_pa, c.n_nodes) == (math.radians(12.5), 45e3, 30)
+    assert load_mission("drl").recovery.convex.q_max_pa == math.inf      # absent: none
+    vehicle = load_vehicle()
+    law = RECOVERY_LAWS[m.recovery.guidance](build_setup(vehicle, m), m.recovery)
+    assert law.spec.pointing_half_angle_rad == math.radians(12.5)
+    assert law.spec.q_max_pa == 45e3 and law.socp.n == 30
+    assert law.t_bounds_s == (50.0, 120.0)
+    # the vehicle's throttle range, not the file's
+    assert (law.spec.thrust_min_n, law.spec.thrust_max_n) == (
+        vehicle.engine.thrust_min_n, vehicle.engine.thrust_max_n)
+    # every [recovery.convex] default is the descent problem's, but for the touchdown rate
+    spec = DescentSpec(isp_s=1.0, thrust_min_n=1.0, thrust_max_n=2.0, dry_mass_kg=1.0,
+                       s_ref_m2=1.0)
+    defaults = load_mission("drl").recovery.convex.spec_overrides()
+    assert {k: v for k, v in defaults.items() if getattr(spec, k) != v} == {
+        "touchdown_speed_mps": 1.0}
+
+
+def test_a_planned_thrust_below_the_engine_floor_names_the_mission_key(tmp_path):
+    pytest.importorskip("cvxpy")
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions.guidance import RECOVERY_LAWS
+    from rlvstab.missions.runner import build_setup
+    path = _mission_file(tmp_path, **{"thrust_plan_fraction = 0.8":
+                                      "thrust_plan_fraction = 0.01"})
+    m = load_mission(path)
+    with pytest.raises(ConfigError) as err:
+        RECOVERY_LAWS["convex"](build_setup(load_vehicle(), m), m.recovery)
+    msg = str(err.value)
+    assert msg.startswith(f"{path}: recovery.convex.thrust_plan_fraction: value 0.01 ")
+    assert "throttle range" in msg and "; allowed: " in msg and "\n" not in msg
+
+
+def test_a_recovery_throttle_range_that_is_empty_exits_2(tmp_path, capsys):
+    from rlvstab.config.loader import load_vehicle
+    src = Path(load_vehicle().source)
+    text = src.read_text()
+    bad = re.sub(r"(?m)^thrust_min_n\s*=.*$", "thrust_min_n = 900000.0", text, count=1)
+    assert bad != text
+    bad = bad.replace('"../aero/', f'"{src.parent.parent / "aero"}/')
+    (tmp_path / "v.toml").write_text(bad)
+    rc = main(["simulate", "--vehicle", str(tmp_path / "v.toml")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "\n" not in err and "engine.thrust_min_n" in err
+    assert "must be < thrust_max_n" in err
+
+
 @pytest.mark.parametrize("old, new, key", [
+    ("cone_deg = 20.0", "cone_deg = 95.0", "recovery.convex.cone_deg"),
+    ('guidance = "ctv-drag"', 'guidance = "zem"', "recovery.guidance"),
     ("k_r = 6.0", "k_r = 0.0", "recovery.k_r"),
     ("k_v = -2.0", "k_v = nan", "recovery.k_v"),
     ("t_final_s = 390.0", "t_final_s = 50.0", "recovery.t_final_s"),
