@@ -1,9 +1,12 @@
-"""Benchmark: render time of a synthetic 10-figure report as HTML and PDF.
+"""Benchmark: render time of a synthetic 10-figure report as HTML and PDF, and the real
+``rlvstab report`` cold (empty cache) and warm (everything cached).
 
-Run: ``python benchmarks/bench_report.py [--repeat 3]``.  Prints the time to draw the
-figures (matplotlib -> SVG), to render the HTML (jinja2) and to typeset the PDF
-(weasyprint), best of N, with the machine description.  Results go to
-``benchmarks/RESULTS.md`` by hand.
+Run: ``python benchmarks/bench_report.py [--repeat 3]``: the time to draw the figures
+(matplotlib -> SVG), to render the HTML (jinja2) and to typeset the PDF (weasyprint), best
+of N, with the machine description.  ``--real``: the default ``rlvstab report`` in a fresh
+process with an empty temporary ``$RLVSTAB_CACHE`` (cold), then twice again with that
+cache (warm), wall times and their ratio in one run (targets: cold <= 45 s, warm <= 5 s).
+Results go to ``benchmarks/RESULTS.md`` by hand.
 """
 
 from __future__ import annotations
@@ -66,11 +69,41 @@ def synthetic_report(n_figures: int = 10):
     return Report("Benchmark report", "synthetic", {"figures": n_figures}, [sec]), t_fig
 
 
+def _timed_report(out: str, cache: str) -> float:
+    import subprocess
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "rlvstab", "report", "--out", out], check=True,
+                   env=dict(os.environ, RLVSTAB_CACHE=cache), stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def real_report() -> None:
+    """Cold and warm wall times of the default ``rlvstab report``."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        cache, out = os.path.join(tmp, "cache"), os.path.join(tmp, "out")
+        cold = _timed_report(out, cache)
+        warm = min(_timed_report(out, cache) for _ in range(2))
+        size = sum(f.stat().st_size for f in Path(cache).rglob("*") if f.is_file())
+    print(f"machine: {platform.machine()} {os.cpu_count()} cpus, python "
+          f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+          f"load average {os.getloadavg()[0]:.1f}")
+    print(f"  rlvstab report, cold (empty cache): {cold:.1f} s")
+    print(f"  rlvstab report, warm (best of 2):   {warm:.1f} s  (cold / warm = "
+          f"{cold / warm:.0f}x)")
+    print(f"  cache size after the runs:          {size / 1e6:.1f} MB")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--figures", type=int, default=10)
+    ap.add_argument("--real", action="store_true",
+                    help="time the real rlvstab report, cold and warm")
     a = ap.parse_args()
+    if a.real:
+        real_report()
+        return
     from rlvstab.reporting.pdf import html_to_pdf, pdf_page_count
     from rlvstab.reporting.render import render_html
     html_to_pdf("<p>warm-up</p>")  # import and font set-up not counted

@@ -1,13 +1,21 @@
-"""On-disk store of flown missions, keyed on every input and the code that flew them.
+"""On-disk store of flown missions and other expensive results, keyed on every input and
+the code that computed them.
 
 This module only stores: it never decides which simulator runs (that is
 :func:`rlvstab.studies.flights.fly`).  A :class:`DiskCache` maps a key built by
 :meth:`DiskCache.key` from the inputs themselves (the vehicle's and the mission's data,
 the attitude mode, the wind level and seed, the rlvstab version and a fingerprint of its
-source code) to a :class:`~rlvstab.missions.results.MissionResult`.  The folder is
-``$RLVSTAB_CACHE`` or ``~/.cache/rlvstab`` (:func:`cache_dir`); entries are written
-atomically, so an interrupted run leaves either a complete entry or none.
+source code) to a :class:`~rlvstab.missions.results.MissionResult` (:meth:`DiskCache.load`,
+:meth:`DiskCache.save`) or to any picklable result (:meth:`DiskCache.load_object`,
+:meth:`DiskCache.save_object`: the report's analysis stages and rendered files).  The
+folder is ``$RLVSTAB_CACHE`` or ``~/.cache/rlvstab`` (:func:`cache_dir`); entries are
+written atomically, so an interrupted run leaves either a complete entry or none.
 ``RLVSTAB_CACHE=off`` disables the cache.
+
+Size: the entries together stay under ``$RLVSTAB_CACHE_MAX_MB`` megabytes (default
+:data:`DEFAULT_MAX_MB`; :func:`cache_max_bytes`).  After each write the least recently
+used entries (modification time of the entry folder, refreshed on every hit) are removed
+until the total fits; the entry just written is never removed.
 
 Layer: with :mod:`rlvstab.studies` (it stores mission results for the studies).
 """
@@ -17,10 +25,18 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import pickle
+import shutil
 from pathlib import Path
 from typing import Any
 
-__all__ = ["cache_dir", "code_fingerprint", "DiskCache"]
+from rlvstab.errors import ConfigError
+
+__all__ = ["DEFAULT_MAX_MB", "cache_dir", "cache_max_bytes", "code_fingerprint", "DiskCache"]
+
+#: Size limit of the cache folder when ``$RLVSTAB_CACHE_MAX_MB`` is not set, megabytes.
+DEFAULT_MAX_MB = 2000.0
+_OBJECT_FILE = "object.pkl"
 
 
 def cache_dir() -> Path | None:
@@ -29,6 +45,32 @@ def cache_dir() -> Path | None:
     if env and env.lower() in ("off", "0", "none", "false"):
         return None
     return Path(env) if env else Path.home() / ".cache" / "rlvstab"
+
+
+def cache_max_bytes() -> int:
+    """The size limit of the cache, bytes, from ``$RLVSTAB_CACHE_MAX_MB`` (default
+    :data:`DEFAULT_MAX_MB`); ConfigError for a value that is not a number > 0."""
+    text = os.environ.get("RLVSTAB_CACHE_MAX_MB", "").strip()
+    if not text:
+        return int(DEFAULT_MAX_MB * 1e6)
+    try:
+        mb = float(text)
+    except ValueError:
+        mb = float("nan")
+    if not mb > 0 or mb == float("inf"):
+        raise ConfigError("must be a number of megabytes > 0", key="RLVSTAB_CACHE_MAX_MB",
+                          value=text)
+    return int(mb * 1e6)
+
+
+def _entry_bytes(entry: Path) -> int:
+    total = 0
+    for f in entry.rglob("*"):
+        try:
+            total += f.stat().st_size if f.is_file() else 0
+        except OSError:
+            pass
+    return total
 
 
 def code_fingerprint() -> str:
@@ -96,10 +138,12 @@ class DiskCache:
         try:
             doc = json.loads(meta_file.read_text())
             traj = Trajectory.from_csv(csv_file)
-            return MissionResult(trajectory=traj, indicators=doc["indicators"],
-                                 pad=doc["pad"], meta=doc["meta"])
+            result = MissionResult(trajectory=traj, indicators=doc["indicators"],
+                                   pad=doc["pad"], meta=doc["meta"])
         except (OSError, ValueError, KeyError):
             return None
+        self._touch(entry)
+        return result
 
     def save(self, key: str, result) -> None:
         """Store ``result`` under ``key`` (atomically; a read-only folder is ignored)."""
@@ -111,4 +155,72 @@ class DiskCache:
             write_json(entry / "result.json", {"indicators": result.indicators,
                                                "pad": result.pad, "meta": result.meta})
         except OSError:
-            pass  # a read-only home: run without the cache
+            return  # a read-only home: run without the cache
+        self.evict(keep=key)
+
+    def load_object(self, key: str):
+        """The object stored by :meth:`save_object` under ``key``, or ``None`` (missing,
+        damaged, or written by code whose classes have changed)."""
+        entry = self.folder / key
+        try:
+            data = (entry / _OBJECT_FILE).read_bytes()
+            obj = pickle.loads(data)  # our own cache folder, written by save_object
+        except Exception:  # noqa: BLE001 - any unreadable entry is a miss
+            return None
+        self._touch(entry)
+        return obj
+
+    def save_object(self, key: str, obj) -> None:
+        """Store a picklable ``obj`` under ``key`` (atomically; a read-only folder or an
+        object that cannot be pickled is ignored: the next run computes it again)."""
+        from rlvstab.io_utils import atomic_write_bytes
+        try:
+            data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception:  # noqa: BLE001 - unpicklable result: not cached
+            return
+        try:
+            (self.folder / key).mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(self.folder / key / _OBJECT_FILE, data)
+        except OSError:
+            return
+        self.evict(keep=key)
+
+    @staticmethod
+    def _touch(entry: Path) -> None:
+        try:
+            os.utime(entry)  # last use, for the LRU eviction
+        except OSError:
+            pass
+
+    def size_bytes(self) -> int:
+        """Total size of the entries, bytes."""
+        if not self.folder.is_dir():
+            return 0
+        return sum(_entry_bytes(e) for e in self.folder.iterdir() if e.is_dir())
+
+    def evict(self, max_bytes: int | None = None, keep: str | None = None) -> list:
+        """Remove least recently used entries until the total is at most ``max_bytes``
+        (default :func:`cache_max_bytes`); ``keep`` is never removed.
+
+        Returns
+        -------
+        list of str
+            The keys removed, oldest first.
+        """
+        limit = cache_max_bytes() if max_bytes is None else int(max_bytes)
+        try:
+            entries = [e for e in self.folder.iterdir() if e.is_dir()]
+            stamped = sorted((e.stat().st_mtime, e.name, _entry_bytes(e)) for e in entries)
+        except OSError:
+            return []
+        total = sum(b for _, _, b in stamped)
+        removed = []
+        for _, name, size in stamped:
+            if total <= limit:
+                break
+            if name == keep:
+                continue
+            shutil.rmtree(self.folder / name, ignore_errors=True)
+            total -= size
+            removed.append(name)
+        return removed

@@ -91,10 +91,37 @@ class _Progress:
         print(text, file=sys.stderr, flush=True)
 
 
+def _cached_document(ctx, formats):
+    """``(key, hit)``: the document cache key and the cached ``{"files", "failed"}``
+    (None: off, a miss, or the inputs stage failed)."""
+    from rlvstab.reporting.results import ReportInputs
+    if ctx.disk is None or not isinstance(ctx.results.inputs, ReportInputs):
+        return None, None
+    try:
+        key = pipeline.document_key(ctx, formats)
+    except TypeError:  # inputs without a content key: not cached
+        return None, None
+    return key, ctx.disk.load_object(key)
+
+
+def _render(ctx, stages, formats, out_dir, progress, failures: dict) -> tuple:
+    """Run the stages after the inputs, assemble and render: ``(files, failed names)``."""
+    from rlvstab.reporting.render import render_files
+    failures.update(pipeline.run_stages(ctx, stages, lambda st: progress.start(st.name),
+                                        progress.end))
+    progress.start(f"report ({'+'.join(formats)})")
+    t0 = time.perf_counter()
+    report = pipeline.assemble(ctx)
+    files = render_files(report, formats, base_url=str(out_dir.resolve()))
+    progress.end(None, time.perf_counter() - t0, None)
+    return files, list(failures) or [s.title for s in report.failed_sections]
+
+
 def run(args) -> int:
-    """Entry point: run the stages, write the report, exit 1 if any stage failed."""
+    """Entry point: run the stages (or take the cached report), write the report, exit 1
+    if any stage failed."""
     from rlvstab.commands.outputs import check_output_path
-    from rlvstab.reporting.render import write_report
+    from rlvstab.reporting.render import write_files
     options = options_from_args(args)
     formats = ("html", "pdf") if args.format == "both" else (args.format,)
     out_dir = check_output_path(args.out, "--out", kind="dir")
@@ -103,19 +130,23 @@ def run(args) -> int:
     ctx = pipeline.PipelineContext(options)
     stages = pipeline.build_stages(options)
     progress = _Progress(len(stages) + 1)  # + rendering
-    failures = pipeline.run_stages(ctx, stages, lambda st: progress.start(st.name),
+    failures = pipeline.run_stages(ctx, stages[:1], lambda st: progress.start(st.name),
                                    progress.end)
-    progress.start(f"report ({'+'.join(formats)})")
-    t0 = time.perf_counter()
-    report = pipeline.assemble(ctx)
-    written = write_report(report, out_dir, f"{options.mission}-stability", formats)
-    progress.end(None, time.perf_counter() - t0, None)
+    key, hit = _cached_document(ctx, formats)
+    if hit is not None:
+        progress.i = len(stages)
+        progress.start(f"report ({'+'.join(formats)})")
+        print("cached (same inputs, options and code)", file=sys.stderr, flush=True)
+        files, failed = hit["files"], hit["failed"]
+    else:
+        files, failed = _render(ctx, stages[1:], formats, out_dir, progress, failures)
+        if key is not None and not failed:
+            ctx.disk.save_object(key, {"files": files, "failed": failed})
+    written = write_files(files, out_dir, f"{options.mission}-stability")
     for p in written.values():
         print(f"wrote {p}", file=sys.stderr)
-    failed = report.failed_sections
-    if failures or failed:
-        names = list(failures) or [s.title for s in failed]
-        print(f"rlvstab report: {len(names)} analysis stage(s) failed: {', '.join(names)} "
+    if failed:
+        print(f"rlvstab report: {len(failed)} analysis stage(s) failed: {', '.join(failed)} "
               "(marked in the report)", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK

@@ -24,6 +24,13 @@ validation         the tables of docs/validation.md -> :class:`ValidationTables`
 
 The closed-loop-dependent stages use the perfect-attitude flight of the mission when the
 closed loop failed.
+
+Caching (:class:`~rlvstab.cache.DiskCache`, ``$RLVSTAB_CACHE``): the flights are cached by
+:func:`rlvstab.studies.flights.fly`; every other stage marked ``cached`` stores its result
+under :func:`stage_key` (the stage, the vehicle and mission data, the analysis options and
+the code fingerprint), the validation blocks one by one, and the rendered files under
+:func:`document_key` (the same inputs, the command line, the templates and the software
+versions).  A failed stage or a report with a failed section is never stored.
 """
 
 from __future__ import annotations
@@ -35,13 +42,14 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from rlvstab.cache import DiskCache
 from rlvstab.errors import ConfigError
 from rlvstab.reporting.model import Failure, Report
 from rlvstab.reporting.results import ReportInputs, ReportResults, ValidationTables, WindSweep
 from rlvstab.studies.store import Store
 
 __all__ = ["ReportOptions", "Stage", "PipelineContext", "SKIPPED_VALIDATION_BLOCKS",
-           "build_stages", "run_stages", "assemble"]
+           "build_stages", "run_stages", "assemble", "stage_key", "document_key"]
 
 #: Missions whose perfect-attitude flights every report shows.
 REPORT_MISSIONS = ("drl", "rtls")
@@ -91,17 +99,21 @@ class Stage:
     name: str
     target: str
     func: Callable[["PipelineContext"], Any]
+    cached: bool = False
 
 
 @dataclass
 class PipelineContext:
-    """What the stages share: the options, the vehicle, a memo, the results so far."""
+    """What the stages share: the options, the vehicle, a memo, the disk cache (None: off),
+    the results so far and the names of the stages read from the disk cache."""
 
     options: ReportOptions
     vehicle: Any = None
     store: Store = field(default_factory=Store)
     results: ReportResults = field(default_factory=ReportResults)
     timings: dict = field(default_factory=dict)
+    disk: Any = field(default_factory=DiskCache.from_env)
+    cache_hits: list = field(default_factory=list)
 
     def __post_init__(self):
         self.results.closed_loop_mission = self.options.mission
@@ -141,10 +153,9 @@ def stage_inputs(ctx: PipelineContext) -> ReportInputs:
 
 
 def _fly(ctx: PipelineContext, mission: str, attitude: str, options=None):
-    from rlvstab.cache import DiskCache
     from rlvstab.studies.flights import fly
     return fly(ctx.vehicle, ctx.mission(mission), attitude=attitude, options=options,
-               store=ctx.store, disk=DiskCache.from_env())
+               store=ctx.store, disk=ctx.disk)
 
 
 def mission_stage(mission: str) -> Callable[[PipelineContext], Any]:
@@ -214,11 +225,25 @@ def stage_montecarlo(ctx: PipelineContext) -> dict:
 
 
 def stage_validation(ctx: PipelineContext) -> ValidationTables:
-    """The generated tables of docs/validation.md, but the campaign blocks."""
+    """The generated tables of docs/validation.md, but the campaign blocks; each block
+    read from and written to the disk cache on its own (a failed block is not stored)."""
     from rlvstab.validation import BLOCKS, run_blocks
     keep = [n for n in BLOCKS if n not in SKIPPED_VALIDATION_BLOCKS]
-    blocks = run_blocks(names=keep, vehicle=ctx.vehicle, workers=os.cpu_count() or 1)
-    return ValidationTables(blocks=dict(blocks),
+    keys = {n: stage_key(ctx, f"validation block {n}") for n in keep} if ctx.disk else {}
+    blocks = {}
+    for n in keys:
+        hit = ctx.disk.load_object(keys[n])
+        if hit is not None:
+            blocks[n] = hit
+            ctx.cache_hits.append(f"validation block {n}")
+    todo = [n for n in keep if n not in blocks]
+    if todo:
+        fresh = run_blocks(names=todo, vehicle=ctx.vehicle, workers=os.cpu_count() or 1)
+        for n, block in fresh.items():
+            blocks[n] = block
+            if n in keys and not isinstance(block, BaseException):
+                ctx.disk.save_object(keys[n], block)
+    return ValidationTables(blocks={n: blocks[n] for n in keep if n in blocks},
                             skipped=tuple(n for n in BLOCKS if n in SKIPPED_VALIDATION_BLOCKS))
 
 
@@ -227,14 +252,61 @@ def build_stages(options: ReportOptions) -> list:
     stages = [Stage("inputs", "inputs", stage_inputs)]
     stages += [Stage(f"{m} mission", f"missions.{m}", mission_stage(m)) for m in REPORT_MISSIONS]
     stages += [Stage("closed-loop " + options.mission, "closed_loop", stage_closed_loop),
-               Stage("gains and margins", "gains", stage_gains),
-               Stage("q-alpha wind sweep", "wind_sweep", stage_wind_sweep),
-               Stage("trim", "trim", stage_trim)]
+               Stage("gains and margins", "gains", stage_gains, cached=True),
+               Stage("q-alpha wind sweep", "wind_sweep", stage_wind_sweep, cached=True),
+               Stage("trim", "trim", stage_trim, cached=True)]
     if options.mc_runs:
         stages.append(Stage(f"monte-carlo ({options.mc_runs} runs)", "montecarlo",
                             stage_montecarlo))
     stages.append(Stage("validation tables", "validation", stage_validation))
     return stages
+
+
+# -------------------------------------------------------------------------- caching ----
+def _key_inputs(ctx: PipelineContext) -> tuple:
+    """What every stage's result depends on besides the code: the vehicle, the mission
+    definitions and the analysis options (not the command line nor the output folder)."""
+    opt, inputs = ctx.options, ctx.results.inputs
+    if not isinstance(inputs, ReportInputs):
+        raise RuntimeError("stage keys need the inputs stage")
+    missions = tuple(sorted(inputs.missions.items()))
+    return (ctx.vehicle, missions, opt.mission, opt.wn_radps, opt.zeta, opt.mc_runs)
+
+
+def stage_key(ctx: PipelineContext, name: str) -> str:
+    """Disk-cache key of the result of stage ``name`` (needs the inputs stage and a disk
+    cache in ``ctx``): the stage name, :func:`_key_inputs` and the code fingerprint."""
+    return ctx.disk.key("report stage", name, *_key_inputs(ctx))
+
+
+def document_key(ctx: PipelineContext, formats) -> str:
+    """Disk-cache key of the rendered report files: :func:`_key_inputs`, the formats, the
+    command line (printed in the report), the templates and the software versions."""
+    from rlvstab.reporting.render import templates_dir
+    tdir = templates_dir()
+    templates = tuple((str(f.relative_to(tdir)), hashlib.sha256(f.read_bytes()).hexdigest())
+                      for f in sorted(tdir.rglob("*")) if f.is_file())
+    inputs = ctx.results.inputs
+    return ctx.disk.key("report document", tuple(formats), ctx.options.command, templates,
+                        tuple(sorted(inputs.software.items())), *_key_inputs(ctx))
+
+
+def _run_cached(ctx: PipelineContext, st: Stage):
+    """Run a stage, through the disk cache when it is marked ``cached``."""
+    if not (st.cached and ctx.disk is not None and isinstance(ctx.results.inputs,
+                                                              ReportInputs)):
+        return st.func(ctx)
+    try:
+        key = stage_key(ctx, st.name)
+    except TypeError:  # inputs without a content key (test doubles): not cached
+        return st.func(ctx)
+    hit = ctx.disk.load_object(key)
+    if hit is not None:
+        ctx.cache_hits.append(st.name)
+        return hit
+    res = st.func(ctx)
+    ctx.disk.save_object(key, res)
+    return res
 
 
 # -------------------------------------------------------------------------- running ----
@@ -270,7 +342,7 @@ def run_stages(ctx: PipelineContext, stages: list, on_start: Callable | None = N
             on_start(st)
         t0 = time.perf_counter()
         try:
-            res = st.func(ctx)
+            res = _run_cached(ctx, st)
         except (ConfigError, KeyboardInterrupt) as exc:
             if on_end:
                 on_end(st, time.perf_counter() - t0, exc)

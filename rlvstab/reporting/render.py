@@ -25,8 +25,8 @@ from markupsafe import Markup
 from rlvstab.io_utils import atomic_write_bytes
 from rlvstab.reporting.model import Report, layout
 
-__all__ = ["templates_dir", "environment", "sanitize_svg", "render_html", "write_report",
-           "FORMATS"]
+__all__ = ["templates_dir", "environment", "sanitize_svg", "render_html", "render_files",
+           "write_files", "write_report", "FORMATS"]
 
 FORMATS = ("html", "pdf")
 
@@ -155,13 +155,46 @@ def render_html(report: Report, svg_mode: str = "inline") -> str:
 
 
 # -------------------------------------------------------------------------- files ------
+def render_files(report: Report, formats: Iterable[str] = FORMATS, base_url=None) -> dict:
+    """The report rendered in memory: ``{format: bytes}`` for 'html' and/or 'pdf'.
+
+    Parameters
+    ----------
+    report : Report
+    formats : iterable of {'html', 'pdf'}
+    base_url : str, optional
+        Base of relative URLs for the PDF (none are expected).
+    """
+    formats = tuple(dict.fromkeys(formats))
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise ValueError(f"formats must be a non-empty subset of {FORMATS}, got {formats}")
+    payload = {}
+    if "html" in formats:
+        payload["html"] = render_html(report).encode("utf-8")
+    if "pdf" in formats:
+        from rlvstab.reporting.pdf import html_to_pdf
+        payload["pdf"] = html_to_pdf(render_html(report, svg_mode="img"), base_url=base_url)
+    return payload
+
+
+def write_files(payload: dict, out_dir, stem: str) -> dict:
+    """Write ``{format: bytes}`` as ``<out_dir>/<stem>.<format>``, each atomically;
+    returns ``{format: Path}``."""
+    if not stem or "/" in stem or os.sep in stem:
+        raise ValueError(f"stem must be a plain file name, got {stem!r}")
+    out_dir = Path(out_dir)
+    return {fmt: atomic_write_bytes(out_dir / f"{stem}.{fmt}", data)
+            for fmt, data in payload.items()}
+
+
 def write_report(report: Report, out_dir, stem: str,
                  formats: Iterable[str] = FORMATS) -> dict:
     """Render and write the report as ``<out_dir>/<stem>.html`` and/or ``.pdf``.
 
-    Every requested output is rendered in memory first; files are written only when all
-    rendering succeeded, each atomically, so that a failure (or an interrupt) leaves the
-    previous files untouched.
+    Every requested output is rendered in memory first (:func:`render_files`); files are
+    written only when all rendering succeeded, each atomically, so that a failure (or an
+    interrupt) leaves the previous files untouched.
 
     Parameters
     ----------
@@ -179,21 +212,7 @@ def write_report(report: Report, out_dir, stem: str,
     dict
         ``{format: Path}`` of the files written.
     """
-    formats = tuple(dict.fromkeys(formats))
-    bad = [f for f in formats if f not in FORMATS]
-    if bad or not formats:
-        raise ValueError(f"formats must be a non-empty subset of {FORMATS}, got {formats}")
     if not stem or "/" in stem or os.sep in stem:
         raise ValueError(f"stem must be a plain file name, got {stem!r}")
-    out_dir = Path(out_dir)
-    payload = {}
-    if "html" in formats:
-        payload["html"] = render_html(report).encode("utf-8")
-    if "pdf" in formats:
-        from rlvstab.reporting.pdf import html_to_pdf
-        payload["pdf"] = html_to_pdf(render_html(report, svg_mode="img"),
-                                     base_url=str(out_dir.resolve()))
-    written = {}
-    for fmt in formats:
-        written[fmt] = atomic_write_bytes(out_dir / f"{stem}.{fmt}", payload[fmt])
-    return written
+    payload = render_files(report, formats, base_url=str(Path(out_dir).resolve()))
+    return write_files(payload, out_dir, stem)

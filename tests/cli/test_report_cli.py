@@ -17,12 +17,22 @@ from rlvstab.reporting import pipeline
 from fixtures.report_results import synthetic_results
 
 
-def _fake_stages(fail: str | None = None, config_error: bool = False):
-    """Stages returning synthetic results (no physics); one of them may raise."""
+@pytest.fixture(autouse=True)
+def private_cache(tmp_path, monkeypatch):
+    """Each test its own disk cache (the report and its stages are cached)."""
+    monkeypatch.setenv("RLVSTAB_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def _fake_stages(fail: str | None = None, config_error: bool = False, calls=None):
+    """Stages returning synthetic results (no physics); one of them may raise; ``calls``
+    collects the names of the stages run."""
     res = synthetic_results(mc_runs=0)
 
     def make(key, value):
         def run(ctx):
+            if calls is not None:
+                calls.append(key)
             if key == fail:
                 raise RuntimeError(f"synthetic failure in {key}")
             if config_error and key == "inputs":
@@ -55,6 +65,45 @@ def test_all_stages_ok_exit_0(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(pipeline, "build_stages", _fake_stages())
     assert main(["report", "--format", "html", "--out", str(tmp_path)]) == 0
     assert "FAILED" not in capsys.readouterr().err
+
+
+def test_warm_report_is_the_cached_document(tmp_path, monkeypatch, capsys):
+    """Same inputs, options and code: the second run computes no stage but the inputs and
+    writes the same bytes; a report with a failed stage is never cached."""
+    calls = []
+    monkeypatch.setattr(pipeline, "build_stages", _fake_stages(calls=calls))
+    out1, out2 = tmp_path / "a", tmp_path / "b"
+    assert main(["report", "--format", "html", "--out", str(out1)]) == 0
+    assert calls == ["inputs", "drl", "gains", "trim"]
+    calls.clear()
+    capsys.readouterr()
+    assert main(["report", "--format", "html", "--out", str(out2)]) == 0
+    assert calls == ["inputs"] and "cached" in capsys.readouterr().err
+    assert (out1 / "drl-stability.html").read_bytes() == \
+        (out2 / "drl-stability.html").read_bytes()
+    calls.clear()
+    monkeypatch.setattr(pipeline, "build_stages", _fake_stages(fail="gains", calls=calls))
+    assert main(["report", "--format", "pdf", "--out", str(out1)]) == 1
+    assert main(["report", "--format", "pdf", "--out", str(out1)]) == 1
+    assert calls.count("gains") == 2          # the failed report was computed both times
+
+
+def test_cached_stage_is_not_recomputed(private_cache):
+    from rlvstab.cache import DiskCache
+    from fixtures.report_results import synthetic_inputs
+    ran = []
+    stages = [pipeline.Stage("inputs", "inputs", lambda ctx: synthetic_inputs()),
+              pipeline.Stage("trim", "trim", lambda ctx: ran.append(1) or {"t_s": 288.0},
+                             cached=True)]
+    for _ in range(2):
+        ctx = pipeline.PipelineContext(pipeline.ReportOptions(), disk=DiskCache(private_cache))
+        pipeline.run_stages(ctx, stages)
+        assert ctx.results.trim == {"t_s": 288.0}
+    assert len(ran) == 1 and ctx.cache_hits == ["trim"]
+    ctx = pipeline.PipelineContext(pipeline.ReportOptions(zeta=0.7),
+                                   disk=DiskCache(private_cache))
+    pipeline.run_stages(ctx, stages)           # another option: another key
+    assert len(ran) == 2 and ctx.cache_hits == []
 
 
 def test_config_error_is_one_line_exit_2_nothing_written(tmp_path, monkeypatch, capsys):
