@@ -179,15 +179,18 @@ def flag_regions(t, lin, merge_gap_s: float = FLAG_MERGE_GAP_S) -> list:
     return out
 
 
-def key_times(columns: dict, events: dict, q_alpha) -> list:
+def key_times(columns: dict, events: dict, q_alpha, vehicle=None) -> list:
     """Key times of the flight: ``[{"name", "t_s", "index"}]`` (sample indices).
 
     lift-off+ (first sample >= 1 s), max Q of the launch, MECO- (last powered sample),
     separation, re-entry (first time after apogee with Q >= :data:`REENTRY_Q_PA`),
-    re-ignition (``recovery_start``), max recovery Q-alpha (:func:`default_trim_times`) and
-    touchdown- (last sample before touchdown, or the end of the trajectory).
+    re-ignition (the first thrust after ``recovery_start``), max recovery Q-alpha
+    (:func:`default_trim_times`: away from transients and, with the ``vehicle``, from
+    actuator saturation) and touchdown- (last sample before touchdown, or the end of the
+    trajectory).
     """
     from rlvstab.analysis.trim import default_trim_times
+    from rlvstab.analysis.trim_study import saturated_samples
 
     t = np.asarray(columns["t_s"], float)
     q = np.asarray(columns["q_pa"], float)
@@ -211,7 +214,9 @@ def key_times(columns: dict, events: dict, q_alpha) -> list:
         after = np.flatnonzero((t > apo) & (q >= REENTRY_Q_PA))
         if after.size:
             add("re-entry", int(after[0]))
-    d = default_trim_times(t, q_alpha, columns["thrust_n"], events)
+    sat = saturated_samples(columns, vehicle) if vehicle is not None else None
+    d = default_trim_times(t, q_alpha, columns["thrust_n"], events,
+                           mode=columns.get("allocation_mode"), saturated=sat)
     if d["reignition_s"] is not None:
         add("re-ignition", min(int(np.searchsorted(t, d["reignition_s"] - 1e-9)), t.size - 1))
     if d["max_recovery_q_alpha_s"] is not None:
@@ -279,5 +284,5 @@ def analyse(vehicle: Vehicle, result: MissionResult, wn: float = 4.0, zeta: floa
     mode = allocation_modes(vehicle, cols, hist, events, meco, events.get("separation", meco))
     return GainsAnalysis(columns=cols, history=hist, schedule=sched, linear=lin, mode=mode,
                          phases=list(tr.phases), events=events,
-                         key_times=key_times(cols, events, hist.q_alpha),
+                         key_times=key_times(cols, events, hist.q_alpha, vehicle),
                          flags=flag_regions(cols["t_s"], lin), trajectory=trajectory)

@@ -27,34 +27,55 @@ if TYPE_CHECKING:
     from rlvstab.analysis.trim import QAlphaSweep, TrimAnalysis
     from rlvstab.config.schema import Vehicle
 
-__all__ = ["check_limits", "aero_callables", "trajectory_times", "run_trim",
+__all__ = ["vehicle_limits_deg", "check_limits", "aero_callables", "saturated_samples",
+           "trajectory_times", "AT_TIMES", "time_at", "run_trim",
            "key_point_marks", "trim_plot_cases", "q_alpha_sweep"]
 
 
-def check_limits(vehicle, fin_max_deg: float, tvc_max_deg: float, split_tvc_deg: float):
-    """Check the authorities against the vehicle's ranges; returns (fin_range, tvc_range) rad.
+def vehicle_limits_deg(vehicle) -> tuple[float, float]:
+    """The fin and TVC limits of the vehicle file (the one source of each), deg."""
+    return (math.degrees(float(vehicle.fins.max_deflection_rad)),
+            math.degrees(float(vehicle.engine.tvc_max_rad)))
+
+
+def check_limits(vehicle, fin_max_deg: float | None = None, tvc_max_deg: float | None = None,
+                 split_tvc_deg: float = 10.0) -> tuple[float, float]:
+    """Authorities of the key points, checked against the vehicle's limits, deg.
+
+    Parameters
+    ----------
+    fin_max_deg, tvc_max_deg : float, optional
+        Authorities (``--fin-max``/``--tvc-max``); default: the vehicle file's limits.
+    split_tvc_deg : float
+        TVC deflection of the split point (2).
+
+    Returns
+    -------
+    (float, float)
+        ``(fin_max_deg, tvc_max_deg)``.
 
     Raises
     ------
     ConfigError
-        ``--fin-max`` outside (0, fin range], ``--tvc-max`` outside (0, gimbal limit],
+        ``--fin-max`` outside (0, fin limit], ``--tvc-max`` outside (0, gimbal limit],
         ``--split-tvc`` outside [0, --tvc-max].
     """
-    fin_range = float(vehicle.fins.max_deflection_rad)
-    tvc_range = float(vehicle.engine.tvc_max_rad)
-    fr, tr = math.degrees(fin_range), math.degrees(tvc_range)
+    fr, tr = vehicle_limits_deg(vehicle)
+    fin_max_deg = fr if fin_max_deg is None else fin_max_deg
+    tvc_max_deg = tr if tvc_max_deg is None else tvc_max_deg
     if not (math.isfinite(fin_max_deg) and 0 < fin_max_deg <= fr + 1e-9):
-        raise ConfigError(f"fin authority must be in (0, {fr:g}] deg (the fin range: the "
-                          f"vehicle's mechanical limit), got {fin_max_deg:g}",
-                          source="--fin-max", value=fin_max_deg)
+        raise ConfigError(f"fin authority must be in (0, {fr:g}] deg (the vehicle file's fin "
+                          f"limit), got {fin_max_deg:g}", source="--fin-max",
+                          value=fin_max_deg)
     if not (math.isfinite(tvc_max_deg) and 0 < tvc_max_deg <= tr + 1e-9):
-        raise ConfigError(f"TVC authority must be in (0, {tr:g}] deg (the gimbal limit), got "
-                          f"{tvc_max_deg:g}", source="--tvc-max", value=tvc_max_deg)
+        raise ConfigError(f"TVC authority must be in (0, {tr:g}] deg (the vehicle file's "
+                          f"gimbal limit), got {tvc_max_deg:g}", source="--tvc-max",
+                          value=tvc_max_deg)
     if not (math.isfinite(split_tvc_deg) and 0 <= split_tvc_deg <= tvc_max_deg + 1e-9):
         raise ConfigError(f"split TVC deflection must be in [0, {tvc_max_deg:g}] deg (the TVC "
                           f"authority), got {split_tvc_deg:g}", source="--split-tvc",
                           value=split_tvc_deg)
-    return fin_range, tvc_range
+    return float(fin_max_deg), float(tvc_max_deg)
 
 
 def aero_callables(vehicle, cond):
@@ -64,19 +85,66 @@ def aero_callables(vehicle, cond):
     return table.c_n
 
 
-def trajectory_times(columns: dict, events: dict) -> dict:
-    """Re-ignition and max recovery Q-alpha times (:func:`default_trim_times`)."""
+#: Pitch-plane deflection columns checked for saturation: (column, "fin" or "tvc").
+_DEFLECTIONS = (("beta_fin_1_rad", "fin"), ("beta_fin_2_rad", "fin"),
+                ("beta_tvc_y_rad", "tvc"))
+
+
+def saturated_samples(columns: dict, vehicle) -> np.ndarray | None:
+    """True where a pitch fin or the pitch TVC is within 0.1 % of the vehicle's limit
+    (None if the trajectory has no deflection columns, e.g. perfect attitude)."""
+    fin, tvc = (float(vehicle.fins.max_deflection_rad), float(vehicle.engine.tvc_max_rad))
+    out = None
+    for name, kind in _DEFLECTIONS:
+        if name in columns:
+            lim = fin if kind == "fin" else tvc
+            hit = np.abs(np.asarray(columns[name], float)) >= lim * (1 - 1e-3)
+            out = hit if out is None else (out | hit)
+    return out
+
+
+def trajectory_times(columns: dict, events: dict, vehicle=None) -> dict:
+    """Re-ignition and max recovery Q-alpha times (:func:`default_trim_times`: after the
+    first seconds of the burn and of each allocation mode, away from actuator saturation
+    when the ``vehicle`` is given, on the median-smoothed Q-alpha)."""
     from rlvstab.analysis.effectiveness import q_alpha
     from rlvstab.analysis.trim import default_trim_times
 
     qa = q_alpha(columns["q_pa"], columns["alpha_eff_rad"])
-    return default_trim_times(columns["t_s"], qa, columns["thrust_n"], events)
+    sat = saturated_samples(columns, vehicle) if vehicle is not None else None
+    return default_trim_times(columns["t_s"], qa, columns["thrust_n"], events,
+                              mode=columns.get("allocation_mode"), saturated=sat)
+
+
+#: ``--at`` names -> keys of :func:`trajectory_times`.
+AT_TIMES = {"reignition": "reignition_s", "max-qalpha": "max_recovery_q_alpha_s"}
+
+
+def time_at(name: str, columns: dict, events: dict, vehicle) -> float:
+    """The time named by ``--at`` (``reignition`` or ``max-qalpha``) on a trajectory, s.
+
+    Raises
+    ------
+    ConfigError
+        Unknown name, or the trajectory has no such time (no recovery burn).
+    """
+    if name not in AT_TIMES:
+        raise ConfigError(f"unknown time {name!r}; allowed: {', '.join(AT_TIMES)}",
+                          source="--at", value=name)
+    t = trajectory_times(columns, events, vehicle)[AT_TIMES[name]]
+    if t is None:
+        raise ConfigError("the trajectory has no recovery burn to take this time from; give "
+                          "--t explicitly", source="--at", value=name)
+    return float(t)
 
 
 def run_trim(vehicle: Vehicle, columns: dict, events: dict, t_s: float, wind_mps: ArrayLike,
-             fin_max_deg: float = 30.0, tvc_max_deg: float = 15.0,
-             split_tvc_deg: float = 10.0, corners: bool = False) -> tuple[TrimAnalysis, Any]:
-    """Condition at ``t_s`` and :func:`~rlvstab.analysis.trim.analyse_trim` on it.
+             fin_max_deg: float | None = None, tvc_max_deg: float | None = None,
+             split_tvc_deg: float = 10.0, corners: bool = False,
+             source: str = "--t") -> tuple[TrimAnalysis, Any]:
+    """Condition at ``t_s`` and :func:`~rlvstab.analysis.trim.analyse_trim` on it; the
+    curves span the vehicle's fin and TVC limits, the key points use the authorities
+    (default: the same limits).
 
     Returns
     -------
@@ -84,12 +152,13 @@ def run_trim(vehicle: Vehicle, columns: dict, events: dict, t_s: float, wind_mps
     """
     from rlvstab.analysis.trim import analyse_trim, condition_at
 
-    fin_range, tvc_range = check_limits(vehicle, fin_max_deg, tvc_max_deg, split_tvc_deg)
-    cond = condition_at(columns, float(t_s), vehicle, source="--t")
+    fin_max_deg, tvc_max_deg = check_limits(vehicle, fin_max_deg, tvc_max_deg, split_tvc_deg)
+    fr, tr = vehicle_limits_deg(vehicle)
+    cond = condition_at(columns, float(t_s), vehicle, source=source)
     c_n = aero_callables(vehicle, cond)
     an = analyse_trim(cond, c_n, wind_mps, fin_max_rad=fin_max_deg * DEG,
                       tvc_max_rad=tvc_max_deg * DEG, split_tvc_rad=split_tvc_deg * DEG,
-                      fin_range_rad=fin_range, tvc_range_rad=tvc_range, corners=corners)
+                      fin_range_rad=fr * DEG, tvc_range_rad=tr * DEG, corners=corners)
     return an, c_n
 
 
@@ -143,7 +212,7 @@ def trim_plot_cases(an, c_n) -> list:
               "curves": an.curves.to_list(), "marks": key_point_marks(an.condition, c_n, kp),
               "fin_max_deg": math.degrees(kp.fin_max_rad),
               "tvc_max_deg": math.degrees(kp.tvc_max_rad),
-              "fin_range_deg": math.degrees(kp.fin_range_rad),
+              "fin_range_deg": math.degrees(an.curves.fin_grid_rad[-1]),
               "tvc_range_deg": math.degrees(an.curves.tvc_grid_rad[-1])}]
     for c in an.corners:
         if not c.label or c.curves is None:

@@ -2,10 +2,10 @@
 stability analysis along a mission trajectory (paper Sec. IV.A, Eqs. 50-52, Fig. 8).
 
 This module parses the options, prints and writes.  The trajectory is chosen and flown by
-:func:`rlvstab.studies.gains.load_result` (perfect attitude by default, the closed-loop DRL
-with ``--attitude closed-loop``; the on-disk cache is keyed on every input, so a repeated
-command does not re-simulate) or iterated by :func:`rlvstab.studies.gains.iterate`; the
-analysis is :func:`rlvstab.analysis.gain_study.analyse`.
+:func:`rlvstab.studies.gains.load_result` (the closed loop by default, as the paper's
+Sec. IV.A; ``--attitude perfect`` for the other; the on-disk cache is keyed on every
+input, so a repeated command does not re-simulate) or iterated by
+:func:`rlvstab.studies.gains.iterate`; the analysis is :func:`rlvstab.analysis.gain_study.analyse`.
 
 ``import control`` costs ~1.5 s, so python-control is only imported with ``--verify`` > 0
 (the closed form is exact and is tested against python-control in
@@ -41,9 +41,9 @@ def add_arguments(p):
                    help="reference-derivative filter time constant of Fig. 7, s (default 0.2)")
     p.add_argument("--mission", default="drl",
                    help="drl, rtls or a mission TOML file (default: drl)")
-    p.add_argument("--attitude", default="perfect", choices=("perfect", "closed-loop"),
-                   help="trajectory to schedule on (default: perfect attitude; the paper's "
-                        "Fig. 8 uses the closed-loop DRL)")
+    p.add_argument("--attitude", default="closed-loop", choices=("closed-loop", "perfect"),
+                   help="trajectory to schedule on (default: the closed loop, as the paper's "
+                        "Fig. 8)")
     p.add_argument("--iterate", action="store_true",
                    help="iterate design -> closed-loop simulation -> redesign until "
                         "mu_alpha' converges (needs the closed-loop simulator)")

@@ -17,11 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from rlvstab.analysis.trim import key_point_text
 from rlvstab.analysis.trim_study import (
+    AT_TIMES,
     check_limits,
     q_alpha_sweep,
     run_trim,
-    trajectory_times,
+    time_at,
     trim_plot_cases,
 )
 from rlvstab.cli import add_vehicle_argument
@@ -30,8 +32,9 @@ from rlvstab.errors import ConfigError
 NAME = "trim"
 HELP = "trim curves, key points and corner cases under wind at one time (Figs. 14-16)"
 DESCRIPTION = ("Solve the pitch-moment balance of Eq. (56) for fin and TVC deflections under "
-               "normal winds (Eq. 57) at time --t of a mission (default: the maximum "
-               "recovery Q-alpha found on the trajectory), print the flight condition and the "
+               "normal winds (Eq. 57) at time --t (or --at) of a mission flown in closed loop "
+               "(default: the maximum recovery Q-alpha found on the trajectory), print the "
+               "trajectory used, the flight condition and the "
                "key points of Fig. 15b (with --corners also the 3x3 mu_alpha x mu_f corner "
                "cases of Fig. 16) and optionally write them as JSON and plot the curves.")
 
@@ -48,23 +51,25 @@ _NEGATIVE_VALUE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(:[-+]?[\d.eE+-
 def add_arguments(p):
     """Options of ``rlvstab trim``."""
     p._negative_number_matcher = _NEGATIVE_VALUE   # argparse's hook for "-number" values
-    p.add_argument("--t", type=float, default=None, metavar="T_S",
-                   help="time of the trajectory, s (default: the time of maximum recovery "
-                        "Q-alpha found on the trajectory; the paper uses 288 and 335 s)")
+    when = p.add_mutually_exclusive_group()
+    when.add_argument("--t", type=float, default=None, metavar="T_S",
+                      help="time of the trajectory, s (the paper uses 288 and 335 s)")
+    when.add_argument("--at", choices=tuple(AT_TIMES), default=None,
+                      help="a time found on the trajectory: the re-ignition or the maximum "
+                           "recovery Q-alpha (default when --t is not given: max-qalpha)")
     p.add_argument("--mission", default="drl",
                    help="drl, rtls or a mission TOML file (default: drl)")
-    p.add_argument("--attitude", default="perfect", choices=("perfect", "closed-loop"),
-                   help="trajectory (default: perfect attitude; the paper's Figs. 14-16 use "
-                        "the closed-loop DRL)")
+    p.add_argument("--attitude", default="closed-loop", choices=("closed-loop", "perfect"),
+                   help="trajectory (default: closed loop, as the paper's Figs. 14-16)")
     p.add_argument("--wind", default="-15:45:5", metavar="START:STOP:STEP",
                    help="normal wind grid v_w of Eq. (57), m/s, stop included "
                         "(default -15:45:5); a single number is one wind")
-    p.add_argument("--fin-max", type=float, default=30.0, dest="fin_max",
-                   help="fin authority for key points (3)-(5), deg (default 30; at most the "
-                        "fin range, the vehicle's mechanical limit)")
-    p.add_argument("--tvc-max", type=float, default=15.0, dest="tvc_max",
-                   help="TVC authority for key points (4)-(5), deg (default 15; at most the "
-                        "gimbal limit)")
+    p.add_argument("--fin-max", type=float, default=None, dest="fin_max",
+                   help="fin authority for key points (1)-(5), deg (default and at most: the "
+                        "vehicle file's fin limit; the paper supposes 30)")
+    p.add_argument("--tvc-max", type=float, default=None, dest="tvc_max",
+                   help="TVC authority for key points (4)-(5), deg (default and at most: the "
+                        "vehicle file's gimbal limit)")
     p.add_argument("--split-tvc", type=float, default=10.0, dest="split_tvc",
                    help="TVC deflection of split point (2), deg (default 10)")
     p.add_argument("--corners", action="store_true",
@@ -120,17 +125,26 @@ def parse_wind_grid(text: str, flag: str = "--wind") -> np.ndarray:
 # Output
 # --------------------------------------------------------------------------------------
 
-def _deg(v):
-    return "not trimmable" if v is None or not math.isfinite(v) else f"{math.degrees(v):.2f}"
+#: Key-point table columns: (header, key of ``KeyPoints.to_dict()``).
+_COLUMNS = (("(1) fin deg", "fin_only_no_wind_deg"), ("(3) fins", "max_wind_fins_only_mps"),
+            ("(4) fin fixed+TVC", "max_wind_fixed_fin_tvc_mps"),
+            ("(5) both", "max_wind_both_mps"))
 
 
-def _wind(both, pos, neg, cap):
-    if both is None or not math.isfinite(both):
-        return "not trimmable"
-    def one(v):
-        return f">={cap:g}" if v >= cap else f"{v:.1f}"
-    s = one(both)
-    return f"{s} (+{one(pos)}/-{one(neg)})" if math.isfinite(pos) and math.isfinite(neg) else s
+def _wind(kp: dict, key: str) -> str:
+    """A wind key point with its one-sign parts: ``16.0 m/s (+16.0/-40.2)``."""
+    text = key_point_text(kp, key)
+    if not text[0].isdigit():
+        return text
+    pos, neg = (key.replace("_mps", s) for s in ("_pos_mps", "_neg_mps"))
+    part = [key_point_text(kp, k).replace(" m/s (search limit)", "") for k in (pos, neg)]
+    return f"{text} m/s (+{part[0]}/-{part[1]})"
+
+
+def _split(kp: dict) -> str:
+    if kp["split_fin_deg"] is None:
+        return key_point_text(kp, "split_fin_deg")
+    return f"{kp['split_tvc_deg']:.1f} / {kp['split_fin_deg']:.2f}"
 
 
 def format_condition(cond) -> str:
@@ -147,21 +161,14 @@ def format_condition(cond) -> str:
 def format_key_points(an, split_tvc_deg: float = 10.0) -> str:
     """The key-point table: nominal and each corner (named corners labelled)."""
     kp0 = an.key_points
-    head = ("case", "(1) fin deg", "(2) TVC/fin deg", "(3) fins m/s", "(4) fin fixed+TVC m/s",
-            "(5) both m/s")
+    head = ("case", "(1) fin deg", "(2) TVC/fin deg", "(3) fins", "(4) fin fixed+TVC",
+            "(5) both")
     rows = []
 
     def row(name, kp):
-        cap = kp.wind_search_max_mps
-        split = ("not trimmable" if not math.isfinite(kp.split_fin_rad) else
-                 f"{math.degrees(kp.split_tvc_rad):.1f} / {math.degrees(kp.split_fin_rad):.2f}")
-        return (name, _deg(kp.fin_only_no_wind_rad), split,
-                _wind(kp.max_wind_fins_only_mps, kp.max_wind_fins_only_pos_mps,
-                      kp.max_wind_fins_only_neg_mps, cap),
-                _wind(kp.max_wind_fixed_fin_tvc_mps, kp.max_wind_fixed_fin_tvc_pos_mps,
-                      kp.max_wind_fixed_fin_tvc_neg_mps, cap),
-                _wind(kp.max_wind_both_mps, kp.max_wind_both_pos_mps, kp.max_wind_both_neg_mps,
-                      cap))
+        d = kp.to_dict()
+        return (name, key_point_text(d, "fin_only_no_wind_deg", 2), _split(d),
+                *(_wind(d, k) for _, k in _COLUMNS[1:]))
 
     rows.append(row("nominal", kp0))
     for c in an.corners:
@@ -171,9 +178,9 @@ def format_key_points(an, split_tvc_deg: float = 10.0) -> str:
         rows.append(row(name, c.key_points))
     w = [max(len(r[j]) for r in (head, *rows)) for j in range(len(head))]
     lines = [f"key points (fin authority {math.degrees(kp0.fin_max_rad):g} deg, TVC "
-             f"{math.degrees(kp0.tvc_max_rad):g} deg, split TVC "
-             f"{split_tvc_deg:g} deg; fin range {math.degrees(kp0.fin_range_rad):g} deg); "
-             "winds: both signs (+positive/-negative):"]
+             f"{math.degrees(kp0.tvc_max_rad):g} deg: the vehicle file's limits unless "
+             f"--fin-max/--tvc-max; split TVC {split_tvc_deg:g} deg); winds: both signs "
+             "(+positive/-negative):"]
     lines += ["  ".join(r[j].ljust(w[j]) for j in range(len(head))) for r in (head, *rows)]
     lines.insert(2, "-" * len(lines[1]))
     notes = list(kp0.notes)
@@ -186,6 +193,23 @@ def q_alpha_path(plot) -> Path:
     """``<name>-qalpha<ext>`` beside the ``--plot`` file: the Q-alpha wind sweep (Fig. 14)."""
     p = Path(plot)
     return p.with_name(f"{p.stem}-qalpha{p.suffix}")
+
+
+def _time(args, cols, events, vehicle) -> tuple[float, str]:
+    """The analysed time and how it was chosen."""
+    if args.t is not None:
+        if not math.isfinite(args.t):
+            raise ConfigError(f"must be a finite time in s, got {args.t!r}", source="--t",
+                              value=args.t)
+        return float(args.t), "--t"
+    at = args.at or "max-qalpha"
+    t = time_at(at, cols, events, vehicle)
+    what = {"reignition": "re-ignition (first thrust of the recovery burn)",
+            "max-qalpha": "maximum recovery Q-alpha (median-smoothed, away from transients "
+                          "and actuator saturation)"}[at]
+    print(f"t = {t:.1f} s: {what} found on the trajectory (the paper: 288 s re-ignition, "
+          "335 s max Q-alpha)")
+    return t, "--at"
 
 
 def run(args) -> int:
@@ -203,24 +227,10 @@ def run(args) -> int:
     cols = trajectory_columns(res.trajectory)
     events = dict(res.trajectory.events)
     print(f"trajectory: {desc}")
-    times = trajectory_times(cols, events)
-    t = args.t
-    re_s = times["reignition_s"]
-    if t is None:
-        t = times["max_recovery_q_alpha_s"]
-        if t is None:
-            raise ConfigError("the trajectory has no recovery burn to take the maximum "
-                              "recovery Q-alpha from; give the time explicitly", source="--t")
-        print(f"t = {t:.1f} s: maximum recovery Q-alpha found on the trajectory (re-ignition "
-              f"at {re_s:.1f} s; the paper: 335 s and 288 s)")
-    elif not math.isfinite(t):
-        raise ConfigError(f"must be a finite time in s, got {t!r}", source="--t", value=t)
+    t, source = _time(args, cols, events, vehicle)
     an, c_n = run_trim(vehicle, cols, events, t, winds, args.fin_max, args.tvc_max,
-                       args.split_tvc, args.corners)
+                       args.split_tvc, args.corners, source=source)
     print(format_condition(an.condition))
-    if an.condition.thrust_n <= 0:
-        print("  engine off at this time: the TVC has no authority (points (2) and (4) are "
-              "the fin-only values / not trimmable)")
     print(f"winds: {winds.size} from {winds[0]:g} to {winds[-1]:g} m/s; trimmable within the "
           f"ranges for {sum(1 for c in an.curves.to_list() if c['fin_deg'])} of them")
     print()

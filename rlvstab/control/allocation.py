@@ -185,8 +185,9 @@ class AllocationConfig:
         """Configuration of a loaded vehicle: its ``[control_allocation]`` section (in
         ``vehicle.options``, SI, only the keys the file gives), with the physical limits
         not given there taken from the vehicle (``engine.tvc_max_rad`` ->
-        ``tvc_max_rad``, ``fins.max_deflection_rad`` -> ``fin_max_rad`` and a cap on
-        ``fin_primary_max_rad``, ``thrusters.max_command`` -> ``thruster_max``).
+        ``tvc_max_rad``, ``fins.max_deflection_rad`` -> ``fin_max_rad`` and
+        ``fin_primary_max_rad`` (the vehicle file is the one source of the fin limit),
+        ``thrusters.max_command`` -> ``thruster_max``).
 
         Parameters
         ----------
@@ -211,7 +212,7 @@ class AllocationConfig:
             if "fin_max_rad" not in given:
                 kw["fin_max_rad"] = float(fin)
             if "fin_primary_max_rad" not in given:
-                kw["fin_primary_max_rad"] = min(cfg.fin_primary_max_rad, float(fin))
+                kw["fin_primary_max_rad"] = float(fin)
         thr = getattr(getattr(vehicle, "thrusters", None), "max_command", None)
         if thr is not None and "thruster_max" not in given:
             kw["thruster_max"] = float(thr)

@@ -209,9 +209,11 @@ def stage_wind_sweep(ctx: PipelineContext) -> WindSweep:
 
 
 def stage_trim(ctx: PipelineContext):
-    """Trim with corner cases at the re-ignition and the max recovery Q-alpha."""
+    """Trim with corner cases at the paper's times (288 s, 335 s) and at the flight's own
+    re-ignition and max recovery Q-alpha."""
     from rlvstab.studies.trim import trim_study
-    return trim_study(ctx.vehicle, _base_flight(ctx))
+    from rlvstab.validation import paper
+    return trim_study(ctx.vehicle, _base_flight(ctx), paper_times=paper.TRIM_TIMES_S)
 
 
 def stage_montecarlo(ctx: PipelineContext) -> dict:

@@ -21,7 +21,15 @@ if TYPE_CHECKING:
 #: The ``disk`` argument: a store, none, or ``"env"`` (the one of ``$RLVSTAB_CACHE``).
 Disk = Union["DiskCache", None, str]
 
-__all__ = ["load_result", "outcome_text", "iterate"]
+__all__ = ["trajectory_text", "load_result", "outcome_text", "iterate"]
+
+
+def trajectory_text(mission, attitude: str) -> str:
+    """``"drl mission, closed-loop attitude, ctv guidance"``: which trajectory an analysis
+    uses (the first line of ``rlvstab gains`` and ``rlvstab trim``)."""
+    rec = getattr(mission, "recovery", None)
+    law = getattr(rec, "guidance", None) or getattr(rec, "terminal_law", None) or "?"
+    return f"{mission.name} mission, {attitude} attitude, {law} guidance"
 
 
 def load_result(vehicle: Vehicle, mission: str, attitude: str = "perfect", *,
@@ -69,7 +77,7 @@ def load_result(vehicle: Vehicle, mission: str, attitude: str = "perfect", *,
     if tr is None or len(tr.time_s) < 2:
         raise ConfigError("the mission has no trajectory to schedule on", source="--mission",
                           value=mission)
-    desc = (f"{m.name} {used} attitude, no wind, {tr.time_s[0]:.1f}-{tr.time_s[-1]:.1f} s, "
+    desc = (f"{trajectory_text(m, used)}, no wind, {tr.time_s[0]:.1f}-{tr.time_s[-1]:.1f} s, "
             f"{outcome_text(res)}{note}")
     return res, desc
 
@@ -145,8 +153,9 @@ def iterate(vehicle: Vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8,
                           wn=wn, zeta=zeta, sigma_d=sigma_d, verify_points=0)
     last = it.last_output.result
     ga = analyse(vehicle, last, wn, zeta, sigma_d, gm_min_db, pm_min_deg, verify_points,
-                 trajectory=f"{m.name} closed loop after {it.n_iter} design iteration(s) from "
-                            f"the perfect-attitude schedule, {outcome_text(last)}")
+                 trajectory=f"{trajectory_text(m, 'closed-loop')}, after {it.n_iter} design "
+                            f"iteration(s) from the perfect-attitude schedule, "
+                            f"{outcome_text(last)}")
     ga.iterations = [{"iteration": i + 1, "relative_change_mu_alpha_prime": c}
                      for i, c in enumerate(it.changes)]
     ga.converged = bool(it.converged)

@@ -130,7 +130,7 @@ def control_block(ctx):
         tc = tr.time_s
         from rlvstab.analysis.gain_study import trajectory_columns
         from rlvstab.analysis.trim_study import trajectory_times
-        t_qa = trajectory_times(trajectory_columns(tr), dict(tr.events))[
+        t_qa = trajectory_times(trajectory_columns(tr), dict(tr.events), ctx.vehicle)[
             "max_recovery_q_alpha_s"] or math.nan
 
         def fin_at(ts):
@@ -169,17 +169,10 @@ def control_block(ctx):
 
 
 def _kp_cells(kp):
-    """Key-point texts in the order of :data:`paper.TRIM_335S`."""
-    out = []
-    for k in paper.TRIM_335S:
-        v = kp.get(k)
-        if v is None:
-            out.append("not trimmable")
-        elif k.endswith("_mps") and v >= kp.get("wind_search_max_mps", 100.0):
-            out.append(f">= {v:g}")
-        else:
-            out.append(f"{v:.1f}")
-    return out
+    """Key-point texts in the order of :data:`paper.TRIM_335S` (a search limit as a bound,
+    "n/a (engine off)" where the TVC has no moment)."""
+    from rlvstab.analysis.trim import key_point_text
+    return [key_point_text(kp, k) for k in paper.TRIM_335S]
 
 
 def _trim_cases(prefix, veh, cols, ev, times, winds):
@@ -202,7 +195,7 @@ def trim_block(ctx):
     res = ctx.mission("drl")
     cols = trajectory_columns(res.trajectory)
     ev = dict(res.trajectory.events)
-    tt = trajectory_times(cols, ev)
+    tt = trajectory_times(cols, ev, veh)
     t_re = paper.TRIM_TIMES_S["reignition_s"]
     t_qa = paper.TRIM_TIMES_S["max_recovery_q_alpha_s"]
     times = [(f"{t_re:g} s", t_re), (f"{t_qa:g} s", t_qa),
@@ -214,15 +207,15 @@ def trim_block(ctx):
     if cl is not None:
         ccols = trajectory_columns(cl.trajectory)
         cev = dict(cl.trajectory.events)
-        ctt = trajectory_times(ccols, cev)
+        ctt = trajectory_times(ccols, cev, veh)
         ctimes = ((f"{t_qa:g} s", t_qa),
                   (f"max rec. Q-alpha {ctt['max_recovery_q_alpha_s'] or float('nan'):.1f} s",
                    ctt["max_recovery_q_alpha_s"]))
         cases += _trim_cases("closed loop", veh, ccols, cev, ctimes, winds)
     labels = ["(1) fin-only, no wind, deg", "(2) split: TVC, deg", "(2) split: fin, deg",
-              "(3) max wind, fins alone (30 deg), m/s",
+              "(3) max wind, fins alone, m/s",
               "(4) max wind, fins fixed at (2) + TVC, m/s",
-              "(5) max wind, fins + TVC (30/15 deg), m/s"]
+              "(5) max wind, fins + TVC, m/s"]
     cols_out = ["quantity", f"paper ({t_qa:g} s)"] + [c[0] for c in cases]
     rows = []
     cond_rows = [("Q, kPa", lambda c: f"{c.q_pa / 1e3:.1f}"),
@@ -250,9 +243,11 @@ def trim_block(ctx):
                 row.append(_kp_cells(cc.key_points.to_dict())[i])
             rows.append(row)
     notes = ["Eq. (56) with C_N from the first-stage table at the wind-perturbed alpha of "
-             "Eq. (57), x_CP the simulated one; fin range 40 deg, TVC range 15 deg, winds "
-             "-15..45 m/s; wind tolerances are the smaller of the two signs (search bound "
-             "100 m/s).",
+             f"Eq. (57), x_CP the simulated one; fin and TVC authority "
+             f"{math.degrees(veh.fins.max_deflection_rad):g} and "
+             f"{math.degrees(veh.engine.tvc_max_rad):g} deg (the vehicle file's limits; the "
+             "paper supposes 30 deg of fin), winds -15..45 m/s; wind tolerances are the "
+             "smaller of the two signs (search limit 100 m/s, a bound, not a result).",
              "At 288 s (before rlvstab's re-ignition at "
              f"{tt['reignition_s']:.1f} s, base-first, engine off) the vehicle trims with a fin "
              "deflection under 1 deg, as the paper says of its 288 s; (4) needs thrust.",
@@ -264,8 +259,8 @@ def trim_block(ctx):
             "At 335 s rlvstab's perfect-attitude booster flies nose-first (alpha0 = "
             f"{math.degrees(a335.condition.alpha0_rad):.1f} deg, thrust "
             f"{a335.condition.thrust_n / 1e3:.0f} kN): the body CP and the fins are ahead of "
-            "the CG, the fin moment adds to the aerodynamic one and nothing trims within 40 "
-            "deg; the paper's 22 deg / 16 m/s / 29 m/s belong to a base-first burn.  Its "
+            "the CG, the fin moment adds to the aerodynamic one and nothing trims within the "
+            "fin limit; the paper's 22 deg / 16 m/s / 29 m/s belong to a base-first burn.  Its "
             "maximum recovery Q-alpha falls in the final flip at a broadside alpha, where "
             "nothing trims either.  The closed-loop columns fly base-first (abs(alpha0) > "
             "90 deg) like the paper.")

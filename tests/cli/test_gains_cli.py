@@ -91,7 +91,7 @@ def test_json_is_the_report_gains_mapping(written):
     # the third pole of Eq. (52) is the filter's -1/sigma_d
     assert doc["poles"]["real"][0][2] == pytest.approx(-5.0)
     assert [p["name"] for p in doc["phase_minima"]] == [p[0] for p in doc["phases"]]
-    assert "perfect attitude" in doc["trajectory"]
+    assert "drl mission, closed-loop attitude" in doc["trajectory"]      # the default
     for f in doc["flagged_regions"]:
         assert f["t_start_s"] <= f["t_end_s"] and f["reason"]
 
@@ -103,7 +103,9 @@ def test_table_lists_the_key_times_and_phase_minima(capsys):
                  "max rec. Q-alpha", "touchdown-"):
         assert name in out, name
     assert "minimum margins per phase" in out and "flagged regions" in out
-    assert "perfect attitude" in out and "python-control check: off" in out
+    first = out.splitlines()[0]        # which trajectory: mission, attitude, guidance
+    assert first.startswith("trajectory: drl mission, closed-loop attitude, ")
+    assert " guidance" in first and "python-control check: off" in out
 
 
 def test_verify_checks_against_python_control(capsys):
@@ -190,7 +192,8 @@ def test_iterate_reports_iterations_and_change(capsys, tmp_path):
     doc = json.loads((tmp_path / "i.json").read_text())
     assert len(doc["iterations"]) == 1 and doc["converged"] is (rc == 0)
     assert doc["iterations"][0]["relative_change_mu_alpha_prime"] >= 0
-    assert "closed loop" in doc["trajectory"]
+    assert "closed-loop attitude" in doc["trajectory"]
+    assert "after 1 design iteration" in doc["trajectory"]
 
 
 def test_report_data_builds_the_stability_section():

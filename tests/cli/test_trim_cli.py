@@ -31,9 +31,17 @@ def run(capsys, *args):
 
 @pytest.fixture(scope="module")
 def doc300(tmp_path_factory):
-    """--corners JSON at 300 s (recovery burn, trimmable on the reference DRL)."""
-    p = tmp_path_factory.mktemp("trim") / "t300.json"
-    assert cli.main(["trim", "--t", "300", "--corners", "--json", str(p)]) == 0
+    """--corners JSON at 320 s (recovery burn, engine on, trimmable on the closed-loop DRL)."""
+    p = tmp_path_factory.mktemp("trim") / "t320.json"
+    assert cli.main(["trim", "--t", "320", "--corners", "--json", str(p)]) == 0
+    return json.loads(p.read_text())
+
+
+@pytest.fixture(scope="module")
+def doc335(tmp_path_factory):
+    """The design card's command, ``rlvstab trim --t 335``, as JSON."""
+    p = tmp_path_factory.mktemp("trim") / "t335.json"
+    assert cli.main(["trim", "--t", "335", "--json", str(p)]) == 0
     return json.loads(p.read_text())
 
 
@@ -43,7 +51,7 @@ def _finite_or_null(v):
 
 def test_json_has_the_issue_shape(doc300):
     assert set(doc300) == {"t_s", "condition", "key_points", "corners", "curves"}
-    assert doc300["t_s"] == 300.0
+    assert doc300["t_s"] == 320.0
     assert CONDITION_KEYS <= set(doc300["condition"])
     assert doc300["condition"]["configuration"] == "first_stage"
     assert KEY_POINT_KEYS <= set(doc300["key_points"])
@@ -73,9 +81,11 @@ def test_written_curves_satisfy_eq56(doc300):
     c_n = load_vehicle().aero.first_stage.c_n
     n = 0
     for cur in doc300["curves"]:
-        f = np.radians(cur["fin_deg"])
-        tv = np.radians(cur["tvc_deg"])
-        assert np.all(np.abs(f) <= math.radians(40) + 1e-12)
+        f = np.radians(np.array(cur["fin_deg"], float))
+        tv = np.radians(np.array(cur["tvc_deg"], float))
+        ok = np.isfinite(f)                       # NaN (null) separates the pieces
+        f, tv = f[ok], tv[ok]
+        assert np.all(np.abs(f) <= math.radians(35) + 1e-12)
         assert np.all(np.abs(tv) <= math.radians(15) + 1e-12)
         res = trim_residual(cond, c_n, f, tv, cur["wind_mps"])
         scale = _terms_scale(cond, c_n, f, tv, cur["wind_mps"])
@@ -94,10 +104,15 @@ def test_key_points_physics(doc300):
     if kp["max_wind_fins_only_mps"] is not None:
         assert kp["max_wind_both_mps"] is not None
         assert kp["max_wind_both_mps"] >= kp["max_wind_fins_only_mps"]
-    # with the fins held at the split point and TVC free, the split condition itself
-    # (no wind) is trimmable whenever the split fin is inside the fin range
-    if abs(kp["split_fin_deg"]) <= kp["fin_range_deg"]:
-        assert kp["max_wind_fixed_fin_tvc_mps"] is not None
+    # the split fin lies inside the fin authority, so (4) is a special case of (5), and
+    # the split condition itself (no wind) is trimmable with the fins held there
+    assert abs(kp["split_fin_deg"]) <= kp["fin_max_deg"] + 1e-9
+    assert kp["max_wind_fixed_fin_tvc_mps"] is not None or kp["limited"][
+        "max_wind_fixed_fin_tvc_mps"]
+    if kp["max_wind_both_mps"] is not None and kp["max_wind_fixed_fin_tvc_mps"] is not None:
+        assert kp["max_wind_both_mps"] >= kp["max_wind_fixed_fin_tvc_mps"]
+    # one source for each limit: the key points and the curves use the vehicle file's
+    assert (kp["fin_max_deg"], kp["tvc_max_deg"]) == (pytest.approx(35.0), pytest.approx(15.0))
     # scaling mu_alpha and mu_f together leaves the fin-only trim angle unchanged (Eq. 56
     # without TVC is homogeneous in the two scales)
     by = {(c["mu_alpha_scale"], c["mu_f_scale"]): c["key_points"] for c in doc300["corners"]}
@@ -109,13 +124,39 @@ def test_key_points_physics(doc300):
         assert by[(1.0, 1.0)]["max_wind_both_mps"] == pytest.approx(kp["max_wind_both_mps"])
 
 
-def test_default_time_is_the_max_recovery_q_alpha(capsys):
+def test_default_time_is_the_max_recovery_q_alpha_of_the_closed_loop(capsys):
     rc, out, _ = run(capsys, "--wind", "0:20:10")
     assert rc == 0
-    assert "maximum recovery Q-alpha found on the trajectory" in out
+    first = out.splitlines()[0]          # which trajectory: mission, attitude, guidance
+    assert first.startswith("trajectory: drl mission, closed-loop attitude, ")
+    assert " guidance" in first
+    assert "maximum recovery Q-alpha" in out and "found on the trajectory" in out
     t = float(out.split("t = ")[1].split(" s")[0])
     assert 290.0 < t < 390.0
     assert "flight condition at t =" in out and "key points" in out
+    rc2, out2, _ = run(capsys, "--wind", "0:20:10", "--at", "max-qalpha")
+    assert rc2 == 0 and out2 == out
+
+
+def test_at_reignition_is_the_first_thrust_and_base_first(capsys):
+    rc, out, _ = run(capsys, "--at", "reignition", "--wind", "0")
+    assert rc == 0
+    line = next(ln for ln in out.splitlines() if ln.startswith("flight condition"))
+    t = float(line.split("t = ")[1].split(" s")[0])
+    thrust_kn = float(line.split("T = ")[1].split(" kN")[0])
+    alpha0 = float(line.split("alpha0 = ")[1].split(" deg")[0])
+    assert 280.0 < t < 340.0 and thrust_kn > 0.0       # the engine is on: TVC has a moment
+    assert abs(alpha0) > 160.0                          # base-first
+
+
+def test_key_points_at_335_s_are_results_not_search_limits(doc335):
+    """Acceptance: ``rlvstab trim --t 335`` answers on the closed-loop DRL with key points
+    inside the search ranges (a value at the search limit is written null, limited)."""
+    kp = doc335["key_points"]
+    for k in ("max_wind_fins_only_mps", "max_wind_fixed_fin_tvc_mps", "max_wind_both_mps"):
+        assert not kp["limited"][k], k
+        assert kp[k] is not None and 0.0 < kp[k] < kp["wind_search_max_mps"], k
+    assert kp["fin_only_no_wind_deg"] is not None
 
 
 def test_plot_writes_trim_and_q_alpha_figures(capsys, tmp_path):
@@ -141,7 +182,7 @@ def test_wind_grid_parsing():
     (["--wind", "45:-15:5"], ["--wind", "reversed"]),
     (["--wind", ""], ["--wind"]),
     (["--wind", "0:10:0"], ["--wind", "step"]),
-    (["--fin-max", "45"], ["--fin-max", "(0, 40]"]),
+    (["--fin-max", "45"], ["--fin-max", "(0, 35]", "fin limit"]),
     (["--fin-max", "0"], ["--fin-max"]),
     (["--tvc-max", "20"], ["--tvc-max", "(0, 15]"]),
     (["--split-tvc", "12", "--tvc-max", "10"], ["--split-tvc"]),
@@ -186,3 +227,10 @@ def test_negative_wind_grid_parses_as_written_in_the_issue(capsys):
     rc, out, err = run(capsys, "--t", "300", "--wind", "-15:-5:5")
     assert rc == 0, err
     assert "winds: 3 from -15 to -5 m/s" in out
+
+
+def test_t_and_at_exclude_each_other(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["trim", "--t", "300", "--at", "reignition"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and len(err.strip().splitlines()) == 1 and "--at" in err

@@ -280,13 +280,14 @@ def test_booster_aero_drag_and_lift_in_velocity_frame(vehicle):
 
 
 def test_booster_limits_applied(vehicle):
-    # 30 deg TVC command is saturated at 15 deg; 2.0 thruster command at 1.0; 60 deg fins at 40.
+    # 30 deg TVC command is saturated at 15 deg; 2.0 thruster command at 1.0; 60 deg fins at
+    # the vehicle file's fin limit (35 deg).
     args = (vehicle, 0.0, 0.0, 5.0, 1.0e4, (300.0, 0.0, 0.0), 8.0, 1.0e6)
     f_sat, m_sat = act.booster_forces_moments_body(*args, tvc_rad=(30 * DEG, 0.0),
                                                    fin_rad=(60 * DEG,) * 4,
                                                    thruster_cmd=(2.0, -2.0))
     f_lim, m_lim = act.booster_forces_moments_body(*args, tvc_rad=(15 * DEG, 0.0),
-                                                   fin_rad=(40 * DEG,) * 4,
+                                                   fin_rad=(vehicle.fins.max_deflection_rad,) * 4,
                                                    thruster_cmd=(1.0, -1.0))
     assert f_sat == pytest.approx(f_lim) and m_sat == pytest.approx(m_lim)
     f_raw, _ = act.booster_forces_moments_body(*args, tvc_rad=(30 * DEG, 0.0),

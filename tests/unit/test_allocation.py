@@ -148,7 +148,7 @@ def test_config_from_vehicle_takes_physical_limits_unless_overridden():
     cfg = AllocationConfig.from_vehicle(veh)
     assert cfg.tvc_max_rad == pytest.approx(D(8.0))
     assert cfg.fin_max_rad == pytest.approx(D(25.0))          # section wins
-    assert cfg.fin_primary_max_rad == pytest.approx(D(30.0))  # Table 3's 35 capped by the fin
+    assert cfg.fin_primary_max_rad == pytest.approx(D(30.0))  # the vehicle's fin limit
     bad = SimpleNamespace(options={"control_allocation": {"nope": 1}}, source="veh.toml")
     with pytest.raises(ConfigError, match="veh.toml"):
         AllocationConfig.from_vehicle(bad)

@@ -58,7 +58,7 @@ def test_degrees_become_radians(vehicle):
     assert s.longitude_rad == pytest.approx(math.radians(-52.8), rel=1e-15)
     assert s.azimuth_rad == pytest.approx(math.radians(-0.02), rel=1e-15)
     assert vehicle.engine.tvc_max_rad == pytest.approx(math.radians(15.0))
-    assert vehicle.fins.max_deflection_rad == pytest.approx(math.radians(40.0))
+    assert vehicle.fins.max_deflection_rad == pytest.approx(math.radians(35.0))
 
 
 def test_geometry_is_consistent(vehicle):

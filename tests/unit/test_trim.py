@@ -21,6 +21,8 @@ BASE = dict(t_s=335.0, q_pa=20e3, mach=0.6, alpha0_rad=A0, airspeed_mps=V, thrus
             x_cg_m=10.0, x_cp_m=12.0, x_pvp_m=0.3, x_fin_m=20.0, s_ref_m2=S_REF,
             s_fin_m2=0.5, c_fin_max=6.0)
 F = 2 * 0.5 * 10.0 * 6.0          # fin coefficient, m^3
+#: The authorities of the constructed case (the paper's 30 deg of fin, 15 deg of TVC).
+AUTH = dict(fin_max_rad=D(30.0), tvc_max_rad=D(15.0))
 
 
 def fin_moment(beta, alpha):
@@ -102,8 +104,8 @@ def test_fin_only_closed_form_zero_thrust_and_small_angle_linear_limit():
         exact = 0.5 * (a + math.asin(2 * k * a / F + math.sin(a)))
         cur = trim.trim_curves(c, cn, [vw])
         assert np.all(np.isnan(cur.tvc_of_fin_rad))            # TVC has no authority at T=0
-        f, t = cur.curve(0)                                   # vertical line beta = exact
-        assert f.size == 61 and np.allclose(f, exact, atol=1e-12)
+        f, t = cur.curve(0)                     # one point beta = exact at zero TVC: no TVC
+        assert f.size == 1 and np.allclose(f, exact, atol=1e-12) and t.tolist() == [0.0]
         # small angles: F (beta - a) = K a -> beta = a (1 + K/F) (linear system)
         if abs(vw) <= 3.0:
             assert exact == pytest.approx(a * (1 + k / F), rel=2e-3)
@@ -111,7 +113,7 @@ def test_fin_only_closed_form_zero_thrust_and_small_angle_linear_limit():
 
 def test_key_points_on_constructed_case():
     c = cond(thrust_n=split_thrust())
-    kp = trim.key_points(c, c_n_constructed, wind_search_max_mps=30.0)
+    kp = trim.key_points(c, c_n_constructed, wind_search_max_mps=30.0, **AUTH)
     assert math.degrees(kp.fin_only_no_wind_rad) == pytest.approx(20.0, abs=1e-9)
     assert math.degrees(kp.split_tvc_rad) == pytest.approx(10.0)
     assert math.degrees(kp.split_fin_rad) == pytest.approx(18.0, abs=1e-9)
@@ -119,7 +121,10 @@ def test_key_points_on_constructed_case():
     assert kp.max_wind_fins_only_pos_mps == pytest.approx(12.0, abs=1e-6)
     assert kp.max_wind_fins_only_neg_mps == pytest.approx(30.0)
     assert kp.max_wind_fins_only_mps == pytest.approx(12.0, abs=1e-6)
-    assert any("search bound" in n for n in kp.notes)
+    assert any("search limit" in n for n in kp.notes)
+    assert kp.limited["max_wind_fins_only_neg_mps"] and not kp.limited["max_wind_fins_only_mps"]
+    d = kp.to_dict()       # a search limit is a bound, written as null with the flag
+    assert d["max_wind_fins_only_neg_mps"] is None and d["limited"]["max_wind_fins_only_neg_mps"]
     tt = c.tvc_coefficient_m3
 
     def alpha(v):
@@ -149,7 +154,7 @@ def test_key_points_on_constructed_case():
 
 def test_not_trimmable_is_a_result():
     c = cond(thrust_n=0.0, s_fin_m2=0.01)             # tiny fins cannot hold 20 deg of trim
-    kp = trim.key_points(c, c_n_constructed, wind_search_max_mps=30.0)
+    kp = trim.key_points(c, c_n_constructed, wind_search_max_mps=30.0, **AUTH)
     assert math.isnan(kp.fin_only_no_wind_rad) and math.isnan(kp.max_wind_fins_only_mps)
     assert math.isnan(kp.split_fin_rad) and math.isnan(kp.max_wind_fixed_fin_tvc_mps)
     d = kp.to_dict()
@@ -185,7 +190,7 @@ def test_corner_scaling_acts_exactly_as_eqs_17_and_32():
 def test_corner_grid_and_named_cases():
     c = cond(thrust_n=split_thrust())
     cc = trim.corner_cases(c, c_n_constructed, wind_mps=[-5.0, 0.0, 5.0],
-                           wind_search_max_mps=30.0)
+                           wind_search_max_mps=30.0, **AUTH)
     assert [(x.mu_alpha_scale, x.mu_f_scale) for x in cc] == [
         (a, f) for a in (0.7, 1.0, 1.3) for f in (0.7, 1.0, 1.3)]
     labels = {(x.mu_alpha_scale, x.mu_f_scale): x.label for x in cc}
@@ -202,7 +207,7 @@ def test_corner_grid_and_named_cases():
 def test_analysis_json_shape():
     c = cond(thrust_n=split_thrust())
     res = trim.analyse_trim(c, c_n_constructed, wind_mps=np.arange(-15.0, 31.0, 5.0),
-                            corners=True)
+                            corners=True, fin_range_rad=D(40.0), **AUTH)
     d = res.to_dict()
     assert set(d) == {"t_s", "condition", "key_points", "corners", "curves"}
     assert d["condition"]["configuration"] == "first_stage"
@@ -217,12 +222,12 @@ def test_analysis_json_shape():
 
 @pytest.mark.parametrize("kw, flag", [
     (dict(wind_mps=[]), "--wind"), (dict(wind_mps=[5.0, 0.0]), "--wind"),
-    (dict(fin_max_rad=D(45.0)), "--fin-max"), (dict(split_tvc_rad=D(20.0)), "--split-tvc"),
+    (dict(fin_max_rad=D(95.0)), "--fin-max"), (dict(split_tvc_rad=D(20.0)), "--split-tvc"),
     (dict(tvc_max_rad=0.0), "--tvc-max")])
 def test_bad_inputs(kw, flag):
     c = cond(thrust_n=split_thrust())
     with pytest.raises(ConfigError) as exc:
-        trim.analyse_trim(c, c_n_constructed, **kw)
+        trim.analyse_trim(c, c_n_constructed, **{"wind_mps": [0.0], **AUTH, **kw})
     assert flag in str(exc.value)
 
 
@@ -236,7 +241,7 @@ def test_mirror_symmetry_of_the_pitch_plane():
     cn = lambda a, m: 2.0 * np.sin(2 * a) + 0.8 * np.sin(a) ** 2       # noqa: E731
     c = cond(thrust_n=split_thrust(), alpha0_rad=D(169.0))
     m = dataclasses.replace(c, alpha0_rad=-D(169.0))
-    a, b = trim.key_points(c, cn), trim.key_points(m, cn)
+    a, b = trim.key_points(c, cn, **AUTH), trim.key_points(m, cn, **AUTH)
     assert b.fin_only_no_wind_rad == pytest.approx(-a.fin_only_no_wind_rad, abs=1e-12)
     assert b.split_tvc_rad == pytest.approx(-a.split_tvc_rad)
     assert b.max_wind_both_pos_mps == pytest.approx(a.max_wind_both_neg_mps, abs=1e-6)
@@ -262,8 +267,9 @@ def test_q_alpha_sweep_and_default_times():
     d = trim.default_trim_times(t, sw.q_alpha_pa_rad[i0], thrust, {"separation": 112.0})
     assert d["reignition_s"] == pytest.approx(291.0)
     assert d["max_recovery_q_alpha_s"] == pytest.approx(330.0)
+    # the recovery phase starting with the engine off is not the re-ignition: first thrust
     d2 = trim.default_trim_times(t, sw.q_alpha_pa_rad[i0], thrust, {"recovery_start": 288.0})
-    assert d2["reignition_s"] == 288.0
+    assert d2["reignition_s"] == 291.0
 
 
 def test_condition_at_interpolates_and_rejects_bad_times():
@@ -285,3 +291,106 @@ def test_condition_at_interpolates_and_rejects_bad_times():
         trim.condition_at(cols, 31.0, veh)
     with pytest.raises(ConfigError, match="nearest time in the atmosphere is 20.0 s"):
         trim.condition_at(cols, 5.0, veh)
+
+
+def test_max_recovery_q_alpha_ignores_a_one_sample_spike_and_transients():
+    """A design point is a flight condition, not a glitch: a one-sample spike three times the
+    real peak, the seconds after re-ignition and after a mode switch, and a saturated stretch
+    do not make the maximum recovery Q-alpha; the real (persistent) maximum does."""
+    t = np.round(np.arange(280.0, 390.0, 0.1), 6)
+    qa = 40e3 * D(5.0) * np.exp(-((t - 335.0) / 20.0) ** 2)
+    thrust = np.where(t >= 288.0, 2e5, 0.0)
+    spike = qa.copy()
+    spike[np.flatnonzero(np.isclose(t, 360.0))] = 3 * qa.max()      # one sample
+    ev = {"recovery_start": 285.0}
+    assert trim.default_trim_times(t, spike, thrust, ev)["max_recovery_q_alpha_s"] \
+        == pytest.approx(335.0)
+    # a burst right after re-ignition (within the settling seconds) is a transient
+    burst = qa + np.where((t >= 288.0) & (t < 291.0), 5 * qa.max(), 0.0)
+    d = trim.default_trim_times(t, burst, thrust, ev)
+    assert d["reignition_s"] == pytest.approx(288.0)
+    assert d["max_recovery_q_alpha_s"] == pytest.approx(335.0)
+    # ... and so is one after an allocation-mode switch at 350 s, and a saturated stretch
+    mode = np.where(t < 350.0, 4, 5)
+    late = qa + np.where((t >= 350.0) & (t < 353.0), 5 * qa.max(), 0.0)
+    assert trim.default_trim_times(t, late, thrust, ev, mode=mode)[
+        "max_recovery_q_alpha_s"] == pytest.approx(335.0)
+    sat = (t >= 370.0) & (t < 374.0)
+    wild = qa + np.where(sat, 5 * qa.max(), 0.0)
+    assert trim.default_trim_times(t, wild, thrust, ev, saturated=sat)[
+        "max_recovery_q_alpha_s"] == pytest.approx(335.0)
+    # without those masks the same bursts would have won: the masks are what matter
+    assert trim.default_trim_times(t, wild, thrust, ev)["max_recovery_q_alpha_s"] > 369.0
+
+
+def _random_conditions(n=12, seed=7):
+    """Base-first, nose-first and broadside conditions of the reference stage's size."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        yield trim.FlightCondition(
+            t_s=0.0, q_pa=rng.uniform(2e3, 60e3), mach=0.6,
+            alpha0_rad=D(rng.choice([-1, 1]) * rng.uniform(150.0, 180.0)),
+            airspeed_mps=rng.uniform(80.0, 600.0), thrust_n=rng.uniform(1e4, 8e5),
+            x_cg_m=4.5, x_cp_m=rng.uniform(-0.5, 3.0), x_pvp_m=0.3, x_fin_m=11.0,
+            s_ref_m2=S_REF, s_fin_m2=0.54, c_fin_max=6.0)
+
+
+def test_both_at_full_authority_is_never_below_fins_alone_or_fixed_fins_plus_tvc():
+    """(5) >= (4) and (5) >= (3): with one fin and one TVC limit for every key point, the
+    fins held at (2) plus TVC, and the fins alone, are special cases of both free."""
+    cn = lambda a, m: 2.0 * np.sin(2 * a) + 0.8 * np.sin(a) ** 2       # noqa: E731
+    n = 0
+    for c in _random_conditions():
+        for ka, kf in ((1.0, 1.0), (1.0, 0.7), (1.3, 1.0)):
+            kp = trim.key_points(c.scaled(ka, kf), cn, fin_max_rad=D(35.0),
+                                 tvc_max_rad=D(15.0), wind_search_max_mps=60.0)
+            for side in ("", "_pos", "_neg"):
+                both = getattr(kp, f"max_wind_both{side}_mps")
+                for other in ("fins_only", "fixed_fin_tvc"):
+                    v = getattr(kp, f"max_wind_{other}{side}_mps")
+                    if math.isfinite(v):
+                        assert both >= v - 1e-6, (c, ka, kf, other, side)
+                        n += 1
+            if math.isfinite(kp.split_fin_rad):       # (2) lies inside the fin authority
+                assert abs(kp.split_fin_rad) <= D(35.0) + 1e-12
+    assert n > 50
+
+
+def test_engine_off_credits_no_tvc():
+    c = cond(thrust_n=0.0)
+    kp = trim.key_points(c, c_n_constructed, wind_search_max_mps=30.0, **AUTH)
+    assert not kp.tvc_available
+    assert math.isnan(kp.split_fin_rad) and math.isnan(kp.max_wind_both_mps)
+    assert math.degrees(kp.fin_only_no_wind_rad) == pytest.approx(20.0, abs=1e-9)
+    d = kp.to_dict()
+    assert set(d["not_applicable"]) == set(trim.TVC_KEYS)
+    assert trim.key_point_text(d, "max_wind_both_mps") == "n/a (engine off)"
+    assert any("engine off" in n for n in kp.notes)
+
+
+def test_curves_are_broken_where_they_leave_the_box_not_drawn_along_the_edge():
+    """Every written point is a solution inside the ranges; where the locus leaves the TVC
+    range and comes back, a NaN separates the pieces (no segment along the saturated edge)."""
+    # C_N = 0 at alpha0 = 120 deg: the fin term F (sin(2 beta - alpha) - sin alpha) / 2 peaks
+    # at beta = 15 deg (1.866 F/2) above the TVC authority (1.75 F/2), which still holds it
+    # at beta = +-35 deg (1.632 and 0.69 F/2): the locus leaves the box near 15 deg and
+    # comes back, two pieces that must not be joined along beta_TVC = -15 deg
+    cn = lambda a, m: 0.0 * np.asarray(a)                                # noqa: E731
+    t_n = 0.5 * F * 1.75 / math.sin(D(15.0)) * BASE["q_pa"] / (BASE["x_cg_m"] - BASE["x_pvp_m"])
+    c = cond(thrust_n=t_n, alpha0_rad=D(120.0))
+    cur = trim.trim_curves(c, cn, [0.0, 2.0], fin_max_rad=D(35.0), tvc_max_rad=D(15.0))
+    for i in range(2):
+        f, t = cur.curve(i)
+        ok = np.isfinite(f)
+        assert np.all(np.abs(t[ok]) <= D(15.0) + 1e-12)
+        res = trim.trim_residual(c, cn, f[ok], t[ok], cur.wind_mps[i])
+        assert np.all(np.abs(res) <= 1e-9 * trim._terms_scale(c, cn, f[ok], t[ok],
+                                                              cur.wind_mps[i]) + 1e-12)
+        # between consecutive finite points no fin value of the grid lacks a solution
+        fin_grid_out = cur.fin_grid_rad[np.isnan(cur.tvc_of_fin_rad[i])]
+        for a, b in zip(f[:-1], f[1:]):
+            if np.isfinite(a) and np.isfinite(b):
+                assert not np.any((fin_grid_out > a) & (fin_grid_out < b))
+    # the locus does cross the box edge here: somewhere a break is needed and made
+    f, _ = cur.curve(0)
+    assert np.isnan(f).any()

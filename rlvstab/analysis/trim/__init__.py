@@ -33,6 +33,7 @@ from rlvstab.analysis.trim.conditions import (
     FlightCondition,
     condition_at,
     default_trim_times,
+    reignition_time,
     wrap_pi,
 )
 from rlvstab.analysis.trim.corners import (
@@ -43,7 +44,13 @@ from rlvstab.analysis.trim.corners import (
     corner_cases,
 )
 from rlvstab.analysis.trim.curves import TrimCurves, trim_curves
-from rlvstab.analysis.trim.keypoints import KeyPoints, key_points
+from rlvstab.analysis.trim.keypoints import (
+    TVC_KEYS,
+    WIND_FIELDS,
+    KeyPoints,
+    key_point_text,
+    key_points,
+)
 from rlvstab.analysis.trim.sweep import QAlphaSweep, q_alpha_wind_sweep
 
 __all__ = [
@@ -51,5 +58,6 @@ __all__ = [
     "perturbed_alpha", "signed_c_n", "aero_term", "tvc_term", "fin_term", "trim_residual",
     "tvc_for_fin", "fin_for_tvc", "trim_curves", "key_points", "corner_cases", "analyse_trim",
     "NAMED_CORNERS", "QAlphaSweep", "q_alpha_wind_sweep", "default_trim_times",
-    "condition_at", "wrap_pi", "DEG",
+    "condition_at", "wrap_pi", "DEG", "reignition_time", "key_point_text", "WIND_FIELDS",
+    "TVC_KEYS",
 ]

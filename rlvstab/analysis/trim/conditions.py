@@ -3,7 +3,8 @@
 :class:`FlightCondition` holds the inputs of Eq. (56) (Q, Mach, alpha0, |v_air|, thrust, the
 stations and areas) and the corner-case factors ``mu_alpha_scale``/``mu_f_scale``;
 :func:`condition_at` interpolates one from trajectory columns; :func:`default_trim_times`
-finds the paper's two trim times (Fig. 15: re-ignition and the recovery maximum of Q alpha).
+finds the paper's two trim times (Fig. 15: re-ignition and the recovery maximum of Q alpha,
+robust to transients and isolated samples).
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ import numpy as np
 from rlvstab.errors import ConfigError
 from rlvstab.vehicle.fins import fin_term_m3
 
-__all__ = ["DEG", "CNCallable", "FlightCondition", "default_trim_times", "condition_at", "wrap_pi"]
+__all__ = ["DEG", "CNCallable", "FlightCondition", "default_trim_times", "reignition_time",
+           "condition_at", "wrap_pi"]
 
 DEG = math.pi / 180.0
 
@@ -157,39 +159,88 @@ class FlightCondition:
                 "mu_alpha_scale": self.mu_alpha_scale, "mu_f_scale": self.mu_f_scale}
 
 
-def default_trim_times(t_s, q_alpha_pa_rad, thrust_n, events: Mapping[str, float]
-                       ) -> dict:
-    """The paper's two trim times (Fig. 15) found on a trajectory.
+def _running_median(t, x, window_s, at):
+    """Centred running median of ``x`` over ``window_s`` seconds at the samples ``at``
+    (indices; near the ends: the part of the window inside)."""
+    lo = np.searchsorted(t, t[at] - window_s / 2.0, side="left")
+    hi = np.searchsorted(t, t[at] + window_s / 2.0, side="right")
+    return np.array([np.median(x[a:b]) for a, b in zip(lo, hi)])
+
+
+def _transient_mask(t, starts_s, before_s, after_s):
+    """True where ``t`` lies in ``[s - before_s, s + after_s]`` of any ``s`` in ``starts_s``."""
+    bad = np.zeros(t.size, bool)
+    for s in starts_s:
+        bad |= (t >= s - before_s) & (t <= s + after_s)
+    return bad
+
+
+def reignition_time(t_s, thrust_n, events: Mapping[str, float]) -> float | None:
+    """Re-ignition: the first sample with thrust > 0 at or after ``recovery_start`` (else
+    after ``separation`` or ``meco``), s; None if the engine never lights again.
+
+    The recovery phase may begin with the engine off (a coast under guidance), so the event
+    alone is not the re-ignition: at the event T can be 0 and the TVC has no moment.
+    """
+    t = np.asarray(t_s, float)
+    th = np.asarray(thrust_n, float)
+    t0 = events.get("recovery_start", events.get("separation", events.get("meco")))
+    if t0 is None or not math.isfinite(t0):
+        return None
+    on = np.flatnonzero((t >= t0) & (th > 0))
+    return float(t[on[0]]) if on.size else None
+
+
+def default_trim_times(t_s, q_alpha_pa_rad, thrust_n, events: Mapping[str, float],
+                       mode=None, saturated=None, settle_s: float = 5.0,
+                       smooth_s: float = 2.0) -> dict:
+    """The paper's two trim times (Fig. 15) found on a trajectory, robustly.
+
+    The maximum recovery Q-alpha is a design point, so it must be a real flight condition:
+    it is the maximum of the Q-alpha smoothed by a centred running median over ``smooth_s``
+    (an isolated sample, or a spike shorter than half the window, cannot win), among the
+    samples after the first ``settle_s`` of the burn, at least ``settle_s`` after any
+    allocation-mode switch, and away from actuator saturation (``smooth_s`` before to
+    ``settle_s`` after a saturated sample: a saturated controller is not in trim).
 
     Parameters
     ----------
     t_s, q_alpha_pa_rad, thrust_n : array_like
         Trajectory columns.
     events : Mapping[str, float]
-        Mission events; ``recovery_start`` (re-ignition) is used if present, else the first
-        time after ``separation`` (or ``meco``) where the thrust becomes positive.
+        Mission events (``recovery_start``, ``separation``, ``meco``; see
+        :func:`reignition_time`).
+    mode : array_like, optional
+        Allocation mode (Table 3) at every sample; its switches are transients.
+    saturated : array_like of bool, optional
+        True where a fin or the TVC is at its limit.
+    settle_s, smooth_s : float
+        Seconds ignored after re-ignition and mode switches; median window, s.
 
     Returns
     -------
     dict
         ``{"reignition_s": float or None, "max_recovery_q_alpha_s": float or None}`` (the
-        maximum of Q alpha after the re-ignition; the paper: 288 s and 335 s).
+        paper: 288 s and 335 s).
     """
     t = np.asarray(t_s, float)
     qa = np.asarray(q_alpha_pa_rad, float)
-    th = np.asarray(thrust_n, float)
-    t_re = events.get("recovery_start")
-    if t_re is None:
-        t0 = events.get("separation", events.get("meco", -math.inf))
-        on = np.flatnonzero((t > t0) & (th > 0))
-        t_re = float(t[on[0]]) if on.size and math.isfinite(t0) else None
+    t_re = reignition_time(t, thrust_n, events)
     t_max = None
     if t_re is not None:
-        sel = t >= t_re
-        if np.any(sel):
-            t_max = float(t[sel][np.argmax(qa[sel])])
-    return {"reignition_s": None if t_re is None else float(t_re),
-            "max_recovery_q_alpha_s": t_max}
+        ok = t >= t_re + settle_s
+        if mode is not None:
+            m = np.asarray(mode, float)
+            switches = t[1:][np.diff(m) != 0]
+            ok &= ~_transient_mask(t, switches, 0.0, settle_s)
+        if saturated is not None:
+            ok &= ~_transient_mask(t, t[np.asarray(saturated, bool)], smooth_s, settle_s)
+        if np.any(ok):
+            idx = np.flatnonzero(ok)
+            smooth = _running_median(t, qa, smooth_s, idx)
+            top = idx[smooth >= smooth.max()]        # ties of the median: the largest sample
+            t_max = float(t[top[np.argmax(qa[top])]])
+    return {"reignition_s": t_re, "max_recovery_q_alpha_s": t_max}
 
 
 def condition_at(columns: Mapping[str, Any], t_s: float, vehicle: Any,

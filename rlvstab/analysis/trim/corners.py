@@ -16,8 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
-import numpy as np
-
 from rlvstab.analysis.trim.conditions import DEG, CNCallable, FlightCondition
 from rlvstab.analysis.trim.curves import TrimCurves, trim_curves
 from rlvstab.analysis.trim.keypoints import KeyPoints, key_points
@@ -93,22 +91,29 @@ class TrimAnalysis:
                 "curves": self.curves.to_list()}
 
 
-def analyse_trim(cond: FlightCondition, c_n: CNCallable, wind_mps=np.arange(-15.0, 46.0, 5.0),
-                 fin_max_rad: float = 30 * DEG, tvc_max_rad: float = 15 * DEG,
-                 split_tvc_rad: float = 10 * DEG, fin_range_rad: float = 40 * DEG,
-                 tvc_range_rad: float = 15 * DEG, n_fin: int = 121, n_tvc: int = 61,
-                 corners: bool = False, x_cp: CNCallable | None = None,
-                 residual_grid: bool = False) -> TrimAnalysis:
-    """Curves (ranges ``fin_range``/``tvc_range``), key points and optionally the 3x3 corners.
+def analyse_trim(cond: FlightCondition, c_n: CNCallable, wind_mps, fin_max_rad: float,
+                 tvc_max_rad: float, split_tvc_rad: float = 10 * DEG,
+                 fin_range_rad: float | None = None, tvc_range_rad: float | None = None,
+                 n_fin: int = 121, n_tvc: int = 61, corners: bool = False,
+                 x_cp: CNCallable | None = None, residual_grid: bool = False) -> TrimAnalysis:
+    """Curves (ranges ``fin_range``/``tvc_range``, default the authorities), key points and
+    optionally the 3x3 corners.
+
+    Parameters
+    ----------
+    fin_max_rad, tvc_max_rad : float
+        Authorities of the key points (the vehicle's fin and TVC limits, or less).
+    fin_range_rad, tvc_range_rad : float, optional
+        Ranges of the curves (the vehicle's limits; default: the authorities).
 
     Returns
     -------
     TrimAnalysis
     """
-    ck = dict(fin_max_rad=fin_range_rad, tvc_max_rad=tvc_range_rad, n_fin=n_fin, n_tvc=n_tvc,
-              residual_grid=residual_grid)
-    kk = dict(fin_max_rad=fin_max_rad, tvc_max_rad=tvc_max_rad, split_tvc_rad=split_tvc_rad,
-              fin_range_rad=fin_range_rad)
+    ck = dict(fin_max_rad=fin_max_rad if fin_range_rad is None else fin_range_rad,
+              tvc_max_rad=tvc_max_rad if tvc_range_rad is None else tvc_range_rad,
+              n_fin=n_fin, n_tvc=n_tvc, residual_grid=residual_grid)
+    kk = dict(fin_max_rad=fin_max_rad, tvc_max_rad=tvc_max_rad, split_tvc_rad=split_tvc_rad)
     curves = trim_curves(cond, c_n, wind_mps, x_cp=x_cp, **ck)
     kp = key_points(cond, c_n, x_cp=x_cp, **kk)
     cc = ()

@@ -47,22 +47,43 @@ class TrimCurves:
     residual_m3: np.ndarray | None = None
 
     def curve(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """Locus of wind ``i``: the union of both parametrisations, sorted by fin deflection.
+        """Locus of wind ``i`` inside the ranges, ordered along the curve, NaN between the
+        pieces where it leaves the box (never joined along a saturated edge).
+
+        With thrust, ``beta_TVC(beta_fin)`` is single-valued (principal arcsin, range below
+        90 deg), so the locus is that graph: the union of both parametrisations sorted by
+        fin deflection, broken wherever a fin-grid value between two points has no TVC
+        within the range.  With the engine off the TVC has no moment: the locus is the fin
+        deflections that trim alone, at zero TVC (no TVC credited).
 
         Returns
         -------
         (numpy.ndarray, numpy.ndarray)
-            ``(fin_rad, tvc_rad)`` of the points, all inside the ranges.
+            ``(fin_rad, tvc_rad)``, NaN pairs separating the pieces.
         """
         f1, t1 = self.fin_grid_rad, self.tvc_of_fin_rad[i]
-        k = ~np.isnan(t1)
         f2 = self.fin_of_tvc_rad[i]
         t2 = np.broadcast_to(self.tvc_grid_rad[:, None], f2.shape)
+        if self.condition.tvc_coefficient_m3 == 0.0:
+            j0 = int(np.argmin(np.abs(self.tvc_grid_rad)))
+            f = np.sort(f2[j0][~np.isnan(f2[j0])])
+            fin = np.full(2 * f.size, np.nan)
+            fin[::2] = f
+            tvc = np.where(np.isnan(fin), np.nan, 0.0)
+            return fin[:-1] if fin.size else fin, tvc[:-1] if tvc.size else tvc
+        k = ~np.isnan(t1)
         m = ~np.isnan(f2)
         fin = np.concatenate([f1[k], f2[m]])
         tvc = np.concatenate([t1[k], t2[m]])
         order = np.lexsort((tvc, fin))
-        return fin[order], tvc[order]
+        fin, tvc = fin[order], tvc[order]
+        if fin.size < 2:
+            return fin, tvc
+        outside = np.sort(f1[~k])
+        n_out = (np.searchsorted(outside, fin[1:], side="left")
+                 - np.searchsorted(outside, fin[:-1], side="right"))
+        cut = np.flatnonzero(n_out > 0) + 1
+        return np.insert(fin, cut, np.nan), np.insert(tvc, cut, np.nan)
 
     def to_list(self) -> list[dict]:
         """``[{"wind_mps", "fin_deg": [...], "tvc_deg": [...]}, ...]`` (the JSON ``curves``)."""

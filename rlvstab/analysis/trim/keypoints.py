@@ -2,12 +2,14 @@
 
 (1) fin-only trim with no wind and no TVC; (2) the fin deflection left by a fixed TVC split;
 (3)-(5) the largest normal winds tolerated by the fins alone, the fins held at (2) with TVC
-free, and both free.  "Not trimmable" is NaN (``None`` in the JSON), never an error.
+free, and both free.  "Not trimmable" is NaN (``None`` in the JSON), never an error; a
+wind that reaches the search limit is a bound (``None`` in the JSON with ``limited`` true,
+"≥ 100 m/s (search limit)" as text, :func:`key_point_text`), never a number; with the engine
+off the TVC key points are not applicable.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -22,12 +24,21 @@ from rlvstab.analysis.trim.balance import (
 from rlvstab.analysis.trim.conditions import DEG, CNCallable, FlightCondition
 from rlvstab.errors import ConfigError
 
-__all__ = ["KeyPoints", "key_points"]
+__all__ = ["KeyPoints", "key_points", "key_point_text", "WIND_FIELDS", "TVC_KEYS"]
 
 def _nan_to_none(x):
     if isinstance(x, float) and math.isnan(x):
         return None
     return x
+
+
+#: The wind key points (3)-(5) and their one-sign parts (fields of :class:`KeyPoints`).
+WIND_FIELDS = tuple(f"max_wind_{n}{s}_mps" for n in ("fins_only", "fixed_fin_tvc", "both")
+                    for s in ("", "_pos", "_neg"))
+
+#: Key points that need thrust: (2) the split and (4), (5) with TVC (not applicable at T = 0).
+TVC_KEYS = ("split_tvc_deg", "split_fin_deg", "max_wind_fixed_fin_tvc_mps",
+            "max_wind_both_mps")
 
 
 @dataclass(frozen=True)
@@ -38,10 +49,12 @@ class KeyPoints:
     ----------
     fin_only_no_wind_rad : float
         (1) fin deflection trimming with no TVC and no wind (smallest magnitude within the
-        fin range).
+        fin authority).
     split_tvc_rad, split_fin_rad : float
         (2) the TVC deflection (``+-split_tvc``, the sign that needs the smaller fin
-        deflection) and the fin deflection it leaves, no wind.
+        deflection) and the fin deflection it leaves, no wind, within the fin authority (so
+        that (4) is a subset of (5): the fins held at (2) are one of the deflections (5)
+        may use).
     max_wind_fins_only_mps : float
         (3) largest wind magnitude tolerated in both directions by the fins alone within
         ``|beta_fin| <= fin_max`` (``min`` of the ``_pos``/``_neg`` values).
@@ -49,16 +62,21 @@ class KeyPoints:
         (4) same with the fins held at ``split_fin_rad`` and the TVC free within
         ``|beta_TVC| <= tvc_max``.
     max_wind_both_mps : float
-        (5) same with fins (``fin_max``) and TVC (``tvc_max``) both free.
+        (5) same with fins (``fin_max``) and TVC (``tvc_max``) both free; never below (3)
+        or (4).
     max_wind_*_pos_mps, max_wind_*_neg_mps : float
         The tolerated magnitude for positive and for negative v_w separately: every wind of
-        ``[0, v]`` (resp. ``[-v, 0]``) is trimmable.  Capped at ``wind_search_max_mps``.
-    fin_max_rad, tvc_max_rad, fin_range_rad : float
-        Authorities used for (3)-(5) and the fin range used for (1)-(2).
+        ``[0, v]`` (resp. ``[-v, 0]``) is trimmable.  A value equal to
+        ``wind_search_max_mps`` is the search limit, not a result (:attr:`limited`).
+    fin_max_rad, tvc_max_rad : float
+        Authorities used for (1)-(5).
     wind_search_max_mps : float
         Search bound of the wind magnitudes.
+    tvc_available : bool
+        False when the engine is off (T = 0): the TVC has no moment and the key points
+        that use it, (2), (4) and (5), are not applicable (NaN, listed as such).
     notes : tuple of str
-        Remarks (e.g. a bound reached).
+        Remarks (e.g. a bound reached, the engine off).
     """
 
     fin_only_no_wind_rad: float
@@ -75,26 +93,63 @@ class KeyPoints:
     max_wind_both_neg_mps: float
     fin_max_rad: float
     tvc_max_rad: float
-    fin_range_rad: float
     wind_search_max_mps: float
+    tvc_available: bool = True
     notes: tuple = ()
 
+    @property
+    def limited(self) -> dict:
+        """``{wind field name: True if it stopped at the search limit}`` (a bound, not a
+        result: printed "≥ 100 m/s (search limit)", written as null)."""
+        return {n: bool(getattr(self, n) >= self.wind_search_max_mps) for n in WIND_FIELDS}
+
     def to_dict(self) -> dict:
-        """The ``key_points`` block of ``rlvstab trim --json`` (degrees; NaN -> None)."""
+        """The ``key_points`` block of ``rlvstab trim --json`` (degrees).
+
+        NaN (not trimmable, or not applicable) and values at the search limit are written
+        as ``None``; ``limited`` maps each wind key to whether it reached the search limit,
+        ``not_applicable`` lists the keys that need thrust when the engine is off.
+        """
+        lim = self.limited
         d = {
             "fin_only_no_wind_deg": math.degrees(self.fin_only_no_wind_rad),
             "split_tvc_deg": math.degrees(self.split_tvc_rad),
             "split_fin_deg": math.degrees(self.split_fin_rad),
         }
-        for f in dataclasses.fields(self):
-            if f.name.startswith("max_wind"):
-                d[f.name] = getattr(self, f.name)
-        d.update({"fin_max_deg": math.degrees(self.fin_max_rad),
+        for n in WIND_FIELDS:
+            d[n] = math.nan if lim[n] else getattr(self, n)
+        d = {k: _nan_to_none(v) for k, v in d.items()}
+        d.update({"limited": {k: lim[k] for k in WIND_FIELDS},
+                  "not_applicable": [] if self.tvc_available else list(TVC_KEYS),
+                  "tvc_available": bool(self.tvc_available),
+                  "fin_max_deg": math.degrees(self.fin_max_rad),
                   "tvc_max_deg": math.degrees(self.tvc_max_rad),
-                  "fin_range_deg": math.degrees(self.fin_range_rad),
                   "wind_search_max_mps": self.wind_search_max_mps,
                   "notes": list(self.notes)})
-        return {k: _nan_to_none(v) if isinstance(v, float) else v for k, v in d.items()}
+        return d
+
+
+def key_point_text(kp: dict, key: str, digits: int = 1) -> str:
+    """One key point of :meth:`KeyPoints.to_dict` as text: the value, "≥ 100 m/s (search
+    limit)", "n/a (engine off)" or "not trimmable".
+
+    Parameters
+    ----------
+    kp : dict
+        ``KeyPoints.to_dict()``.
+    key : str
+        A key of it (``"max_wind_both_mps"``, ``"fin_only_no_wind_deg"``, ...).
+    digits : int
+        Decimals of a value.
+    """
+    if (kp.get("limited") or {}).get(key):
+        return f"≥ {kp['wind_search_max_mps']:g} m/s (search limit)"
+    if key in (kp.get("not_applicable") or ()):
+        return "n/a (engine off)"
+    v = kp.get(key)
+    if v is None or not math.isfinite(v):
+        return "not trimmable"
+    return f"{v:.{digits}f}"
 
 
 def _fin_range_bounds(alpha, fin_coef, fin_max):
@@ -184,44 +239,12 @@ def _tolerated_winds(cond, c_n, x_cp, split_fin, fin_max, tvc_max, v_max, step):
     return out
 
 
-def key_points(cond: FlightCondition, c_n: CNCallable, fin_max_rad: float = 30 * DEG,
-               tvc_max_rad: float = 15 * DEG, split_tvc_rad: float = 10 * DEG,
-               fin_range_rad: float = 40 * DEG, x_cp: CNCallable | None = None,
-               wind_search_max_mps: float = 100.0, wind_step_mps: float = 0.25) -> KeyPoints:
-    """Key points (1)-(5) of Fig. 15b (exact, from the closed forms + bisection in wind).
-
-    Parameters
-    ----------
-    cond : FlightCondition
-    c_n : callable
-        ``c_n(alpha_eff_rad, mach)``.
-    fin_max_rad : float
-        Fin authority for (3)-(5) (``--fin-max``, default 30 deg).
-    tvc_max_rad : float
-        TVC authority for (4)-(5) (``--tvc-max``, default 15 deg).
-    split_tvc_rad : float
-        TVC deflection of the split point (2) (``--split-tvc``, default 10 deg).
-    fin_range_rad : float
-        Fin range searched for (1)-(2) (the plot range, default 40 deg); ``fin_max_rad`` must
-        not exceed it.
-    x_cp : callable, optional
-        ``x_cp(alpha_eff_rad, mach)``.
-    wind_search_max_mps : float
-        Largest wind magnitude searched (result capped there, with a note).
-    wind_step_mps : float
-        Step of the scan before the bisection (features narrower than this can be missed).
-
-    Returns
-    -------
-    KeyPoints
-    """
-    if not (0 < fin_range_rad <= math.pi / 2):
-        raise ConfigError("fin range must be in (0, 90] deg", source="fin_range",
-                          value=math.degrees(fin_range_rad))
-    if not (0 < fin_max_rad <= fin_range_rad * (1 + 1e-12)):
-        raise ConfigError(f"fin authority must be in (0, {math.degrees(fin_range_rad):g}] deg "
-                          f"(the trim-curve fin range), got {math.degrees(fin_max_rad):g} deg",
-                          source="--fin-max", value=math.degrees(fin_max_rad))
+def _check_authorities(fin_max_rad, tvc_max_rad, split_tvc_rad, wind_search_max_mps,
+                       wind_step_mps):
+    if not (0 < fin_max_rad <= math.pi / 2):
+        raise ConfigError(f"fin authority must be in (0, 90] deg, got "
+                          f"{math.degrees(fin_max_rad):g} deg", source="--fin-max",
+                          value=math.degrees(fin_max_rad))
     if not (0 < tvc_max_rad < math.pi / 2):
         raise ConfigError(f"TVC authority must be in (0, 90) deg, got "
                           f"{math.degrees(tvc_max_rad):g} deg", source="--tvc-max",
@@ -233,29 +256,77 @@ def key_points(cond: FlightCondition, c_n: CNCallable, fin_max_rad: float = 30 *
     if not (wind_search_max_mps > 0 and wind_step_mps > 0):
         raise ConfigError("wind search bound and step must be > 0", source="wind_search",
                           value=(wind_search_max_mps, wind_step_mps))
-    notes = []
-    p1 = float(fin_for_tvc(cond, c_n, 0.0, 0.0, fin_range_rad, x_cp))
+
+
+def _split_point(cond, c_n, x_cp, split_tvc_rad, fin_max_rad, notes):
+    """(2): ``(tvc, fin)`` of the sign of ``split_tvc`` needing the smaller fin (NaN: none)."""
     cands = fin_for_tvc(cond, c_n, np.array([split_tvc_rad, -split_tvc_rad]), 0.0,
-                        fin_range_rad, x_cp)
+                        fin_max_rad, x_cp)
     mag = np.where(np.isnan(cands), np.inf, np.abs(cands))
     j = int(np.argmin(mag))
     if np.isinf(mag[j]):
-        split_tvc, split_fin = math.nan, math.nan
-        notes.append("split point: no fin deflection within the fin range trims with "
+        notes.append("split point: no fin deflection within the fin authority trims with "
                      f"+-{math.degrees(split_tvc_rad):g} deg of TVC")
-    else:
-        split_tvc = split_tvc_rad if j == 0 else -split_tvc_rad
-        split_fin = float(cands[j])
+        return math.nan, math.nan
+    return (split_tvc_rad if j == 0 else -split_tvc_rad), float(cands[j])
+
+
+def key_points(cond: FlightCondition, c_n: CNCallable, fin_max_rad: float,
+               tvc_max_rad: float, split_tvc_rad: float = 10 * DEG,
+               x_cp: CNCallable | None = None, wind_search_max_mps: float = 100.0,
+               wind_step_mps: float = 0.25) -> KeyPoints:
+    """Key points (1)-(5) of Fig. 15b (exact, from the closed forms + bisection in wind).
+
+    Every key point uses the same authorities (the vehicle file's fin and TVC limits unless
+    a smaller authority is asked), so (5) is never below (3) or (4).  With the engine off
+    (T = 0) the TVC key points (2), (4), (5) are not applicable.
+
+    Parameters
+    ----------
+    cond : FlightCondition
+    c_n : callable
+        ``c_n(alpha_eff_rad, mach)``.
+    fin_max_rad : float
+        Fin authority for (1)-(5), rad.
+    tvc_max_rad : float
+        TVC authority for (4)-(5), rad.
+    split_tvc_rad : float
+        TVC deflection of the split point (2) (``--split-tvc``, default 10 deg, the paper's).
+    x_cp : callable, optional
+        ``x_cp(alpha_eff_rad, mach)``.
+    wind_search_max_mps : float
+        Largest wind magnitude searched (a value there is the limit, :attr:`KeyPoints.limited`).
+    wind_step_mps : float
+        Step of the scan before the bisection (features narrower than this can be missed).
+
+    Returns
+    -------
+    KeyPoints
+    """
+    _check_authorities(fin_max_rad, tvc_max_rad, split_tvc_rad, wind_search_max_mps,
+                       wind_step_mps)
+    notes = []
+    tvc_on = cond.tvc_coefficient_m3 != 0.0
+    p1 = float(fin_for_tvc(cond, c_n, 0.0, 0.0, fin_max_rad, x_cp))
     if math.isnan(p1):
-        notes.append("not trimmable by fins alone without wind within the fin range")
+        notes.append("not trimmable by fins alone without wind within the fin authority")
+    if tvc_on:
+        split_tvc, split_fin = _split_point(cond, c_n, x_cp, split_tvc_rad, fin_max_rad,
+                                            notes)
+    else:
+        split_tvc, split_fin = math.nan, math.nan
+        notes.append(f"engine off (T = {cond.thrust_n:g} N): the TVC has no moment, key "
+                     "points (2), (4) and (5) are not applicable")
     tol = _tolerated_winds(cond, c_n, x_cp, split_fin, fin_max_rad, tvc_max_rad,
                            wind_search_max_mps, wind_step_mps)
+    if not tvc_on:
+        tol[1:] = np.nan
     names = ("fins only", "fixed fin + TVC", "fins + TVC")
     for i in range(3):
         for j, s in enumerate(("+", "-")):
             if tol[i, j] >= wind_search_max_mps:
-                notes.append(f"{names[i]}: trimmable up to the search bound "
-                             f"{s}{wind_search_max_mps:g} m/s")
+                notes.append(f"{names[i]}: trimmable up to the search limit "
+                             f"{s}{wind_search_max_mps:g} m/s (a bound, not a result)")
     both_sides = np.where(np.any(np.isnan(tol), axis=1), np.nan, np.min(tol, axis=1))
     return KeyPoints(
         fin_only_no_wind_rad=p1, split_tvc_rad=split_tvc, split_fin_rad=split_fin,
@@ -267,5 +338,5 @@ def key_points(cond: FlightCondition, c_n: CNCallable, fin_max_rad: float = 30 *
         max_wind_fixed_fin_tvc_neg_mps=float(tol[1, 1]),
         max_wind_both_pos_mps=float(tol[2, 0]), max_wind_both_neg_mps=float(tol[2, 1]),
         fin_max_rad=float(fin_max_rad), tvc_max_rad=float(tvc_max_rad),
-        fin_range_rad=float(fin_range_rad), wind_search_max_mps=float(wind_search_max_mps),
+        wind_search_max_mps=float(wind_search_max_mps), tvc_available=bool(tvc_on),
         notes=tuple(notes))

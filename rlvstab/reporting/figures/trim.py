@@ -25,12 +25,14 @@ def trim_curves(curves, key_points=None, fin_max_deg: float | None = None,
     ----------
     curves : list of dict
         ``{"wind_mps": float, "fin_deg": [...], "tvc_deg": [...]}`` (the ``curves`` of the
-        ``rlvstab trim --json`` output); NaN separates branches; a wind whose arrays have
-        no finite point is "not trimmable" and is listed in the legend as such.
+        ``rlvstab trim --json`` output); NaN (or None) separates the pieces where the locus
+        leaves the box, so no line is drawn along a saturated edge; a piece of one point is
+        a marker; a wind whose arrays have no finite point is "not trimmable" and is listed
+        in the legend as such.
     key_points : list of (label, fin_deg, tvc_deg), optional
         Points marked and numbered (e.g. ``("1", 22.0, 0.0)``); non-finite ones skipped.
     fin_max_deg, tvc_max_deg : float, optional
-        Authority box drawn dashed at +-fin_max x +-tvc_max.
+        Authority box drawn dashed at +-fin_max x +-tvc_max (the vehicle file's limits).
     ax : Axes, optional
         Axes to draw into (then ``colorbar`` is drawn beside it).
     title : str, optional
@@ -72,15 +74,21 @@ def trim_curves(curves, key_points=None, fin_max_deg: float | None = None,
         if not ok.any():
             not_trimmable.append(float(c["wind_mps"]))
             continue
-        ax.plot(np.where(ok, f, np.nan), np.where(ok, tv, np.nan),
-                color=sm.to_rgba(float(c["wind_mps"])), lw=1.2)
+        colour = sm.to_rgba(float(c["wind_mps"]))
+        ax.plot(np.where(ok, f, np.nan), np.where(ok, tv, np.nan), color=colour, lw=1.2)
+        # a piece of one point (e.g. the fin-only trim with the engine off) as a marker
+        prev = np.concatenate([[False], ok[:-1]])
+        nxt = np.concatenate([ok[1:], [False]])
+        alone = ok & ~prev & ~nxt
+        if alone.any():
+            ax.plot(f[alone], tv[alone], "o", ms=3.5, color=colour, ls="none")
         n += 1
     if n == 0:
         raise EmptyFigureError("trim_curves: no trim solution for any wind")
     if fin_max_deg is not None and tvc_max_deg is not None:
         ax.add_patch(Rectangle((-fin_max_deg, -tvc_max_deg), 2 * fin_max_deg, 2 * tvc_max_deg,
                                fill=False, ls="--", lw=0.9, edgecolor="#6b7480",
-                               label=f"authority ±{fin_max_deg:g}° fin, ±{tvc_max_deg:g}° TVC"))
+                               label=f"limits ±{fin_max_deg:g}° fin, ±{tvc_max_deg:g}° TVC"))
     for lab, fx, ty in key_points or ():
         if np.isfinite(fx) and np.isfinite(ty):
             ax.plot([fx], [ty], "o", ms=5, mfc="white", mec="#000000", mew=1.1, zorder=5)
@@ -110,8 +118,8 @@ def trim_curves(curves, key_points=None, fin_max_deg: float | None = None,
 
 
 def _no_solution_panel(ax, case):
-    fr = float(case.get("fin_range_deg", 40.0))
-    tr = float(case.get("tvc_range_deg", 15.0))
+    fr = float(case["fin_range_deg"])
+    tr = float(case["tvc_range_deg"])
     fm, tm = case.get("fin_max_deg"), case.get("tvc_max_deg")
     if fm is not None and tm is not None:
         ax.add_patch(Rectangle((-fm, -tm), 2 * fm, 2 * tm, fill=False, ls="--", lw=0.9,
@@ -182,8 +190,8 @@ def trim_figure(cases, cmap: str = "viridis", panel_height_in: float = 2.5,
     winds = [float(c["wind_mps"]) for case in cases for c in case.get("curves") or ()]
     norm, sm = parameter_colours(winds or [0.0], cmap)
     for k, (ax, case) in enumerate(zip(axes, cases)):
-        fr = float(case.get("fin_range_deg", 40.0))
-        tr = float(case.get("tvc_range_deg", 15.0))
+        fr = float(case["fin_range_deg"])
+        tr = float(case["tvc_range_deg"])
         try:
             trim_curves(case.get("curves") or [], None, case.get("fin_max_deg"),
                         case.get("tvc_max_deg"), ax=ax, title=None, colorbar=False,

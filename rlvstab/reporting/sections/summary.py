@@ -83,9 +83,13 @@ def _gains_bullet(gains) -> list:
 def _trim_bullets(trim) -> list:
     if not _ok(trim):
         return []
-    return [f"Trim at t = {c.analysis.condition.t_s:.0f} s: largest wind trimmable with fins "
-            f"and TVC {kp_text(c.analysis.key_points.max_wind_both_mps)} m/s (paper at 335 s: "
-            f"{paper.TRIM_335S['max_wind_both_mps']:g} m/s)." for c in trim.cases]
+    out = []
+    for c in trim.cases:
+        v = kp_text(c.analysis.key_points.to_dict(), "max_wind_both_mps")
+        v += " m/s" if v[:1].isdigit() else ""
+        out.append(f"Trim at the {c.label}: largest wind trimmable with fins and TVC {v} "
+                   f"(paper at 335 s: {paper.TRIM_335S['max_wind_both_mps']:g} m/s).")
+    return out
 
 
 def _montecarlo_bullet(mc) -> list:
