@@ -1,19 +1,21 @@
-"""Benchmark of the ``rlvstab gains`` and ``rlvstab trim`` commands (issues 5 and 6).
+"""Benchmark of the ``rlvstab gains`` and ``rlvstab trim`` commands (issues 5, 6 and 13).
 
-Timed, each as a fresh ``python -m rlvstab`` process (import time included) on a cached
-perfect-attitude DRL trajectory (a private ``RLVSTAB_CACHE`` warmed first):
+Timed, each as a fresh ``python -m rlvstab`` process (import time included, bytecode cache
+on as on a user's machine) on a cached trajectory (a private ``RLVSTAB_CACHE`` warmed
+first); the commands' default trajectory is the closed-loop DRL (issue 13):
 
-* ``rlvstab gains`` (target < 2 s), also with ``--verify 8`` (python-control imported) and
-  with ``--csv/--json``;
-* ``rlvstab gains --iterate`` (target < 10 s; at most 5 closed-loop simulations, stops
-  when converged);
-* ``rlvstab trim --corners`` (target < 3 s);
+* ``rlvstab gains`` (target <= 0.5 s), also with ``--verify 8`` (python-control imported),
+  with ``--csv/--json`` and ``--attitude perfect``;
+* ``rlvstab trim --corners`` (target <= 0.5 s), also ``--t 335`` and ``--json``;
 
-and in-process: the trim grid 121 fin x 61 TVC x 13 winds with the nine corners, key points
-included, at the command's default time (target < 0.5 s), and the import time of
-python-control.
+and in-process: the steps of one command (trajectory from the disk cache, analysis), the
+trim grid 121 fin x 61 TVC x 13 winds with the nine corners at the command's default time.
 
-Run: ``/work/venv/bin/python benchmarks/bench_gains_trim.py [--repeat 3] [--no-iterate]``.
+``--baseline DIR`` times the same command lines with ``PYTHONPATH=DIR`` (a checkout of an
+older commit, e.g. ``git worktree add /tmp/base <commit>``) in the same run, and prints the
+ratio new / baseline (a like-for-like line runs the baseline on the closed loop too).
+
+Run: ``python benchmarks/bench_gains_trim.py [--repeat 5] [--baseline DIR]``.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import argparse
 import math
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -29,89 +32,112 @@ import time
 
 import numpy as np
 
+HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _env(cache, root):
+    env = dict(os.environ, RLVSTAB_CACHE=cache, PYTHONPATH=root)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
 
 def _time_cmd(args, env, repeat):
-    best, rc = math.inf, None
+    """Median wall and CPU (user + system) times of ``python -m rlvstab ARGS`` over
+    ``repeat`` runs, s (on a loaded machine the CPU time is what the command costs; the
+    wall time adds the wait for a core)."""
+    walls, cpus = [], []
     for _ in range(repeat):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         p = subprocess.run([sys.executable, "-m", "rlvstab", *args], env=env,
                            capture_output=True, text=True)
-        best = min(best, time.perf_counter() - t0)
-        rc = p.returncode
-        if rc not in (0, 1):
-            raise SystemExit(f"rlvstab {' '.join(args)} failed ({rc}): {p.stderr.strip()}")
-    return best, rc
+        walls.append(time.perf_counter() - t0)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+        if p.returncode not in (0, 1):
+            raise SystemExit(f"rlvstab {' '.join(args)} failed ({p.returncode}): "
+                             f"{p.stderr.strip()}")
+    return float(np.median(walls)), float(np.median(cpus))
 
 
-def _time_import_control():
-    code = "import time; t=time.perf_counter(); import control; print(time.perf_counter()-t)"
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    return float(p.stdout.strip())
+def _in_process(repeat):
+    """Median times of the steps of ``gains`` and ``trim`` in this process, s."""
+    from rlvstab.analysis.gain_study import analyse, trajectory_columns
+    from rlvstab.analysis.trim_study import run_trim, time_at
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.studies.gains import load_result
+
+    veh = load_vehicle()
+    load_result(veh, "drl", "closed-loop")
+    rows = []
+
+    def med(fn):
+        ts = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            out = fn()
+            ts.append(time.perf_counter() - t0)
+        return float(np.median(ts)), out
+
+    t, (res, _) = med(lambda: load_result(veh, "drl", "closed-loop"))
+    rows.append(("closed-loop DRL from the disk cache", t, None))
+    t, _ = med(lambda: analyse(veh, res, 4.0, 0.8))
+    rows.append(("gains analysis (effectiveness, schedule, margins)", t, None))
+    cols = trajectory_columns(res.trajectory)
+    ev = dict(res.trajectory.events)
+    t, t_qa = med(lambda: time_at("max-qalpha", cols, ev, veh))
+    rows.append(("max recovery Q-alpha search", t, None))
+    winds = np.arange(-15.0, 46.0, 5.0)
+    t, _ = med(lambda: run_trim(veh, cols, ev, t_qa, winds, corners=True))
+    rows.append((f"trim 121x61x13 + 9 corners at {t_qa:.1f} s", t, 0.5))
+    return rows
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--no-iterate", action="store_true")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--baseline", metavar="DIR", help="older checkout timed in the same run")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="bench-gains-")
-    env = dict(os.environ, RLVSTAB_CACHE=os.path.join(tmp, "cache"))
+    new = _env(os.path.join(tmp, "cache"), HERE)
+    base = _env(os.path.join(tmp, "cache-base"), a.baseline) if a.baseline else None
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} CPUs, Python {platform.python_version()}; "
-          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
-    t_warm, _ = _time_cmd(["gains"], env, 1)
-    print(f"cache warm-up (simulates the DRL once):            {t_warm:6.2f} s")
+          f"{os.cpu_count()} CPUs, Python {platform.python_version()}, load average "
+          f"{os.getloadavg()[0]:.1f}; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+    for env in (new, base):
+        if env is not None:     # warm the caches (flies the trajectories once)
+            for att in ("closed-loop", "perfect"):
+                _time_cmd(["gains", "--attitude", att], env, 1)
+            _time_cmd(["trim", "--t", "335"], env, 1)
+    lines = [(["gains"], 0.5), (["gains", "--attitude", "closed-loop"], 0.5),
+             (["gains", "--attitude", "perfect"], None),
+             (["gains", "--csv", os.path.join(tmp, "g.csv"), "--json",
+               os.path.join(tmp, "g.json")], None),
+             (["gains", "--verify", "8"], None),
+             (["trim", "--corners"], 0.5), (["trim", "--corners", "--attitude", "closed-loop"],
+                                            0.5),
+             (["trim", "--t", "335"], None), (["--help"], None)]
     rows = []
-    t, _ = _time_cmd(["gains"], env, a.repeat)
-    rows.append(("rlvstab gains (cached trajectory)", t, 2.0))
-    t, _ = _time_cmd(["gains", "--csv", os.path.join(tmp, "g.csv"), "--json",
-                      os.path.join(tmp, "g.json")], env, a.repeat)
-    rows.append(("rlvstab gains --csv --json", t, 2.0))
-    t, _ = _time_cmd(["gains", "--verify", "8"], env, a.repeat)
-    rows.append(("rlvstab gains --verify 8 (python-control)", t, None))
-    t, _ = _time_cmd(["gains", "--plot", os.path.join(tmp, "g.png")], env, 1)
-    rows.append(("rlvstab gains --plot g.png", t, None))
-    if not a.no_iterate:
-        t, rc = _time_cmd(["gains", "--iterate"], env, 1)
-        rows.append((f"rlvstab gains --iterate (exit {rc})", t, 10.0))
-    t, _ = _time_cmd(["trim", "--corners"], env, a.repeat)
-    rows.append(("rlvstab trim --corners", t, 3.0))
-    t, _ = _time_cmd(["trim", "--corners", "--json", os.path.join(tmp, "t.json")], env,
-                     a.repeat)
-    rows.append(("rlvstab trim --corners --json", t, 3.0))
-    t, _ = _time_cmd(["trim", "--t", "300", "--corners", "--plot",
-                      os.path.join(tmp, "t.png")], env, 1)
-    rows.append(("rlvstab trim --t 300 --corners --plot t.png", t, None))
-    t, _ = _time_cmd(["--help"], env, a.repeat)
-    rows.append(("rlvstab --help (start-up)", t, None))
+    nan2 = (math.nan, math.nan)
+    for args, target in lines:
+        t = _time_cmd(args, new, a.repeat)
+        tb = _time_cmd(args, base, a.repeat) if base is not None else nan2
+        rows.append(("rlvstab " + " ".join(x if "/" not in x else os.path.basename(x)
+                                           for x in args), t, tb, target))
+    os.environ.update(RLVSTAB_CACHE=new["RLVSTAB_CACHE"])
+    for name, t, target in _in_process(a.repeat):
+        rows.append((f"in-process: {name}", (t, math.nan), nan2, target))
+    print(f"{'what':<52} {'wall':>7} {'cpu':>7} {'base wall':>9} {'base cpu':>8} "
+          f"{'ratio':>6} {'target':>7}   (s; ratio: cpu / base cpu)")
 
-    # in-process trim grid on the cached trajectory
-    os.environ["RLVSTAB_CACHE"] = env["RLVSTAB_CACHE"]
-    from rlvstab.analysis.trim import analyse_trim, condition_at
-    from rlvstab.commands.gains import load_result, trajectory_columns
-    from rlvstab.commands.trim import aero_callables, trajectory_times
-    from rlvstab.config.loader import load_vehicle
-
-    veh = load_vehicle()
-    res, _ = load_result(veh, "drl")
-    cols = trajectory_columns(res.trajectory)
-    winds = np.arange(-15.0, 46.0, 5.0)
-    for t_s in (trajectory_times(cols, res.trajectory.events)["max_recovery_q_alpha_s"], 300.0):
-        cond = condition_at(cols, t_s, veh)
-        c_n = aero_callables(veh, cond)
-        best = math.inf
-        for _ in range(5):
-            t0 = time.perf_counter()
-            an = analyse_trim(cond, c_n, winds, corners=True, n_fin=121, n_tvc=61)
-            best = min(best, time.perf_counter() - t0)
-        assert len(an.corners) == 9 and an.curves.tvc_of_fin_rad.shape == (13, 121)
-        rows.append((f"trim grid 121x61x13 + 9 corners, t = {t_s:.1f} s", best, 0.5))
-    rows.append(("import control (fresh process)", _time_import_control(), None))
-    print(f"{'what':<52} {'time (s)':>9} {'target':>8}")
-    for name, t, target in rows:
-        tg = f"< {target:g}" if target else "-"
-        flag = "" if target is None or t < target else "  OVER"
-        print(f"{name:<52} {t:9.3f} {tg:>8}{flag}")
+    def f(x, w):
+        return f"{x:{w}.3f}" if math.isfinite(x) else " " * (w - 1) + "-"
+    for name, (t, c), (tb, cb), target in rows:
+        tg = f"<= {target:g}" if target else "-"
+        cost = c if math.isfinite(c) else t
+        flag = "" if target is None or cost <= target else "  OVER"
+        ratio = f"{c / cb:6.2f}" if math.isfinite(cb) and math.isfinite(c) else "     -"
+        print(f"{name:<52} {f(t, 7)} {f(c, 7)} {f(tb, 9)} {f(cb, 8)} {ratio} {tg:>7}{flag}")
 
 
 if __name__ == "__main__":

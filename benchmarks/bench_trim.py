@@ -27,6 +27,7 @@ def main() -> None:
         x_pvp_m=veh.engine.x_pvp_m, x_fin_m=veh.fins.x_fin_m, s_ref_m2=veh.aero.s_ref_m2,
         s_fin_m2=veh.fins.area_m2, c_fin_max=veh.fins.c_fin_max)
     c_n = table.c_n
+    fin_max, tvc_max = veh.fins.max_deflection_rad, veh.engine.tvc_max_rad   # the one source
 
     def x_cp(a, m):
         return table.coefficients_array(a, m)[2]
@@ -37,7 +38,8 @@ def main() -> None:
         for _ in range(5):
             t0 = time.perf_counter()
             res = trim.analyse_trim(cond, c_n, wind_mps=winds, corners=True, x_cp=xcp,
-                                    residual_grid=True)
+                                    residual_grid=True, fin_max_rad=fin_max,
+                                    tvc_max_rad=tvc_max)
             best = min(best, time.perf_counter() - t0)
         kp = res.key_points.to_dict()
         print(f"trim, 121 fin x 61 TVC x 13 winds, nominal + 9 corners (curves, residual grid,"

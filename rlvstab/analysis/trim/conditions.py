@@ -161,10 +161,12 @@ class FlightCondition:
 
 def _running_median(t, x, window_s, at):
     """Centred running median of ``x`` over ``window_s`` seconds at the samples ``at``
-    (indices; near the ends: the part of the window inside)."""
-    lo = np.searchsorted(t, t[at] - window_s / 2.0, side="left")
-    hi = np.searchsorted(t, t[at] + window_s / 2.0, side="right")
-    return np.array([np.median(x[a:b]) for a, b in zip(lo, hi)])
+    (indices), on the median sample spacing (near the ends: the edge value repeated)."""
+    dt = float(np.median(np.diff(t))) if t.size > 1 else window_s
+    half = max(int(round(window_s / 2.0 / dt)), 0) if dt > 0 else 0
+    padded = np.pad(np.asarray(x, float), half, mode="edge")
+    win = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
+    return np.median(win[np.asarray(at)], axis=1)
 
 
 def _transient_mask(t, starts_s, before_s, after_s):

@@ -95,6 +95,24 @@ class TrimCurves:
         return out
 
 
+def check_ranges(fin_max_rad, tvc_max_rad, what: str = "range") -> None:
+    """``0 < fin <= 90 deg`` and ``0 < TVC < 90 deg`` (the closed forms' domain).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``--fin-max`` / ``--tvc-max`` and ``what`` ("range" or "authority").
+    """
+    if not (0 < fin_max_rad <= math.pi / 2):
+        raise ConfigError(f"fin {what} must be in (0, 90] deg, got "
+                          f"{math.degrees(fin_max_rad):g} deg", source="--fin-max",
+                          value=math.degrees(fin_max_rad))
+    if not (0 < tvc_max_rad < math.pi / 2):
+        raise ConfigError(f"TVC {what} must be in (0, 90) deg, got "
+                          f"{math.degrees(tvc_max_rad):g} deg", source="--tvc-max",
+                          value=math.degrees(tvc_max_rad))
+
+
 def _check_grid(wind_mps, fin_max_rad, tvc_max_rad):
     w = np.asarray(wind_mps, float).ravel()
     if w.size == 0:
@@ -103,14 +121,7 @@ def _check_grid(wind_mps, fin_max_rad, tvc_max_rad):
     if not np.all(np.isfinite(w)) or np.any(np.diff(w) <= 0):
         raise ConfigError("the wind grid must be finite and strictly increasing",
                           source="--wind", value=w.tolist())
-    if not (0 < fin_max_rad <= math.pi / 2):
-        raise ConfigError(f"fin range must be in (0, 90] deg, got "
-                          f"{math.degrees(fin_max_rad):g} deg", source="--fin-max",
-                          value=math.degrees(fin_max_rad))
-    if not (0 < tvc_max_rad < math.pi / 2):
-        raise ConfigError(f"TVC range must be in (0, 90) deg, got "
-                          f"{math.degrees(tvc_max_rad):g} deg", source="--tvc-max",
-                          value=math.degrees(tvc_max_rad))
+    check_ranges(fin_max_rad, tvc_max_rad)
     return w
 
 

@@ -22,6 +22,7 @@ from rlvstab.analysis.trim.balance import (
     perturbed_alpha,
 )
 from rlvstab.analysis.trim.conditions import DEG, CNCallable, FlightCondition
+from rlvstab.analysis.trim.curves import check_ranges
 from rlvstab.errors import ConfigError
 
 __all__ = ["KeyPoints", "key_points", "key_point_text", "WIND_FIELDS", "TVC_KEYS"]
@@ -241,14 +242,7 @@ def _tolerated_winds(cond, c_n, x_cp, split_fin, fin_max, tvc_max, v_max, step):
 
 def _check_authorities(fin_max_rad, tvc_max_rad, split_tvc_rad, wind_search_max_mps,
                        wind_step_mps):
-    if not (0 < fin_max_rad <= math.pi / 2):
-        raise ConfigError(f"fin authority must be in (0, 90] deg, got "
-                          f"{math.degrees(fin_max_rad):g} deg", source="--fin-max",
-                          value=math.degrees(fin_max_rad))
-    if not (0 < tvc_max_rad < math.pi / 2):
-        raise ConfigError(f"TVC authority must be in (0, 90) deg, got "
-                          f"{math.degrees(tvc_max_rad):g} deg", source="--tvc-max",
-                          value=math.degrees(tvc_max_rad))
+    check_ranges(fin_max_rad, tvc_max_rad, "authority")
     if not (0 <= split_tvc_rad <= tvc_max_rad * (1 + 1e-12)):
         raise ConfigError(f"split TVC deflection must be in [0, {math.degrees(tvc_max_rad):g}]"
                           f" deg (the TVC authority), got {math.degrees(split_tvc_rad):g} deg",

@@ -74,12 +74,21 @@ def _pointing(tr, ph, ev):
             "proportional gain and effective angle of attack.", fig)
 
 
-def _tvc(tr, ph, ev):
+def _limit_lines(lim_rad):
+    """Dashed lines at the actuator limit (the vehicle file's, through the allocation)."""
+    if lim_rad is None:
+        return []
+    d = float(np.degrees(lim_rad))
+    return [(d, f"limit ±{d:g}°"), (-d, None)]
+
+
+def _tvc(tr, ph, ev, lim=None):
     t, deg = tr.time_s, np.degrees
     fig = time_history_panels([
         {"ylabel": "beta_TVC (deg)", "series": [
             (t, deg(tr["beta_tvc_y_rad"]), "beta_TVC,y", None),
-            (t, deg(tr["beta_tvc_z_rad"]), "beta_TVC,z", None)]},
+            (t, deg(tr["beta_tvc_z_rad"]), "beta_TVC,z", None)],
+         "hlines": _limit_lines((lim or {}).get("tvc_max_rad"))},
         {"ylabel": "Thrust (kN)", "series": [(t, tr["thrust_n"] / 1e3, None, None)],
          "yscale": "log"},
     ], phases=ph, events=ev, panel_height_in=1.7)
@@ -103,14 +112,16 @@ def _tvc_ascent(tr, ph, ev):
             "error; the paper reports at most 2 deg of TVC.", fig)
 
 
-def _fins(tr, ph, ev):
+def _fins(tr, ph, ev, lim=None):
     t, deg = tr.time_s, np.degrees
+    fin_lim = _limit_lines((lim or {}).get("fin_max_rad"))
     fig = time_history_panels([
         {"ylabel": "Pitch fins (deg)", "series": [
-            (t, deg(tr["beta_fin_1_rad"]), "beta_fin,1 = beta_fin,2", None)]},
+            (t, deg(tr["beta_fin_1_rad"]), "beta_fin,1 = beta_fin,2", None)],
+         "hlines": fin_lim},
         {"ylabel": "Yaw fins (deg)", "series": [
             (t, deg(tr["beta_fin_3_rad"]), "beta_fin,3", None),
-            (t, deg(tr["beta_fin_4_rad"]), "beta_fin,4", "--")]},
+            (t, deg(tr["beta_fin_4_rad"]), "beta_fin,4", "--")], "hlines": fin_lim},
         {"ylabel": "Fin 3 - fin 4 (deg)", "series": [
             (t, deg(tr["beta_fin_3_rad"] - tr["beta_fin_4_rad"]), None, None)]},
     ], phases=ph, events=ev, panel_height_in=1.5)
@@ -146,9 +157,11 @@ def closed_loop_figures(result) -> list:
     -------
     list of (str, matplotlib.figure.Figure)
         Captions and figures: attitude tracking, pointing errors and control moments, TVC
-        (whole flight and ascent to separation), fins, cold-gas thrusters.
+        (whole flight and ascent to separation), fins, cold-gas thrusters; the TVC and fin
+        panels draw the actuator limits (``meta["allocation"]``, read from the vehicle).
     """
     tr = result.trajectory
     ph, ev = tr.phases, _events(tr)
-    return [draw(tr, ph, ev) for draw in (_attitude, _pointing, _tvc, _tvc_ascent, _fins,
-                                          _thrusters)]
+    lim = (getattr(result, "meta", None) or {}).get("allocation")   # the vehicle's limits
+    return [_attitude(tr, ph, ev), _pointing(tr, ph, ev), _tvc(tr, ph, ev, lim),
+            _tvc_ascent(tr, ph, ev), _fins(tr, ph, ev, lim), _thrusters(tr, ph, ev)]

@@ -137,23 +137,37 @@ def _no_solution_panel(ax, case):
 _MARK_OFFSETS = {"1": (-14, -12), "2": (6, 4), "3": (6, -12), "4": (-16, 5), "5": (6, 5)}
 
 
+def _inward(offset, value, lo, hi):
+    """Flip a label offset (points) towards the inside of ``[lo, hi]`` near its ends, so
+    that labels at the authority corners stay inside the axes."""
+    if hi > lo and value > lo + 0.8 * (hi - lo) and offset > 0:
+        return -offset - 14
+    if hi > lo and value < lo + 0.2 * (hi - lo) and offset < 0:
+        return -offset
+    return offset
+
+
 def _draw_marks(ax, marks):
     """Mark key points ``(label, fin_deg, tvc_deg)``; a label ``"k: text"`` is drawn as
-    ``(k)`` and its text listed in a box in the panel corner."""
+    ``(k)`` and its text listed in a box in the panel corner; labels near the axes' edges
+    are turned inwards (never clipped)."""
     lines = []
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     for lab, fx, ty in marks or ():
         if not (np.isfinite(fx) and np.isfinite(ty)):
             continue
         key, _, extra = str(lab).partition(":")
         key = key.strip()
+        dx, dy = _MARK_OFFSETS.get(key, (5, 4))
+        dx, dy = _inward(dx, fx, x0, x1), _inward(dy, ty, y0, y1)
         ax.plot([fx], [ty], "o", ms=5, mfc="white", mec="#000000", mew=1.1, zorder=5)
-        ax.annotate(f"({key})", (fx, ty), xytext=_MARK_OFFSETS.get(key, (5, 4)),
-                    textcoords="offset points", fontsize=8, zorder=6)
+        ax.annotate(f"({key})", (fx, ty), xytext=(dx, dy), textcoords="offset points",
+                    fontsize=8, zorder=6, annotation_clip=False)
         if extra.strip():
             lines.append(f"({key}) {extra.strip()}")
     if lines:
-        ax.text(0.01, 0.98, "max wind: " + ", ".join(lines), transform=ax.transAxes,
-                ha="left", va="top", fontsize=7.5,
+        ax.text(0.99, 0.03, "max wind: " + ", ".join(lines), transform=ax.transAxes,
+                ha="right", va="bottom", fontsize=7.5,
                 bbox={"facecolor": "white", "edgecolor": "#c0c4ca", "alpha": 0.9,
                       "boxstyle": "round,pad=0.25"}, zorder=7)
 

@@ -109,30 +109,46 @@ def _key_points_table(sec: Section, cases) -> None:
               key="trim-keypoints")
 
 
+def _fin_only_need_m3(fin_m3: float, alpha0_deg: float, fin_deg: float) -> float:
+    """Aerodynamic term a fin-only trim of ``fin_deg`` balances at ``alpha0`` (Eq. 56 with
+    C_fin = C_fin_max sin: F (sin(2 beta - alpha) - sin alpha) / 2, on the mirror side where
+    alpha0 > 0), m^3."""
+    a = math.radians(abs(alpha0_deg))
+    b = math.radians(fin_deg)
+    return 0.5 * fin_m3 * abs(math.sin(2 * b - a) - math.sin(a))
+
+
 def _difference_text(case) -> str:
     """Why the key points at the paper's 335 s differ, from the terms of Eq. (56)."""
     c = case.analysis.condition.to_dict()
     m = case.moment_terms()
     kp = case.analysis.key_points.to_dict()
-    a0 = math.radians(c["alpha0_deg"])
-    beta = math.radians(paper.TRIM_335S["fin_only_no_wind_deg"])
-    need = 0.5 * m["fin_m3"] * abs(math.sin(2 * beta - abs(a0)) - math.sin(abs(a0)))
+    need = _fin_only_need_m3(m["fin_m3"], c["alpha0_deg"],
+                             paper.TRIM_335S["fin_only_no_wind_deg"])
     ratio = need / abs(m["aero_m3"]) if m["aero_m3"] else math.inf
     off = 180.0 - abs(c["alpha0_deg"])
-    return (f"At the {case.label} rlvstab's stage flies {off:.1f}° off base-first "
+    text = (f"At the {case.label} rlvstab's stage flies {off:.1f}° off base-first "
             f"(α_0 = {c['alpha0_deg']:.1f}°) at Q = {c['q_pa'] / 1e3:.1f} kPa, Mach "
             f"{c['mach']:.2f}, with x_CP − x_CG = {c['x_cp_m'] - c['x_cg_m']:.2f} m and "
             f"C_N = {m['c_n']:.3f}: the aerodynamic term of Eq. (56) is "
             f"{m['aero_m3']:.2f} m³ against a fin term of {m['fin_m3']:.1f} m³, so the "
-            f"fins alone trim with {kp_text(kp, 'fin_only_no_wind_deg')}°.  The paper's 22° "
-            f"would need an aerodynamic term of about {need:.1f} m³ with these fins, "
-            f"{ratio:.0f} times rlvstab's: a larger angle off base-first (C_N grows with it) "
-            f"and a CP farther from the CG.  The thrust is {c['thrust_n'] / 1e3:.1f} kN, so "
-            f"the TVC term is {m['tvc_m3']:.2f} m³ per unit sine: 15° of TVC balance "
-            f"{m['tvc_m3'] * math.sin(math.radians(15.0)):.2f} m³, which is why (4) "
-            "(fins fixed, TVC free) tolerates little wind, and why (3) and (5) tolerate more "
-            "than the paper's: rlvstab's small aerodynamic term leaves the fins most of "
-            "their authority for the wind.")
+            f"fins alone trim with {kp_text(kp, 'fin_only_no_wind_deg')}° (paper: 22°, "
+            f"which with these fins needs an aerodynamic term of about {need:.1f} m³, "
+            f"{ratio:.1f} times rlvstab's: a larger angle off base-first, where C_N grows, "
+            "and a CP farther from the CG).")
+    if not kp["tvc_available"]:
+        return text + ("  The engine is off at this time: the TVC key points (2), (4), (5) "
+                       "are not applicable.")
+    w3 = kp.get("max_wind_fins_only_mps")
+    more = "more" if (w3 is None or w3 > paper.TRIM_335S["max_wind_fins_only_mps"]) \
+        else "less"
+    return text + (f"  The thrust is {c['thrust_n'] / 1e3:.1f} kN, so the TVC term is "
+                   f"{m['tvc_m3']:.2f} m³ per unit sine and 15° of TVC balance "
+                   f"{m['tvc_m3'] * math.sin(math.radians(15.0)):.2f} m³: this sets (4), "
+                   "the wind held with the fins fixed at (2) and the TVC free.  The fins "
+                   f"alone hold {more} wind than the paper's 16 m/s because the aerodynamic "
+                   f"term uses {abs(m['aero_m3']) / m['fin_m3'] * 100:.0f} % of the fin "
+                   "term at no wind.")
 
 
 def _corner_row(corner) -> list:
