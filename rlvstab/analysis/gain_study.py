@@ -185,12 +185,12 @@ def key_times(columns: dict, events: dict, q_alpha, vehicle=None) -> list:
     lift-off+ (first sample >= 1 s), max Q of the launch, MECO- (last powered sample),
     separation, re-entry (first time after apogee with Q >= :data:`REENTRY_Q_PA`),
     re-ignition (the first thrust after ``recovery_start``), max recovery Q-alpha
-    (:func:`default_trim_times`: away from transients and, with the ``vehicle``, from
-    actuator saturation) and touchdown- (last sample before touchdown, or the end of the
-    trajectory).
+    (:func:`default_trim_times` as :func:`rlvstab.analysis.trim_study.trajectory_times`:
+    away from transients and manoeuvres and, with the ``vehicle``, from saturation) and
+    touchdown- (last sample before touchdown, or the end of the trajectory).
     """
     from rlvstab.analysis.trim import default_trim_times
-    from rlvstab.analysis.trim_study import saturated_samples
+    from rlvstab.analysis.trim_study import design_point_settings, transient_samples
 
     t = np.asarray(columns["t_s"], float)
     q = np.asarray(columns["q_pa"], float)
@@ -214,9 +214,11 @@ def key_times(columns: dict, events: dict, q_alpha, vehicle=None) -> list:
         after = np.flatnonzero((t > apo) & (q >= REENTRY_Q_PA))
         if after.size:
             add("re-entry", int(after[0]))
-    sat = saturated_samples(columns, vehicle) if vehicle is not None else None
+    s = design_point_settings()
     d = default_trim_times(t, q_alpha, columns["thrust_n"], events,
-                           mode=columns.get("allocation_mode"), saturated=sat)
+                           mode=columns.get("allocation_mode"),
+                           transient=transient_samples(columns, vehicle, s),
+                           settle_s=s.settle_s, smooth_s=s.smooth_s)
     if d["reignition_s"] is not None:
         add("re-ignition", min(int(np.searchsorted(t, d["reignition_s"] - 1e-9)), t.size - 1))
     if d["max_recovery_q_alpha_s"] is not None:

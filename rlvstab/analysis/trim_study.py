@@ -14,6 +14,7 @@ at ``t`` (Eq. 19) at the wind-perturbed angle of Eq. (57); ``x_CP`` is the simul
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -27,7 +28,8 @@ if TYPE_CHECKING:
     from rlvstab.analysis.trim import QAlphaSweep, TrimAnalysis
     from rlvstab.config.schema import Vehicle
 
-__all__ = ["vehicle_limits_deg", "check_limits", "aero_callables", "saturated_samples",
+__all__ = ["vehicle_limits_deg", "check_limits", "aero_callables", "DesignPointSettings",
+           "design_point_settings", "saturated_samples", "transient_samples",
            "trajectory_times", "AT_TIMES", "time_at", "run_trim",
            "key_point_marks", "trim_plot_cases", "q_alpha_sweep"]
 
@@ -90,30 +92,84 @@ _DEFLECTIONS = (("beta_fin_1_rad", "fin"), ("beta_fin_2_rad", "fin"),
                 ("beta_tvc_y_rad", "tvc"))
 
 
-def saturated_samples(columns: dict, vehicle) -> np.ndarray | None:
-    """True where a pitch fin or the pitch TVC is within 0.1 % of the vehicle's limit
-    (None if the trajectory has no deflection columns, e.g. perfect attitude)."""
+@dataclass(frozen=True)
+class DesignPointSettings:
+    """How the maximum recovery Q-alpha is found (``rlvstab/data/analysis/trim.toml``).
+
+    Parameters
+    ----------
+    settle_s : float
+        Seconds ignored after re-ignition and after each allocation-mode switch.
+    smooth_s : float
+        Running-median window of Q-alpha, s.
+    rate_max_radps : float
+        Body pitch/yaw rate above which the flight is a manoeuvre, not a trim, rad/s.
+    limit_fraction : float
+        Fraction of a vehicle limit from which a deflection counts as saturated.
+    """
+
+    settle_s: float
+    smooth_s: float
+    rate_max_radps: float
+    limit_fraction: float
+
+
+def design_point_settings() -> DesignPointSettings:
+    """The ``[design_point]`` table of ``rlvstab/data/analysis/trim.toml`` (SI)."""
+    import tomllib
+    from importlib import resources
+
+    path = resources.files("rlvstab") / "data" / "analysis" / "trim.toml"
+    d = tomllib.loads(path.read_text(encoding="utf-8"))["design_point"]
+    return DesignPointSettings(settle_s=float(d["settle_s"]), smooth_s=float(d["smooth_s"]),
+                               rate_max_radps=math.radians(float(d["rate_max_deg_s"])),
+                               limit_fraction=float(d["limit_fraction"]))
+
+
+def saturated_samples(columns: dict, vehicle, limit_fraction: float = 0.999
+                      ) -> np.ndarray | None:
+    """True where a pitch fin or the pitch TVC is at ``limit_fraction`` of the vehicle's
+    limit or beyond (None if the trajectory has no deflection columns, e.g. perfect
+    attitude)."""
     fin, tvc = (float(vehicle.fins.max_deflection_rad), float(vehicle.engine.tvc_max_rad))
     out = None
     for name, kind in _DEFLECTIONS:
         if name in columns:
             lim = fin if kind == "fin" else tvc
-            hit = np.abs(np.asarray(columns[name], float)) >= lim * (1 - 1e-3)
+            hit = np.abs(np.asarray(columns[name], float)) >= lim * limit_fraction
             out = hit if out is None else (out | hit)
     return out
 
 
+def transient_samples(columns: dict, vehicle=None,
+                      settings: DesignPointSettings | None = None) -> np.ndarray | None:
+    """True where the flight is not in trim: a body pitch or yaw rate above
+    ``rate_max`` (a manoeuvre) or, with the ``vehicle``, an actuator at its limit (None
+    when the trajectory has neither rate nor deflection columns)."""
+    s = settings or design_point_settings()
+    out = saturated_samples(columns, vehicle, s.limit_fraction) if vehicle is not None \
+        else None
+    for name in ("q_radps", "r_radps"):
+        if name in columns:
+            fast = np.abs(np.asarray(columns[name], float)) > s.rate_max_radps
+            out = fast if out is None else (out | fast)
+    return out
+
+
 def trajectory_times(columns: dict, events: dict, vehicle=None) -> dict:
-    """Re-ignition and max recovery Q-alpha times (:func:`default_trim_times`: after the
-    first seconds of the burn and of each allocation mode, away from actuator saturation
-    when the ``vehicle`` is given, on the median-smoothed Q-alpha)."""
+    """Re-ignition and max recovery Q-alpha times (:func:`default_trim_times` with the
+    settings of ``rlvstab/data/analysis/trim.toml``: after the first seconds of the burn and
+    of each allocation mode, away from manoeuvres and, with the ``vehicle``, from actuator
+    saturation, on the median-smoothed Q-alpha)."""
     from rlvstab.analysis.effectiveness import q_alpha
     from rlvstab.analysis.trim import default_trim_times
 
+    s = design_point_settings()
     qa = q_alpha(columns["q_pa"], columns["alpha_eff_rad"])
-    sat = saturated_samples(columns, vehicle) if vehicle is not None else None
     return default_trim_times(columns["t_s"], qa, columns["thrust_n"], events,
-                              mode=columns.get("allocation_mode"), saturated=sat)
+                              mode=columns.get("allocation_mode"),
+                              transient=transient_samples(columns, vehicle, s),
+                              settle_s=s.settle_s, smooth_s=s.smooth_s)
 
 
 #: ``--at`` names -> keys of :func:`trajectory_times`.

@@ -317,7 +317,7 @@ def test_max_recovery_q_alpha_ignores_a_one_sample_spike_and_transients():
         "max_recovery_q_alpha_s"] == pytest.approx(335.0)
     sat = (t >= 370.0) & (t < 374.0)
     wild = qa + np.where(sat, 5 * qa.max(), 0.0)
-    assert trim.default_trim_times(t, wild, thrust, ev, saturated=sat)[
+    assert trim.default_trim_times(t, wild, thrust, ev, transient=sat)[
         "max_recovery_q_alpha_s"] == pytest.approx(335.0)
     # without those masks the same bursts would have won: the masks are what matter
     assert trim.default_trim_times(t, wild, thrust, ev)["max_recovery_q_alpha_s"] > 369.0
@@ -394,3 +394,29 @@ def test_curves_are_broken_where_they_leave_the_box_not_drawn_along_the_edge():
     # the locus does cross the box edge here: somewhere a break is needed and made
     f, _ = cur.curve(0)
     assert np.isnan(f).any()
+
+
+def test_transient_samples_are_manoeuvres_and_saturation_with_the_vehicle_limits():
+    """A trim is quasi-steady: body rates above the data file's limit or a deflection at
+    the vehicle file's limit mark the sample as a transient (one source for each limit)."""
+    from types import SimpleNamespace
+
+    from rlvstab.analysis.trim_study import design_point_settings, transient_samples
+
+    s = design_point_settings()
+    assert s.settle_s > 0 and s.smooth_s > 0 and 0 < s.rate_max_radps < D(30.0)
+    veh = SimpleNamespace(fins=SimpleNamespace(max_deflection_rad=D(35.0)),
+                          engine=SimpleNamespace(tvc_max_rad=D(15.0)))
+    n = 8
+    cols = {"q_radps": np.zeros(n), "r_radps": np.zeros(n),
+            "beta_fin_1_rad": np.zeros(n), "beta_fin_2_rad": np.zeros(n),
+            "beta_tvc_y_rad": np.zeros(n)}
+    cols["q_radps"][1] = 2.0 * s.rate_max_radps        # a pitch manoeuvre
+    cols["r_radps"][2] = -2.0 * s.rate_max_radps       # a yaw manoeuvre
+    cols["beta_fin_1_rad"][4] = D(35.0)                # fin at the vehicle's limit
+    cols["beta_tvc_y_rad"][6] = -D(15.0)               # TVC at the gimbal limit
+    cols["beta_fin_2_rad"][7] = D(34.0)                # near, not at, the limit
+    assert transient_samples(cols, veh, s).tolist() == [False, True, True, False, True,
+                                                        False, True, False]
+    # without the vehicle only the manoeuvres count (no limit to compare with)
+    assert transient_samples(cols, None, s).tolist() == [False, True, True] + [False] * 5

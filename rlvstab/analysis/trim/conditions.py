@@ -194,7 +194,7 @@ def reignition_time(t_s, thrust_n, events: Mapping[str, float]) -> float | None:
 
 
 def default_trim_times(t_s, q_alpha_pa_rad, thrust_n, events: Mapping[str, float],
-                       mode=None, saturated=None, settle_s: float = 5.0,
+                       mode=None, transient=None, settle_s: float = 5.0,
                        smooth_s: float = 2.0) -> dict:
     """The paper's two trim times (Fig. 15) found on a trajectory, robustly.
 
@@ -202,8 +202,8 @@ def default_trim_times(t_s, q_alpha_pa_rad, thrust_n, events: Mapping[str, float
     it is the maximum of the Q-alpha smoothed by a centred running median over ``smooth_s``
     (an isolated sample, or a spike shorter than half the window, cannot win), among the
     samples after the first ``settle_s`` of the burn, at least ``settle_s`` after any
-    allocation-mode switch, and away from actuator saturation (``smooth_s`` before to
-    ``settle_s`` after a saturated sample: a saturated controller is not in trim).
+    allocation-mode switch, and away from the ``transient`` samples (``smooth_s`` before to
+    ``settle_s`` after each: an actuator at its limit, or a manoeuvre, is not a trim).
 
     Parameters
     ----------
@@ -214,8 +214,9 @@ def default_trim_times(t_s, q_alpha_pa_rad, thrust_n, events: Mapping[str, float
         :func:`reignition_time`).
     mode : array_like, optional
         Allocation mode (Table 3) at every sample; its switches are transients.
-    saturated : array_like of bool, optional
-        True where a fin or the TVC is at its limit.
+    transient : array_like of bool, optional
+        True where the flight is not in trim (a fin or the TVC at its limit, body rates of
+        a manoeuvre; :func:`rlvstab.analysis.trim_study.transient_samples`).
     settle_s, smooth_s : float
         Seconds ignored after re-ignition and mode switches; median window, s.
 
@@ -235,8 +236,8 @@ def default_trim_times(t_s, q_alpha_pa_rad, thrust_n, events: Mapping[str, float
             m = np.asarray(mode, float)
             switches = t[1:][np.diff(m) != 0]
             ok &= ~_transient_mask(t, switches, 0.0, settle_s)
-        if saturated is not None:
-            ok &= ~_transient_mask(t, t[np.asarray(saturated, bool)], smooth_s, settle_s)
+        if transient is not None:
+            ok &= ~_transient_mask(t, t[np.asarray(transient, bool)], smooth_s, settle_s)
         if np.any(ok):
             idx = np.flatnonzero(ok)
             smooth = _running_median(t, qa, smooth_s, idx)
