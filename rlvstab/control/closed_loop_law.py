@@ -49,7 +49,8 @@ from rlvstab.control.allocation import (
     allocate_primary_secondary,
 )
 
-__all__ = ["pointing_error", "ReferenceFilter", "ChannelAllocator", "allocate_channel"]
+__all__ = ["pointing_error", "ReferenceFilter", "ReferenceShaper", "ChannelAllocator",
+           "allocate_channel"]
 
 
 def pointing_error(x_b_l, y_b_l, z_b_l, x_ref_l):
@@ -120,6 +121,100 @@ class ReferenceFilter(FirstOrderReference):
         xf = self._x
         self._x = (xf[0] + a * (x_ref_l[0] - xf[0]), xf[1] + a * (x_ref_l[1] - xf[1]),
                    xf[2] + a * (x_ref_l[2] - xf[2]))
+
+
+class ReferenceShaper:
+    """Second-order reference model on the commanded body-axis direction (smooth references).
+
+    The guidance updates its command at 10 Hz and re-plans at its own cadence; a step of
+    the commanded direction fed to the PD law as it is gives a proportional kick ``k_p e``
+    and, through the reference-rate filter of Fig. 7, a derivative kick ``k_d e /
+    sigma_d``.  The shaper turns the guidance direction ``x_g`` into a direction ``x_s``
+    that is continuous with a continuous angular rate ``w_s`` (``w_s . x_s = 0``)::
+
+        w_s' = wn^2 e - 2 zeta wn w_s,   |w_s'| <= acc_max,  |w_s| <= rate_max,
+        x_s' = w_s x x_s,   e = angle(x_s, x_g) (x_s x x_g) / |x_s x x_g|,
+
+    (the rotation vector taking ``x_s`` onto ``x_g``), integrated with ``n_sub``
+    semi-implicit Euler sub-steps per control sample, the direction advanced by the exact
+    rotation of each sub-step.  With ``zeta = 1`` a step settles without overshoot in
+    about ``6 / wn`` and a ramp of the command is followed with the lag ``2 zeta / wn``.
+    At an exactly reversed command the rotation is taken in the pad's x-z plane.
+
+    Parameters
+    ----------
+    wn_radps : float
+        Natural frequency of the reference model, rad/s.
+    zeta : float
+        Damping ratio.
+    rate_max_radps, acc_max_radps2 : float
+        Limits of the reference's angular rate and acceleration.
+    dt_s : float
+        Control period, s.
+    n_sub : int
+        Sub-steps per period.
+    """
+
+    __slots__ = ("wn", "zeta", "rate_max", "acc_max", "h", "n_sub", "x", "w")
+
+    def __init__(self, wn_radps: float, zeta: float, rate_max_radps: float,
+                 acc_max_radps2: float, dt_s: float, n_sub: int = 4):
+        if not (wn_radps > 0 and zeta > 0 and rate_max_radps > 0 and acc_max_radps2 > 0
+                and dt_s > 0 and n_sub >= 1):
+            raise ValueError("reference shaper parameters must be > 0")
+        self.wn, self.zeta = float(wn_radps), float(zeta)
+        self.rate_max, self.acc_max = float(rate_max_radps), float(acc_max_radps2)
+        self.n_sub = int(n_sub)
+        self.h = float(dt_s) / self.n_sub
+        self.x = None
+        self.w = (0.0, 0.0, 0.0)
+
+    def reset(self, x_l=None, w_l=(0.0, 0.0, 0.0)) -> None:
+        """Start at direction ``x_l`` (None: at the next command) with rate ``w_l``."""
+        self.x = None if x_l is None else tuple(x_l)
+        self.w = tuple(w_l)
+
+    def update(self, x_g):
+        """Advance one control period towards ``x_g``; returns ``(x_s, w_s)`` (pad frame)."""
+        if self.x is None:
+            self.x = tuple(x_g)
+            return self.x, self.w
+        x, w = self.x, self.w
+        wn2, c2 = self.wn * self.wn, 2.0 * self.zeta * self.wn
+        h = self.h
+        for _ in range(self.n_sub):
+            ax = (x[1] * x_g[2] - x[2] * x_g[1], x[2] * x_g[0] - x[0] * x_g[2],
+                  x[0] * x_g[1] - x[1] * x_g[0])
+            sn = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
+            cs = x[0] * x_g[0] + x[1] * x_g[1] + x[2] * x_g[2]
+            ang = math.atan2(sn, cs)
+            if sn < 1e-12:
+                # reversed: about x x (-x_z, 0, x_x), a turn in the pad's x-z plane
+                ax = ((x[0] * x[1], -(x[0] * x[0] + x[2] * x[2]), x[1] * x[2]) if cs < 0.0
+                      else (0.0, 0.0, 0.0))
+                sn = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]) or 1.0
+            k = ang / sn
+            acc = tuple(wn2 * k * ax[i] - c2 * w[i] for i in range(3))
+            na = math.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
+            if na > self.acc_max:
+                acc = tuple(a * self.acc_max / na for a in acc)
+            w = tuple(w[i] + h * acc[i] for i in range(3))
+            nw = math.sqrt(w[0] ** 2 + w[1] ** 2 + w[2] ** 2)
+            if nw > self.rate_max:
+                w = tuple(v * self.rate_max / nw for v in w)
+                nw = self.rate_max
+            if nw > 0.0:
+                # exact rotation of x about w / |w| by |w| h (Rodrigues, w normal to x)
+                cr, sr = math.cos(nw * h), math.sin(nw * h) / nw
+                wx = (w[1] * x[2] - w[2] * x[1], w[2] * x[0] - w[0] * x[2],
+                      w[0] * x[1] - w[1] * x[0])
+                x = tuple(cr * x[i] + sr * wx[i] for i in range(3))
+                n = 1.0 / math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+                x = (x[0] * n, x[1] * n, x[2] * n)
+                d = w[0] * x[0] + w[1] * x[1] + w[2] * x[2]
+                w = (w[0] - d * x[0], w[1] - d * x[1], w[2] - d * x[2])
+        self.x, self.w = x, w
+        return x, w
 
 
 _SLOT = {"tvc": 0, "fin": 1, "thr": 2}

@@ -58,8 +58,10 @@ import numpy as np
 from rlvstab import frames
 from rlvstab.control.allocation import AllocationConfig, Mode
 from rlvstab.errors import ConfigError
-from rlvstab.missions.closed_loop_attitude import CONTROL_COLUMNS, ClosedLoopAttitude
+from rlvstab.missions.closed_loop_attitude import (CONTROL_COLUMNS, ClosedLoopAttitude,
+                                                  recovery_law_name)
 from rlvstab.missions.closed_loop_attitude import control_rate_hz as control_rate_hz_used
+from rlvstab.missions.closed_loop_quality import flight_quality
 from rlvstab.missions.config import MissionConfig, load_mission
 from rlvstab.missions.guidance import MissionGuidance
 from rlvstab.missions.loop import fly_mission
@@ -70,14 +72,22 @@ from rlvstab.vehicle.mass import mass_model
 
 __all__ = [
     "CONTROL_COLUMNS",
+    "REFERENCE_SHAPER",
     "closed_loop_ballistic_pad",
     "simulate_closed_loop",
 ]
 
+#: Reference model between the guidance and the attitude loop after separation
+#: (:class:`~rlvstab.control.closed_loop_law.ReferenceShaper`): natural frequency (rad/s),
+#: damping, rate limit (rad/s), acceleration limit (rad/s^2).  Measured choice
+#: (``docs/closed-loop-design.md``): 3 rad/s, 1, 20 deg/s, 20 deg/s^2.
+REFERENCE_SHAPER = (3.0, 1.0, math.radians(20.0), math.radians(20.0))
+
+
 def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigma_d_s=0.2,
                               k_phi_s=0.1, control_rate_hz=None, alpha_limiter=True,
                               trim_margin=0.8, slew_rate_radps=math.radians(3.0), *,
-                              store=None):
+                              store=None, reference_shaper=REFERENCE_SHAPER):
     """Un-propelled impact site of the attitude-controlled stage (closed-loop DRL pad).
 
     The DRL pad is the stage's un-propelled impact site (Sec. III.A).  Under perfect
@@ -95,7 +105,7 @@ def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigm
         "mode": "closed-loop"}``.
     """
     args = (vehicle, mission, theta_end, schedule, alloc, sigma_d_s, k_phi_s,
-            control_rate_hz, alpha_limiter, trim_margin, slew_rate_radps)
+            control_rate_hz, alpha_limiter, trim_margin, slew_rate_radps, reference_shaper)
     if store is None:
         return _closed_loop_ballistic_pad(*args)
     # the schedule enters the key by its gains (its arrays hash in one piece)
@@ -106,13 +116,14 @@ def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigm
 
 def _closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigma_d_s,
                                k_phi_s, control_rate_hz, alpha_limiter, trim_margin,
-                               slew_rate_radps, store=None):
+                               slew_rate_radps, reference_shaper, store=None):
     from rlvstab.missions.config import Pad
     setup = build_setup(vehicle, mission, wind=None, pad=None)
     rec, _ = _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc,
                               sigma_d_s, k_phi_s, control_rate_hz, None, alpha_limiter,
                               trim_margin, burn_recovery=False,
-                              slew_rate=slew_rate_radps, store=store)
+                              slew_rate=slew_rate_radps, store=store,
+                              shaper=reference_shaper)
     if rec.outcome != "impact":
         raise ConfigError("the closed-loop ballistic stage does not come down before t_f + "
                           "overrun; cannot place the recovery pad (give a fixed pad)",
@@ -162,7 +173,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                          terminal_hold_s: float = 1.0,
                          aero_authority_blend: tuple | None = (0.05, 0.2),
                          terminal_tilt_window_s: float = 3.0,
-                         terminal_tilt_max_rad: float = math.radians(4.0), store=None):
+                         terminal_tilt_max_rad: float = math.radians(4.0), store=None,
+                         reference_shaper: tuple | None = REFERENCE_SHAPER):
     """Fly a mission with the attitude dynamics and the attitude control in the loop.
 
     Parameters
@@ -233,6 +245,13 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         12), whose touchdown ``|v_z|`` drops from 0.8-1.2 to 0.4-0.7 m/s and ``|v_xy|``
         from <= 1.85 to <= 1.37 m/s; it also lands severe seed 21 (``|v_xy|`` 2.23 ->
         1.58 m/s).  3-5 deg and 2-4 s give the same landings.
+    reference_shaper : (float, float, float, float) or None
+        After separation the guidance's direction passes through the second-order
+        reference model :class:`~rlvstab.control.closed_loop_law.ReferenceShaper`
+        ``(wn_radps, zeta, rate_max_radps, acc_max_radps2)`` before the PD law, so the
+        reference is continuous with a continuous rate at guidance updates and re-plans
+        (no proportional or derivative kick).  Default :data:`REFERENCE_SHAPER`; ``None``
+        feeds the guidance's direction as it is (the previous behaviour).
     pad_mode : {'closed-loop', 'perfect'}
         For a mission whose pad is the stage's un-propelled impact site (DRL): place it
         where the attitude-controlled stage comes down without the recovery burn
@@ -275,6 +294,11 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                               f"< hi, got {aero_authority_blend!r}",
                               key="aero_authority_blend", value=aero_authority_blend)
         ap_blend = (lo, hi)
+    if recovery_law_name(mission.recovery) == "convex":
+        # the hold and the tilt cap are the CTV's terminal rules, keyed on the mission's
+        # fixed t_f: the convex law chooses its own touchdown time and stops re-planning
+        # before it (its follower's replan_min_t_go_s)
+        terminal_hold_s, terminal_tilt_window_s = 0.0, 0.0
     tilt_cap = None
     if terminal_tilt_window_s > 0.0:
         if not (0.0 < terminal_tilt_max_rad < 0.5 * math.pi):
@@ -296,7 +320,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
             pad, bal = closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc,
                                                  sigma_d_s, k_phi_s, control_rate_hz,
                                                  alpha_limiter, trim_margin,
-                                                 slew_rate_radps, store=store)
+                                                 slew_rate_radps, store=store,
+                                                 reference_shaper=reference_shaper)
     elif pad_mode not in ("closed-loop", "perfect"):
         raise ConfigError("pad_mode must be 'closed-loop' or 'perfect'", key="pad_mode",
                           value=pad_mode)
@@ -308,7 +333,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                                 reference_rate_limit_radps, alpha_limiter, trim_margin,
                                 slew_rate=slew_rate_radps,
                                 terminal_hold_s=float(terminal_hold_s), store=store,
-                                ap_blend=ap_blend, tilt_cap=tilt_cap)
+                                ap_blend=ap_blend, tilt_cap=tilt_cap,
+                                shaper=reference_shaper)
     t_fly = _time.perf_counter() - wall0 - t_setup
     res = build_result(vehicle, mission, setup, rec, attitude="closed-loop", wind=wind_name,
                        seed=seed, pad=pad, ballistic=bal, flip_end_theta_rad=theta_end)
@@ -328,11 +354,16 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                 aero_authority_blend=ap_blend, contact_height_m=mission.landing_contact_m,
                 terminal_tilt_window_s=float(terminal_tilt_window_s),
                 terminal_tilt_max_rad=float(terminal_tilt_max_rad),
+                reference_shaper=(None if reference_shaper is None
+                                  else [float(v) for v in reference_shaper]),
                 wall_time_fly_s=t_fly, wall_time_total_s=_time.perf_counter() - wall0)
     traj = Trajectory(time_s=tr.time_s, columns=cols, events=tr.events, phases=tr.phases,
                       meta=meta)
     ind = dict(res.indicators)
     ind["control"] = _control_indicators(traj, mission)
+    ind["control"]["quality"] = flight_quality(
+        traj.columns, traj.time_s, mission.separation_s, alloc.fin_primary_max_rad,
+        vehicle.engine.tvc_max_rad)
     pad_info = dict(res.pad)
     if mission.pad.mode == "ballistic" and pad_given is None:
         pad_info["placement"] = pad_mode
@@ -382,19 +413,23 @@ def _attitude_columns(setup, rec, ctl) -> dict:
     C_b_i = frames.quat_to_dcm(q)
     C_b_l = np.einsum("nij,nkj,lk->nil", C_b_i, frames.C_e_i(t), np.asarray(setup.C_l_e))
     phi, theta, psi = frames.euler_from_C_b_l(C_b_l)
+    # tilt of the body axis from the recovery pad's vertical (touchdown attitude)
+    up_l = np.asarray(setup.C_l_e) @ np.asarray(setup.C_r_e[2])
+    tilt = np.arccos(np.clip(C_b_l[:, 0, :] @ up_l, -1.0, 1.0))
     v_e = rec.state[:, 3:6]
     w_e = wind_history_ecef(setup, rec.wind_ne)
     v_air_l = (v_e - w_e) @ np.asarray(setup.C_l_e).T
     vb = np.einsum("nij,nj->ni", C_b_l, v_air_l)
     alpha, beta, _ = aero_angles_array(vb)                   # Eq. (12)
     return {"phi_rad": phi, "theta_rad": theta, "psi_rad": psi, "alpha_rad": alpha,
-            "beta_rad": beta}
+            "beta_rad": beta, "tilt_pad_rad": tilt}
 
 
 def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_d_s,
                      k_phi_s, control_rate_hz, rate_limit, use_limiter=True,
                      trim_margin=0.8, burn_recovery=True, slew_rate=None,
-                     terminal_hold_s=0.0, ap_blend=None, tilt_cap=None, store=None):
+                     terminal_hold_s=0.0, ap_blend=None, tilt_cap=None, store=None,
+                     shaper=None):
     """The mission guidance and the closed-loop attitude mode through the one flight loop.
 
     Returns
@@ -407,7 +442,7 @@ def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_
                                   rate_limit=rate_limit, use_limiter=use_limiter,
                                   trim_margin=trim_margin, burn_recovery=burn_recovery,
                                   slew_rate=slew_rate, ap_blend=ap_blend, tilt_cap=tilt_cap,
-                                  store=store)
+                                  store=store, shaper=shaper)
     guidance = MissionGuidance(setup, burn_recovery, True, theta_end, 0.0)
     return fly_mission(setup, guidance, attitude, attitude.initial_state(vehicle), 0.0,
                        terminal_hold_s=terminal_hold_s)

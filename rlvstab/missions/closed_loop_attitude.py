@@ -23,6 +23,7 @@ from rlvstab.control.closed_loop_law import (
     AlphaLimiter,
     ChannelAllocator,
     ReferenceFilter,
+    ReferenceShaper,
     TrimLimits,
     aero_propulsive_reference,
     direction_l,
@@ -43,7 +44,7 @@ from rlvstab.vehicle.mass import mass_model
 from rlvstab.vehicle.thrusters import mu_t as thruster_mu_t
 from rlvstab.vehicle.tvc import mu_c as tvc_mu_c
 
-__all__ = ["CONTROL_COLUMNS", "STATE_NAMES", "ClosedLoopAttitude"]
+__all__ = ["CONTROL_COLUMNS", "STATE_NAMES", "ClosedLoopAttitude", "recovery_law_name"]
 
 #: Columns added to the mission trajectory by the closed loop.
 CONTROL_COLUMNS = (
@@ -67,6 +68,11 @@ def control_rate_hz(mission, rate_hz):
     return float(rate_hz) if rate_hz else 1.0 / mission.dt_s
 
 
+def recovery_law_name(recovery):
+    """The mission's recovery guidance name (``guidance``, or its alias ``terminal_law``)."""
+    return getattr(recovery, "guidance", None) or recovery.terminal_law
+
+
 class ClosedLoopAttitude:
     """PD attitude control, allocation and actuators on the booster's 6-DOF.
 
@@ -88,7 +94,8 @@ class ClosedLoopAttitude:
                  control_rate, rate_limit=None, use_limiter=True, trim_margin=0.8,
                  thrust_gate_rad=math.radians(30.0), burn_recovery=True,
                  engine_off_rejected=True, aero_steer=True, slew_rate=None,
-                 max_tilt=math.pi, ap_blend=None, tilt_cap=None, store=None, compiled=True):
+                 max_tilt=math.pi, ap_blend=None, tilt_cap=None, store=None, compiled=True,
+                 shaper=None):
         env = setup.env
         rec = mission.recovery
         self.setup, self.mission, self.env = setup, mission, env
@@ -98,6 +105,11 @@ class ClosedLoopAttitude:
         self.engine_off_rejected, self.aero_steer = engine_off_rejected, aero_steer
         self.slew_rate, self.max_tilt, self.ap_blend = slew_rate, max_tilt, ap_blend
         self.tilt_cap = tilt_cap
+        # a recovery law that plans with the stage's aerodynamics (convex) is tracked as it
+        # commands: no trim projection, no aero-propulsive inversion on top of its own
+        self.track_recovery = recovery_law_name(rec) == "convex"
+        self.shaper = (None if shaper is None
+                       else ReferenceShaper(*shaper, dt_s=1.0 / control_rate))
         self.system = booster_6dof(vehicle, env)
         self._f = self.system.derivatives
         self._kernel = None
@@ -293,7 +305,8 @@ class ClosedLoopAttitude:
                 # pad run: below the ignition altitude the un-propelled stage is held
                 # base-first into the air flow (the guidance's zero-effort model)
                 x_ref = (-u_air[0], -u_air[1], -u_air[2])
-        if limiter is not None and stage_only and qd > 0.0:
+        if limiter is not None and stage_only and qd > 0.0 and not (
+                self.track_recovery and phase >= RECOVERY):
             m_extra = (abs(self.x_thr - xcg) * self.t_thr * self.lim_thr
                        + max(xcg - self.x_pvp, 0.0) * thrust * self.sin_tvc_lim)
             mach_k = math.sqrt(v2) / a_snd
@@ -320,6 +333,8 @@ class ClosedLoopAttitude:
                 t_vert = thrust_app * max(cu, 0.0)
                 x_ref = turn_towards(up_l, x_ref, tilt_cap[1])
                 thrust_app = t_vert / self.cos_tilt_cap
+        if self.shaper is not None and stage_only:
+            x_ref, _ = self.shaper.update(x_ref)
         if self.rate_limit is not None:
             if self.x_cmd is None:
                 self.x_cmd = x_ref

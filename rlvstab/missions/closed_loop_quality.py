@@ -1,0 +1,101 @@
+"""Flight-quality indicators of a closed-loop flight, computed from its trajectory columns.
+
+What a GNC engineer checks before signing a recovery (issue 13's acceptance), from the
+columns a closed-loop CSV holds (so the same function reads a flight back from its CSV):
+
+- **base first**: the angle off base-first ``pi - alpha_eff`` (a) while ``Q > 2 kPa`` in the
+  descent after separation (``v_vertical < 0``) and (b) above 30 m/s airspeed in the
+  recovery phase (re-ignition to touchdown);
+- **actuators at their limits**: the fraction of the recovery time after its first
+  ``settle_s`` during which a fin is at its Table-3 authority (``fin_primary_max``) or a TVC
+  axis at its gimbal limit (a deflection within 0.5 % of it), and the number of
+  limit-to-opposite-limit reversals of one actuator command (pitch fins, yaw fins 3 and 4,
+  TVC pitch and yaw) within ``reversal_window_s`` after separation;
+- **touchdown**: the tilt of the body axis from the recovery pad's vertical
+  (``tilt_pad_rad``) and the pitch/yaw body rate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rlvstab.missions.setup import RECOVERY
+
+__all__ = ["ACTUATORS", "flight_quality", "limit_reversals"]
+
+#: Actuator columns and the limit each is compared with (``'fin'`` or ``'tvc'``); the pitch
+#: fins 1 and 2 take one command (Sec. IV), so fin 2 is not counted again.
+ACTUATORS = (("beta_fin_1_rad", "fin"), ("beta_fin_3_rad", "fin"), ("beta_fin_4_rad", "fin"),
+             ("beta_tvc_y_rad", "tvc"), ("beta_tvc_z_rad", "tvc"))
+
+_AT_LIMIT = 0.995
+
+
+def limit_reversals(t_s, beta, limit, window_s: float) -> int:
+    """Number of times ``beta`` goes from one limit to the opposite one within ``window_s``.
+
+    A sample is "at a limit" when ``|beta| >= 0.995 limit``; each change of sign between two
+    consecutive at-limit samples less than ``window_s`` apart counts once.
+    """
+    side = np.where(beta >= _AT_LIMIT * limit, 1, np.where(beta <= -_AT_LIMIT * limit, -1, 0))
+    idx = np.flatnonzero(side)
+    if idx.size < 2:
+        return 0
+    flip = (side[idx[1:]] != side[idx[:-1]]) & (t_s[idx[1:]] - t_s[idx[:-1]] <= window_s)
+    return int(np.count_nonzero(flip))
+
+
+def flight_quality(columns, time_s, separation_s: float, fin_limit_rad: float,
+                   tvc_limit_rad: float, *, q_base_first_pa: float = 2000.0,
+                   airspeed_min_mps: float = 30.0, settle_s: float = 3.0,
+                   reversal_window_s: float = 1.0) -> dict:
+    """Indicators of the module docstring (degrees and percent, JSON-ready).
+
+    Parameters
+    ----------
+    columns : Mapping
+        Trajectory columns by name (``alpha_eff_rad``, ``q_pa``, ``speed_air_mps``,
+        ``v_vertical_mps``, ``phase``, the actuator columns, ``tilt_pad_rad``,
+        ``q_radps``, ``r_radps``).
+    time_s : array
+        Sample times, s.
+    separation_s : float
+        Payload separation, s.
+    fin_limit_rad, tvc_limit_rad : float
+        Fin authority and TVC gimbal limit, rad.
+
+    Returns
+    -------
+    dict
+    """
+    t = np.asarray(time_s, float)
+    off = np.degrees(math.pi - np.asarray(columns["alpha_eff_rad"], float))
+    post = t >= separation_s
+    rec = np.asarray(columns["phase"]) >= RECOVERY
+    descent = post & (np.asarray(columns["v_vertical_mps"]) < 0.0)
+    m_q = descent & (np.asarray(columns["q_pa"]) > q_base_first_pa)
+    m_v = rec & (np.asarray(columns["speed_air_mps"]) > airspeed_min_mps)
+    out = {"off_base_first_q_deg": float(np.max(off[m_q])) if m_q.any() else 0.0,
+           "off_base_first_q_t_s": float(t[m_q][np.argmax(off[m_q])]) if m_q.any() else None,
+           "off_base_first_airspeed_deg": float(np.max(off[m_v])) if m_v.any() else 0.0}
+    limits = {"fin": fin_limit_rad, "tvc": tvc_limit_rad}
+    at = np.zeros(t.shape, bool)
+    reversals = 0
+    for name, kind in ACTUATORS:
+        b = np.asarray(columns[name], float)
+        at |= np.abs(b) >= _AT_LIMIT * limits[kind]
+        reversals += limit_reversals(t[post], b[post], limits[kind], reversal_window_s)
+    dt = np.diff(t, append=t[-1])
+    if rec.any():
+        win = rec & (t >= t[rec][0] + settle_s)
+        total = float(np.sum(dt[win]))
+        out["at_limit_pct"] = 100.0 * float(np.sum(dt[win & at])) / total if total else 0.0
+    else:
+        out["at_limit_pct"] = 0.0
+    out["limit_reversals"] = reversals
+    out["touchdown_tilt_deg"] = float(np.degrees(columns["tilt_pad_rad"][-1]))
+    out["touchdown_rate_dps"] = float(np.degrees(np.hypot(columns["q_radps"][-1],
+                                                          columns["r_radps"][-1])))
+    return out

@@ -1,0 +1,81 @@
+"""The reference model between the guidance and the attitude loop (smooth references)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rlvstab.control.closed_loop_law import ReferenceShaper, direction_l
+
+DT = 0.1
+
+
+def _angle(a, b):
+    return math.atan2(np.linalg.norm(np.cross(a, b)), float(np.dot(a, b)))
+
+
+def _run(shaper, commands):
+    xs, ws = [], []
+    for c in commands:
+        x, w = shaper.update(c)
+        xs.append(np.array(x))
+        ws.append(np.array(w))
+    return np.array(xs), np.array(ws)
+
+
+def test_small_step_is_the_critically_damped_second_order_response():
+    """Unsaturated, a step of angle a is followed as a (1 - (1 + wn t) exp(-wn t))."""
+    wn, a = 2.0, math.radians(1.0)
+    sh = ReferenceShaper(wn, 1.0, math.radians(50.0), math.radians(500.0), DT, n_sub=50)
+    sh.update(direction_l(0.5, 0.0))
+    n = 60
+    xs, ws = _run(sh, [direction_l(0.5 + a, 0.0)] * n)
+    t = DT * np.arange(1, n + 1)
+    th = np.arctan2(xs[:, 2], xs[:, 0]) - 0.5
+    exact = a * (1.0 - (1.0 + wn * t) * np.exp(-wn * t))
+    assert np.max(np.abs(th - exact)) < 0.01 * a
+    assert np.all(th <= a * (1.0 + 1e-9))            # no overshoot (zeta = 1)
+
+
+def test_large_step_is_rate_and_acceleration_limited_and_continuous():
+    rate, acc = math.radians(10.0), math.radians(20.0)
+    sh = ReferenceShaper(2.5, 1.0, rate, acc, DT)
+    start, goal = direction_l(math.radians(150.0), 0.0), direction_l(math.radians(60.0), 0.4)
+    sh.update(start)
+    xs, ws = _run(sh, [goal] * 300)
+    wn = np.linalg.norm(ws, axis=1)
+    assert np.max(wn) <= rate * (1.0 + 1e-12)
+    assert np.max(np.abs(np.diff(np.concatenate([[0.0], wn])))) <= acc * DT * (1.0 + 1e-9)
+    # the rate stays normal to the direction (no spin about the body axis is commanded)
+    assert np.max(np.abs(np.einsum("ij,ij->i", xs, ws))) < 1e-12
+    # the direction moves continuously: at most rate * dt per period, and arrives
+    steps = [_angle(xs[i], xs[i + 1]) for i in range(len(xs) - 1)]
+    assert max(steps) <= rate * DT * (1.0 + 1e-9)
+    assert _angle(xs[-1], np.array(goal)) < 1e-4
+
+
+def test_ramp_is_followed_with_the_lag_two_zeta_over_wn():
+    wn, rate = 3.0, math.radians(2.0)
+    sh = ReferenceShaper(wn, 1.0, math.radians(30.0), math.radians(100.0), DT, n_sub=20)
+    cmds = [direction_l(0.3 + rate * DT * k, 0.0) for k in range(200)]
+    xs, ws = _run(sh, cmds)
+    # the command is held over each period (a staircase lagging the ramp by dt / 2) and
+    # the output is read at the end of the period, dt after the held sample
+    lag = _angle(xs[-1], np.array(cmds[-1]))
+    assert lag == pytest.approx(rate * (2.0 / wn - 0.5 * DT), rel=0.01)
+    assert np.linalg.norm(ws[-1]) == pytest.approx(rate, rel=0.02)   # within the staircase
+
+
+def test_reversed_command_turns_in_the_pad_plane():
+    sh = ReferenceShaper(2.0, 1.0, math.radians(10.0), math.radians(10.0), DT)
+    sh.update((1.0, 0.0, 0.0))
+    xs, _ = _run(sh, [(-1.0, 0.0, 0.0)] * 400)
+    assert np.max(np.abs(xs[:, 1])) < 1e-12
+    assert _angle(xs[-1], np.array((-1.0, 0.0, 0.0))) < 1e-3
+
+
+def test_invalid_parameters_are_rejected():
+    with pytest.raises(ValueError):
+        ReferenceShaper(0.0, 1.0, 1.0, 1.0, DT)
