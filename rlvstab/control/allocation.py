@@ -24,9 +24,15 @@ code  name               primary / secondary  active
 3     ``THRUSTERS``      thrusters / -        until |mu_f| recovers above ``mu_f_recover``
 4     ``FINS_TVC``       fins (35 deg) / TVC  then to t_f while thrust < high-thrust threshold
 5     ``TVC_FINS``       TVC (3 deg) / fins   then to t_f while thrust >= high-thrust threshold
+6     ``BOOSTBACK``      TVC (15 deg) / thr   RTLS only (extension of Table 3): from the start
+                                              of the fast flip to the end of the boostback burn
 ====  =================  ==================  ==================================================
 
-The sequence is one-way (0 -> 1 -> 2 -> 3 -> {4, 5}); only 4 <-> 5 alternate.  Hysteresis:
+The sequence is one-way (0 -> 1 -> 2 -> 3 -> {4, 5}, with 1 -> 6 -> 2 for an RTLS); only
+4 <-> 5 alternate.  Mode 6 is not in the paper: Table 3 has no effector for the boostback,
+whose fast flip (10 deg/s) and 600 kN burn at Q < 1 kPa are beyond the fins and, by two
+orders of magnitude, the cold-gas thrusters (``docs/closed-loop-design.md``); the engine's
+TVC is the primary (its gimbal limit), the thrusters take the rest.  Hysteresis:
 the drop of |mu_f| is detected below ``mu_f_low_per_s2`` and its recovery only above
 ``mu_f_recover_per_s2`` (> low), so noise around one threshold cannot chatter between 2/3
 and 4; within the final stage the high-thrust mode is entered at ``thrust >=
@@ -60,6 +66,7 @@ class Mode(IntEnum):
     THRUSTERS = 3
     FINS_TVC = 4
     TVC_FINS = 5
+    BOOSTBACK = 6
 
 
 #: (primary, secondary) effector per mode; ``None`` = none.
@@ -70,6 +77,7 @@ MODE_EFFECTORS = {
     Mode.THRUSTERS: ("thr", None),
     Mode.FINS_TVC: ("fin", "tvc"),
     Mode.TVC_FINS: ("tvc", "fin"),
+    Mode.BOOSTBACK: ("tvc", "thr"),
 }
 
 
@@ -222,12 +230,14 @@ class AllocationConfig:
         """Authority of the primary effector in ``mode``."""
         return {Mode.TVC: self.tvc_max_rad, Mode.FINS_THRUSTERS: self.fin_primary_max_rad,
                 Mode.THRUSTERS: self.thruster_max, Mode.FINS_TVC: self.fin_primary_max_rad,
-                Mode.TVC_FINS: self.tvc_primary_high_thrust_rad}.get(Mode(mode), 0.0)
+                Mode.TVC_FINS: self.tvc_primary_high_thrust_rad,
+                Mode.BOOSTBACK: self.tvc_max_rad}.get(Mode(mode), 0.0)
 
     def secondary_max(self, mode: Mode) -> float:
         """Limit of the secondary effector in ``mode`` (used only with clip_secondary)."""
         return {Mode.FINS_THRUSTERS: self.thruster_max, Mode.FINS_TVC: self.tvc_max_rad,
-                Mode.TVC_FINS: self.fin_max_rad}.get(Mode(mode), 0.0)
+                Mode.TVC_FINS: self.fin_max_rad,
+                Mode.BOOSTBACK: self.thruster_max}.get(Mode(mode), 0.0)
 
 
 @dataclass(frozen=True)
@@ -372,7 +382,8 @@ def allocate_array(m_ctr, mode, mu_c, mu_f, mu_t,
 
 def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
                 t_meco_s: float, t_separation_s: float,
-                config: AllocationConfig = AllocationConfig()) -> Mode:
+                config: AllocationConfig = AllocationConfig(),
+                boostback_s: tuple | None = None) -> Mode:
     """Next allocation mode (Table 3) from the previous one (state machine, scalar).
 
     Parameters
@@ -389,6 +400,8 @@ def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
         Engine cut-off and payload separation times, s (mission events).
     config : AllocationConfig
         Thresholds.
+    boostback_s : (float, float), optional
+        RTLS: start of the fast flip and end of the boostback burn, s; mode 6 in between.
 
     Returns
     -------
@@ -398,9 +411,11 @@ def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
         return Mode.TVC
     if t_s < t_separation_s:
         return Mode.OPEN_LOOP
+    if boostback_s is not None and boostback_s[0] <= t_s < boostback_s[1]:
+        return Mode.BOOSTBACK
     prev = Mode.OPEN_LOOP if previous is None else Mode(previous)
     a = abs(mu_f)
-    if prev <= Mode.OPEN_LOOP:
+    if prev <= Mode.OPEN_LOOP or prev == Mode.BOOSTBACK:
         prev = Mode.FINS_THRUSTERS
     if prev == Mode.FINS_THRUSTERS:
         if a >= config.mu_f_low_per_s2:
@@ -418,8 +433,10 @@ def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
 
 
 def mode_sequence(t_s, mu_f, thrust_n, t_meco_s: float, t_separation_s: float,
-                  config: AllocationConfig = AllocationConfig()) -> np.ndarray:
-    """Modes along a history (runs :func:`select_mode` step by step).
+                  config: AllocationConfig = AllocationConfig(),
+                  boostback_s: tuple | None = None) -> np.ndarray:
+    """Modes along a history (runs :func:`select_mode` step by step; ``boostback_s`` as
+    there).
 
     Returns
     -------
@@ -432,7 +449,7 @@ def mode_sequence(t_s, mu_f, thrust_n, t_meco_s: float, t_separation_s: float,
     prev = None
     for i in range(t.size):
         prev = select_mode(prev, float(t[i]), float(mf[i]), float(th[i]), t_meco_s,
-                           t_separation_s, config)
+                           t_separation_s, config, boostback_s)
         out[i] = int(prev)
     return out
 

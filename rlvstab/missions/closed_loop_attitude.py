@@ -44,7 +44,8 @@ from rlvstab.vehicle.mass import mass_model
 from rlvstab.vehicle.thrusters import mu_t as thruster_mu_t
 from rlvstab.vehicle.tvc import mu_c as tvc_mu_c
 
-__all__ = ["CONTROL_COLUMNS", "STATE_NAMES", "ClosedLoopAttitude", "recovery_law_name"]
+__all__ = ["CONTROL_COLUMNS", "STATE_NAMES", "ClosedLoopAttitude", "boostback_window",
+           "recovery_law_name"]
 
 #: Columns added to the mission trajectory by the closed loop.
 CONTROL_COLUMNS = (
@@ -66,6 +67,20 @@ _RK4_14 = unrolled_rk4_step(14)
 def control_rate_hz(mission, rate_hz):
     """Controller rate actually used, Hz (default: the mission step, 10 Hz)."""
     return float(rate_hz) if rate_hz else 1.0 / mission.dt_s
+
+
+def boostback_window(mission):
+    """RTLS: ``(t_flip, t_burn_end)``, the window of the allocation mode 6 (the guidance's
+    own schedule: the fast flip at the boostback flip rate from the ascent's MECO pitch to
+    the boostback pitch, then the burn); ``None`` for a mission without a boostback.
+    """
+    bb = mission.boostback
+    if bb is None:
+        return None
+    t0 = mission.separation_s + mission.flip_delay_s
+    theta_sep = mission.ascent.reference(mission.meco_s)[0]
+    t1 = t0 + abs(bb.theta_rad - theta_sep) / bb.flip_rate_radps
+    return (t0, t1 + bb.duration_s)
 
 
 def recovery_law_name(recovery):
@@ -159,6 +174,7 @@ class ClosedLoopAttitude:
         self.cos_tilt_cap = math.cos(tilt_cap[1]) if tilt_cap is not None else 1.0
         self.mode = None
         self.held = (0.0,) * 8         # ty, tz, f1..f4, hy, hz (open-loop mode)
+        self.boostback_s = boostback_window(mission)
 
     # ------------------------------------------------------------------ plant
     def initial_state(self, vehicle):
@@ -261,7 +277,7 @@ class ClosedLoopAttitude:
         mu_f_auth = abs(fin_mu_f(fins.x_fin_m, xcg, qd, fins.area_m2, fins.c_fin_max, 0.0,
                                  jn))
         self.mode = mode = int(select_mode(self.mode, t, mu_f_auth, thrust_app, self.meco,
-                                           self.sep, self.alloc))
+                                           self.sep, self.alloc, self.boostback_s))
         kp, kd = self.schedule.at(t)
         e_p, e_y = pointing_error(axes_l[0], axes_l[1], axes_l[2], x_ref)
         w_ref = self.filt.rate(x_ref)
@@ -305,8 +321,10 @@ class ClosedLoopAttitude:
                 # pad run: below the ignition altitude the un-propelled stage is held
                 # base-first into the air flow (the guidance's zero-effort model)
                 x_ref = (-u_air[0], -u_air[1], -u_air[2])
+        bb = self.boostback_s
         if limiter is not None and stage_only and qd > 0.0 and not (
-                self.track_recovery and phase >= RECOVERY):
+                self.track_recovery and phase >= RECOVERY) and not (
+                bb is not None and bb[0] <= t < bb[1]):
             m_extra = (abs(self.x_thr - xcg) * self.t_thr * self.lim_thr
                        + max(xcg - self.x_pvp, 0.0) * thrust * self.sin_tvc_lim)
             mach_k = math.sqrt(v2) / a_snd
@@ -370,9 +388,14 @@ class ClosedLoopAttitude:
         return x_ref, thrust_app, lim_on
 
     def _pd(self, mode, kp, kd, e_p, e_y, q_ref, r_ref, q_r, r_r):
-        """PD law of Fig. 7 (rate-command form, saturated, in the exo modes 2-3)."""
+        """PD law of Fig. 7 (rate-command form, saturated, in the exo modes 2-3 at the slew
+        rate and in the boostback mode 6 at the boostback flip rate)."""
         slew = self.slew_rate
-        if slew is None or mode not in (Mode.FINS_THRUSTERS, Mode.THRUSTERS):
+        if mode == Mode.BOOSTBACK:
+            slew = self.mission.boostback.flip_rate_radps
+        elif mode not in (Mode.FINS_THRUSTERS, Mode.THRUSTERS):
+            slew = None
+        if slew is None:
             return pd_moment(kp, kd, e_p, q_ref, q_r), pd_moment(kp, kd, e_y, r_ref, r_r)
         # same law written as a rate command, saturated for large errors (slews)
         kr = kp / kd

@@ -363,3 +363,31 @@ def test_closed_loop_flight_needs_a_schedule_object():
     from rlvstab.missions.closed_loop import simulate_closed_loop
     with pytest.raises(ConfigError, match="gain schedule"):
         simulate_closed_loop(None, "drl", schedule="iterated")
+
+
+@pytest.fixture(scope="module")
+def rtls():
+    """Closed-loop RTLS (schedule designed on the perfect-attitude RTLS: one flight fewer
+    than the iteration; the boostback is flown on the TVC, whose gains the schedule does
+    not change)."""
+    from rlvstab.studies.schedules import simulate_closed_loop
+    return simulate_closed_loop(None, "rtls", schedule="perfect", store=STORE)
+
+
+@pytest.mark.slow
+def test_rtls_boostback_is_flown_in_the_boostback_mode_on_the_tvc(rtls):
+    """Mode 6 (extension of Table 3) from the fast flip to the end of the 600 kN burn: the
+    burn holds its direction within 2 deg after its first 2 s (Table 3's modes 2/3 left
+    the TVC unused: 27 deg off at 140 s), then the Table-3 sequence resumes."""
+    tr = rtls.trajectory
+    seq = [m["code"] for m in rtls.indicators["control"]["mode_sequence"]]
+    assert seq[:4] == [Mode.TVC, Mode.OPEN_LOOP, Mode.FINS_THRUSTERS, Mode.BOOSTBACK]
+    assert Mode.BOOSTBACK not in seq[4:] and set(seq[4:]) <= {
+        Mode.FINS_THRUSTERS, Mode.THRUSTERS, Mode.FINS_TVC, Mode.TVC_FINS}
+    t = tr.time_s
+    burn = tr["phase"] == 3                      # BOOSTBACK phase of the guidance
+    assert np.all(tr["allocation_mode"][burn] == Mode.BOOSTBACK)
+    late = burn & (t > t[burn][0] + 2.0)
+    err = np.degrees(np.hypot(tr["e_pitch_rad"][late], tr["e_yaw_rad"][late]))
+    assert np.max(err) < 2.0
+    assert np.all(tr["beta_fin_1_rad"][tr["allocation_mode"] == Mode.BOOSTBACK] == 0.0)

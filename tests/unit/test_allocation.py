@@ -152,3 +152,31 @@ def test_config_from_vehicle_takes_physical_limits_unless_overridden():
     bad = SimpleNamespace(options={"control_allocation": {"nope": 1}}, source="veh.toml")
     with pytest.raises(ConfigError, match="veh.toml"):
         AllocationConfig.from_vehicle(bad)
+
+
+def test_boostback_mode_between_separation_and_the_end_of_the_burn():
+    """RTLS extension of Table 3: mode 6 (TVC primary, thrusters secondary) from the fast
+    flip to the end of the boostback burn, then the Table-3 sequence from mode 2."""
+    t = np.arange(100.0, 200.0, 0.5)
+    mu_f = np.where(t < 170, 0.5, 0.001)
+    modes = al.mode_sequence(t, mu_f, 0.0, t_meco_s=110.0, t_separation_s=112.0,
+                             boostback_s=(115.0, 160.0))
+    assert np.all(modes[(t >= 112) & (t < 115)] == Mode.FINS_THRUSTERS)
+    assert np.all(modes[(t >= 115) & (t < 160)] == Mode.BOOSTBACK)
+    assert np.all(modes[(t >= 160) & (t < 170)] == Mode.FINS_THRUSTERS)
+    assert np.all(modes[t >= 170] == Mode.THRUSTERS)
+
+
+def test_boostback_allocation_tvc_to_its_gimbal_limit_then_thrusters():
+    cfg = al.AllocationConfig()
+    mu_c, mu_t = 30.0, 0.02
+    small = al.allocate(-1.0, Mode.BOOSTBACK, mu_c, mu_f=0.3, mu_t=mu_t, config=cfg)
+    assert small.beta_tvc_rad == pytest.approx(1.0 / mu_c) and small.beta_thr == 0.0
+    assert small.beta_fin_rad == 0.0
+    m = -(mu_c * cfg.tvc_max_rad + 0.5 * mu_t)
+    big = al.allocate(m, Mode.BOOSTBACK, mu_c, mu_f=0.3, mu_t=mu_t, config=cfg)
+    assert big.beta_tvc_rad == pytest.approx(cfg.tvc_max_rad)
+    assert big.beta_thr == pytest.approx(0.5) and abs(big.unallocated) < 1e-12
+    # engine off (the flips): no TVC authority, the thrusters take the whole moment
+    off = al.allocate(-0.01, Mode.BOOSTBACK, 0.0, mu_f=0.3, mu_t=mu_t, config=cfg)
+    assert off.beta_tvc_rad == 0.0 and off.beta_thr == pytest.approx(0.5)
