@@ -44,8 +44,11 @@ design-time analysis and lives in :mod:`rlvstab.studies.schedules`, whose
 ``simulate_closed_loop`` takes the strings ``'iterated'``/``'perfect'`` as before.
 
 Design choices beyond the paper (trim-feasible reference shaping, aero-propulsive
-inversion, slew-rate-limited PD, terminal hold and tilt cap, closed-loop DRL pad, mode
-logic on the fins' authority) and the measurements behind them: ``docs/closed-loop-design.md``.
+inversion, the reference model between guidance and PD law, slew-rate-limited PD, terminal
+hold and tilt cap for the CTV laws, the RTLS boostback allocation mode, closed-loop DRL
+pad, mode logic on the fins' authority) and the measurements behind them:
+``docs/closed-loop-design.md``; the flight-quality indicators of the result
+(``indicators["control"]["quality"]``): :mod:`rlvstab.missions.closed_loop_quality`.
 """
 
 from __future__ import annotations

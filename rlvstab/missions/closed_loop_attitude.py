@@ -7,8 +7,10 @@ the booster's 6-DOF equations (:func:`rlvstab.dynamics.booster.booster_6dof`, th
 :class:`~rlvstab.dynamics.rigid_body.RigidBody6DOF` the NESC check cases verify) with the
 engine's RK4, every input held over a control sample, the quaternion renormalised after
 each step.  The reference shaping after separation (trim-feasible limiter,
-aero-propulsive inversion and its blend, slew-rate-limited PD, terminal tilt cap) is
-described in ``docs/closed-loop-design.md``.
+aero-propulsive inversion and its blend, terminal tilt cap, then the second-order
+reference model), the slew-rate-limited PD and the RTLS boostback mode 6 are described in
+``docs/closed-loop-design.md``.  A recovery law that plans with the stage's aerodynamics
+(``convex``) is tracked as it commands in the recovery burn.
 """
 
 from __future__ import annotations
