@@ -146,8 +146,12 @@ class Pad:
     """Recovery pad.
 
     ``mode`` is 'ballistic' (the computed un-propelled impact site, shifted by the
-    optional offsets along and across the launch azimuth) or 'fixed' (a given
-    position).
+    optional offsets along and across the launch azimuth), 'reachable' (the impact site
+    moved back along the ground track to the pad the convex law reaches with margin
+    against the drag dispersion, :mod:`rlvstab.missions.pads`: a scan of the distances
+    ``scan_from_m`` to ``scan_to_m`` by ``scan_step_m``, or the distance
+    ``short_of_impact_m`` a scan found; the CTV laws fly to the impact site itself) or
+    'fixed' (a given position).
     """
 
     mode: str
@@ -156,6 +160,11 @@ class Pad:
     altitude_m: float = 0.0
     offset_downrange_m: float = 0.0
     offset_crossrange_m: float = 0.0
+    scan_from_m: float = 0.0
+    scan_to_m: float = 16000.0
+    scan_step_m: float = 2000.0
+    drag_dispersion: float = 0.1
+    short_of_impact_m: float = float("nan")   # NaN: scanned at plan time
 
 
 @dataclass(frozen=True)
@@ -252,12 +261,20 @@ MISSION_SPEC = MappingProxyType({
         Field("t_flight_max_s", hi=1000.0, unit="s", default=ConvexSettings.t_flight_max_s,
               **_POS),
         Field("lift", kind="bool", default=ConvexSettings.lift)),
-    "pad": (Field("mode", kind="choice", choices=("ballistic", "fixed")),
+    "pad": (Field("mode", kind="choice", choices=("ballistic", "reachable", "fixed")),
             Field("latitude_deg", lo=-90.0, hi=90.0, unit="deg", default=None),
             Field("longitude_deg", lo=-180.0, hi=360.0, unit="deg", default=None),
             Field("altitude_m", lo=-500.0, hi=9000.0, unit="m", default=0.0),
             Field("offset_downrange_m", lo=-1e5, hi=1e5, unit="m", default=0.0),
-            Field("offset_crossrange_m", lo=-1e5, hi=1e5, unit="m", default=0.0)),
+            Field("offset_crossrange_m", lo=-1e5, hi=1e5, unit="m", default=0.0),
+            # mode = "reachable": distances back along the ground track, drag dispersion
+            Field("scan_from_m", lo=0.0, hi=1e5, unit="m", default=Pad.scan_from_m),
+            Field("scan_to_m", lo=0.0, hi=1e5, unit="m", default=Pad.scan_to_m),
+            Field("scan_step_m", lo=10.0, hi=1e5, unit="m", default=Pad.scan_step_m),
+            Field("drag_dispersion", lo=0.0, hi=0.5, hi_open=True,
+                  default=Pad.drag_dispersion),
+            Field("short_of_impact_m", lo=0.0, hi=1e5, unit="m (absent: scanned)",
+                  default=Pad.short_of_impact_m)),
     "gravity": (Field("degree", kind="integer", lo=0, hi=120),
                 Field("order", kind="integer", lo=0, hi=120),
                 Field("update_s", hi=100.0, unit="s", default=1.0, **_POS)),
@@ -466,6 +483,15 @@ def _pad(p: dict, src: str) -> Pad:
     if p["mode"] == "ballistic":
         return Pad("ballistic", offset_downrange_m=p["offset_downrange_m"],
                    offset_crossrange_m=p["offset_crossrange_m"])
+    if p["mode"] == "reachable":
+        if not p["scan_from_m"] + p["scan_step_m"] <= p["scan_to_m"]:
+            raise bad_value(src, "pad.scan_to_m", f"value {p['scan_to_m']:g} leaves no step "
+                            f"after scan_from_m = {p['scan_from_m']:g}",
+                            f"[{p['scan_from_m'] + p['scan_step_m']:g}, 100000] m",
+                            p["scan_to_m"])
+        return Pad("reachable", scan_from_m=p["scan_from_m"], scan_to_m=p["scan_to_m"],
+                   scan_step_m=p["scan_step_m"], drag_dispersion=p["drag_dispersion"],
+                   short_of_impact_m=p["short_of_impact_m"])
     for k in ("latitude_rad", "longitude_rad"):
         if p[k] is None:
             key = k.replace("_rad", "_deg")

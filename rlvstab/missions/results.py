@@ -179,6 +179,25 @@ def outcome(record) -> str:
     return record.outcome if not record.depleted else "propellant depleted"
 
 
+def _pad_origin(mission, ballistic) -> dict:
+    """How the pad was placed: the impact site, the offset from it and, for a
+    ``reachable`` pad, the scan that chose it (JSON-ready)."""
+    p = mission.pad
+    if ballistic is None or p.mode == "fixed":
+        return {}
+    reach = ballistic.get("reach")
+    out = {"ballistic_latitude_deg": math.degrees(ballistic["latitude_rad"]),
+           "ballistic_longitude_deg": math.degrees(ballistic["longitude_rad"]),
+           "offset_downrange_m": float(reach["offset_downrange_m"] if reach
+                                       else p.offset_downrange_m),
+           "offset_crossrange_m": float(reach["offset_crossrange_m"] if reach
+                                        else p.offset_crossrange_m)}
+    if reach:
+        out["reachable"] = {k: reach[k] for k in ("short_m", "source", "drag_factors", "scan")
+                            if k in reach}
+    return out
+
+
 def build_result(vehicle, mission, setup, record, *, attitude, wind, seed, pad, ballistic,
                  flip_end_theta_rad):
     """Assemble the :class:`MissionResult` of a flight."""
@@ -202,6 +221,7 @@ def build_result(vehicle, mission, setup, record, *, attitude, wind, seed, pad, 
                 "downrange_from_launch_m": float(r_launch_to_pad[0]),
                 "crossrange_from_launch_m": float(r_launch_to_pad[1]),
                 "distance_from_launch_m": float(np.hypot(*r_launch_to_pad[:2]))}
+    pad_info.update(_pad_origin(mission, ballistic))
     meta = {"mission": mission.name, "vehicle": vehicle.name, "attitude": attitude,
             "outcome": outcome(record),
             "wind": wind, "seed": seed, "dt_s": mission.dt_s,

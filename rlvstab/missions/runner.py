@@ -250,7 +250,15 @@ def plan_recovery(vehicle, mission: MissionConfig) -> RecoveryPlan:
     pad = mission.pad
     full = ballistic_impact(vehicle, mission, boostback=mission.kind == "rtls")
     bal = {k: v for k, v in full.items() if k != "record"}
-    if pad.mode == "ballistic":
+    if pad.mode == "reachable":
+        bal["reach"] = _reachable(vehicle, mission, full)
+        lat, lon = apply_pad_offset(bal["latitude_rad"], bal["longitude_rad"],
+                                    vehicle.site.azimuth_rad,
+                                    Pad("ballistic", offset_downrange_m=bal["reach"][
+                                        "offset_downrange_m"], offset_crossrange_m=bal[
+                                        "reach"]["offset_crossrange_m"]))
+        pad = Pad("fixed", lat, lon, 0.0)
+    elif pad.mode == "ballistic":
         pad = Pad("fixed", bal["latitude_rad"], bal["longitude_rad"], 0.0)
     else:
         _check_pad_reach(vehicle, mission, pad, bal)
@@ -258,6 +266,26 @@ def plan_recovery(vehicle, mission: MissionConfig) -> RecoveryPlan:
     if math.isnan(theta_end):
         theta_end = bal["flip_end_theta_rad"]
     return RecoveryPlan(pad, theta_end, bal)
+
+
+def _reachable(vehicle, mission: MissionConfig, ballistic: dict) -> dict:
+    """The pad offset of a ``reachable`` pad (:mod:`rlvstab.missions.pads`): the impact
+    site for the CTV laws, for the convex law the distance of the file or of a scan."""
+    from rlvstab.missions import pads
+    from rlvstab.missions.guidance import RECOVERY_LAWS
+    pad = mission.pad
+    if mission.recovery.guidance != "convex":
+        return {"offset_downrange_m": 0.0, "offset_crossrange_m": 0.0, "short_m": 0.0,
+                "source": f"impact site ({mission.recovery.guidance} flies to it)"}
+    site = Pad("fixed", ballistic["latitude_rad"], ballistic["longitude_rad"], 0.0)
+    setup = build_setup(vehicle, mission, pad=site)
+    if math.isfinite(pad.short_of_impact_m):
+        return dict(pads.along_track_offset(setup, ballistic["record"],
+                                            pad.short_of_impact_m),
+                    source="pad.short_of_impact_m")
+    law = RECOVERY_LAWS["convex"](setup, mission.recovery)
+    return dict(pads.reachable_pad_offset(setup, ballistic["record"], law, pad),
+                source="scan")
 
 
 def recovery_pad(vehicle, mission: MissionConfig, store=None) -> RecoveryPlan:
