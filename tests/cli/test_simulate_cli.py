@@ -57,7 +57,7 @@ def _mission_file(tmp_path, **edits):
 @pytest.mark.parametrize("edit, needle", [
     ({"t_final_s = 390.0": "t_final_s = -5.0"}, "t_final_s"),
     ({"ignition_altitude_m = 25000.0": "ignition_altitude_m = 150000.0"}, "apogee"),
-    ({'mode = "ballistic"': 'mode = "fixed"\nlatitude_deg = 30.0\nlongitude_deg = -52.8'},
+    ({'mode = "reachable"': 'mode = "fixed"\nlatitude_deg = 30.0\nlongitude_deg = -52.8'},
      "km from where the stage comes down"),
     ({"dt_s = 0.1": "dt_s = -0.1"}, "dt_s"),
     ({"[landing]": "[landing]\nbogus = 1"}, "unknown key"),
