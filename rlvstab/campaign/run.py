@@ -244,7 +244,8 @@ def _nominal_plan(vehicle, mission, attitude: str, schedule):
     """
     from rlvstab.missions.runner import recovery_pad
     plan = recovery_pad(vehicle, mission)
-    if attitude != "closed-loop" or mission.pad.mode != "ballistic":
+    from rlvstab.missions.config import pad_at_impact_site
+    if attitude != "closed-loop" or not pad_at_impact_site(mission):
         return plan
     from rlvstab.missions import closed_loop as cl
     alloc = cl._allocation_config(vehicle, None)

@@ -65,7 +65,7 @@ from rlvstab.missions.closed_loop_attitude import (CONTROL_COLUMNS, ClosedLoopAt
                                                   recovery_law_name)
 from rlvstab.missions.closed_loop_attitude import control_rate_hz as control_rate_hz_used
 from rlvstab.missions.closed_loop_quality import flight_quality
-from rlvstab.missions.config import MissionConfig, load_mission
+from rlvstab.missions.config import MissionConfig, load_mission, pad_at_impact_site
 from rlvstab.missions.guidance import MissionGuidance
 from rlvstab.missions.loop import fly_mission
 from rlvstab.missions.runner import apply_pad_offset, build_setup, make_wind, recovery_pad
@@ -319,7 +319,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     pad_given = pad
     if pad is None:
         pad = pad_c
-        if mission.pad.mode == "ballistic" and pad_mode == "closed-loop":
+        if pad_at_impact_site(mission) and pad_mode == "closed-loop":
             pad, bal = closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc,
                                                  sigma_d_s, k_phi_s, control_rate_hz,
                                                  alpha_limiter, trim_margin,
@@ -368,7 +368,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         traj.columns, traj.time_s, mission.separation_s, alloc.fin_primary_max_rad,
         vehicle.engine.tvc_max_rad)
     pad_info = dict(res.pad)
-    if mission.pad.mode == "ballistic" and pad_given is None:
+    if pad_at_impact_site(mission) and pad_given is None:
         pad_info["placement"] = pad_mode
     return MissionResult(trajectory=traj, indicators=ind, pad=pad_info, meta=meta)
 

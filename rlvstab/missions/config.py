@@ -24,7 +24,8 @@ from rlvstab.guidance.ascent import AscentProfile
 from rlvstab.units import DEG
 
 __all__ = ["MissionConfig", "Boostback", "Recovery", "ConvexSettings", "Pad", "load_mission",
-           "MISSIONS", "load_ascent_profile", "MISSION_SPEC", "GUIDANCE_LAWS"]
+           "MISSIONS", "load_ascent_profile", "MISSION_SPEC", "GUIDANCE_LAWS",
+           "pad_at_impact_site"]
 
 #: Names of the embedded missions.
 MISSIONS = ("drl", "rtls")
@@ -285,6 +286,14 @@ MISSION_SPEC = MappingProxyType({
 })
 _TOP = (Field("name", kind="string", default=None),
         Field("kind", kind="choice", choices=("drl", "rtls")))
+
+
+def pad_at_impact_site(mission: "MissionConfig") -> bool:
+    """Whether the mission's pad is the stage's un-propelled impact site (moved by the
+    ballistic offsets): ``mode = "ballistic"``, or ``"reachable"`` with a CTV law (which
+    flies to the impact site itself)."""
+    mode = mission.pad.mode
+    return mode == "ballistic" or (mode == "reachable" and mission.recovery.guidance != "convex")
 
 
 def _check_order(src: str, key: str, value: float, bound: float, bound_key: str,
