@@ -36,8 +36,9 @@ def _ground_distance(lat0, lon0, lat1, lon1):
     return float(np.linalg.norm(np.asarray(r1) - np.asarray(r0)))
 
 
-def test_a_reachable_pad_is_the_impact_site_for_the_ctv_laws(vehicle):
-    m = load_mission("drl")
+@pytest.mark.parametrize("name", ["drl", "rtls"])
+def test_a_reachable_pad_is_the_impact_site_for_the_ctv_laws(vehicle, name):
+    m = load_mission(name)
     assert m.pad.mode == "reachable"
     plan = plan_recovery(vehicle, _with_law(m, "ctv"))
     bal = plan.ballistic
@@ -59,6 +60,21 @@ def test_the_convex_drl_pad_lies_back_along_the_ground_track(vehicle):
     assert reach["offset_downrange_m"] == pytest.approx(-short, rel=1e-3)
     assert abs(reach["offset_crossrange_m"]) < 0.01 * short
     assert reach["source"] == "pad.short_of_impact_m"
+
+
+def test_the_convex_rtls_pad_lies_further_from_the_launch_site(vehicle):
+    """The RTLS stage flies back towards the launch site: back along its track is away
+    from it, and the pad is ``short_of_impact_m`` further out than the impact site."""
+    m = _with_law(load_mission("rtls"), "convex")
+    plan = plan_recovery(vehicle, m)
+    reach = plan.ballistic["reach"]
+    assert reach["offset_downrange_m"] == pytest.approx(m.pad.short_of_impact_m, rel=1e-3)
+    site = vehicle.site
+    far = _ground_distance(site.latitude_rad, site.longitude_rad, plan.pad.latitude_rad,
+                           plan.pad.longitude_rad)
+    near = _ground_distance(site.latitude_rad, site.longitude_rad,
+                            plan.ballistic["latitude_rad"], plan.ballistic["longitude_rad"])
+    assert far > near + 0.9 * m.pad.short_of_impact_m
 
 
 def test_the_reignition_state_is_the_flights(vehicle):
