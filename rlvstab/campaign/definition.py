@@ -22,6 +22,7 @@ import numpy as np
 
 from rlvstab.config.fields import Field, bad_value, check_keys, load_toml, read_section, table
 from rlvstab.errors import ConfigError
+from rlvstab.missions.laws import GUIDANCES
 
 __all__ = ["MISSIONS", "ATTITUDES", "WIND_LEVELS", "DISTRIBUTIONS", "KNOWN_DISPERSIONS",
            "DEFAULT_CAMPAIGN_PATH", "Dispersion", "Campaign", "load_campaign",
@@ -58,6 +59,7 @@ _FIELDS = {
     "threshold_speed_mps": Field("threshold_speed_mps", lo=0.0, lo_open=True, unit="m/s"),
     "trajectory_points": Field("trajectory_points", kind="integer", lo=2),
     "vehicle": Field("vehicle", kind="string"),
+    "guidance": Field("guidance", kind="choice", choices=GUIDANCES),
 }
 #: Keys of a ``[dispersions.NAME]`` table.
 _DISPERSION_FIELDS = (Field("nominal"), Field("sigma", lo=0.0, default=0.0),
@@ -71,7 +73,7 @@ def _toml_key(name: str) -> str:
 
 def _check_field(name: str, value, source: str | None, key: str | None):
     """Validate one campaign field (``None`` is a valid ``vehicle_path``); return it."""
-    if name == "vehicle_path" and value is None:
+    if name in ("vehicle_path", "guidance") and value is None:
         return None
     return _FIELDS[_toml_key(name)].check(value, source, key)
 
@@ -163,6 +165,9 @@ class Campaign:
         Maximum number of points kept of each landing trajectory.
     vehicle_path : str or None
         Vehicle TOML passed to ``run_one`` (None: the embedded reference booster).
+    guidance : {'convex', 'ctv', 'ctv-drag'} or None
+        Recovery guidance law overriding the mission file's (None: the file's; left out of
+        :meth:`to_dict`, so the definition hash of a campaign without it is unchanged).
     """
 
     mission: str = "drl"
@@ -174,6 +179,7 @@ class Campaign:
     threshold_speed_mps: float = 3.5
     trajectory_points: int = 100
     vehicle_path: str | None = None
+    guidance: str | None = None
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -196,12 +202,15 @@ class Campaign:
 
     def to_dict(self) -> dict:
         """JSON-able definition (the content of ``campaign.json['definition']``)."""
-        return {"mission": self.mission, "attitude": self.attitude, "wind": self.wind,
-                "runs": int(self.runs), "seed": int(self.seed),
-                "dispersions": [d.to_dict() for d in self.dispersions],
-                "threshold_speed_mps": float(self.threshold_speed_mps),
-                "trajectory_points": int(self.trajectory_points),
-                "vehicle_path": self.vehicle_path}
+        out = {"mission": self.mission, "attitude": self.attitude, "wind": self.wind,
+               "runs": int(self.runs), "seed": int(self.seed),
+               "dispersions": [d.to_dict() for d in self.dispersions],
+               "threshold_speed_mps": float(self.threshold_speed_mps),
+               "trajectory_points": int(self.trajectory_points),
+               "vehicle_path": self.vehicle_path}
+        if self.guidance is not None:
+            out["guidance"] = self.guidance
+        return out
 
     @classmethod
     def from_dict(cls, data: Mapping) -> "Campaign":
@@ -236,7 +245,7 @@ def load_campaign(path=None, overrides: Mapping[str, tuple[Any, str]] | None = N
     ----------
     path : str or Path, optional
         Campaign file: a ``[campaign]`` table (keys ``mission, attitude, wind, runs, seed,
-        threshold_speed_mps, trajectory_points, vehicle``) and ``[dispersions.NAME]``
+        threshold_speed_mps, trajectory_points, vehicle, guidance``) and ``[dispersions.NAME]``
         tables (keys ``nominal, sigma, distribution``).  ``vehicle`` is relative to the file.
     overrides : mapping, optional
         ``{field: (value, flag)}`` from the command line (``value`` None = not given);

@@ -102,6 +102,15 @@ def _default_workers() -> int:
         return os.cpu_count() or 1
 
 
+def _guidance(campaign) -> str:
+    """The recovery guidance law the campaign flies (its own, else the mission file's)."""
+    if campaign.guidance is not None:
+        return campaign.guidance
+    from rlvstab.missions.config import load_mission
+    from rlvstab.missions.laws import guidance_of
+    return guidance_of(load_mission(campaign.mission))
+
+
 def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers: int | None = None,
                  scheduler=None, resume: bool = False, progress: bool = True,
                  scheduler_timeout_s: float = 5.0, progress_stream=None,
@@ -296,6 +305,7 @@ def _run_locked(campaign, fn, out_dir, backend, records, truncated, resume, retr
     ordered = [records[k] for k in sorted(records)]
     summary = {"runs": campaign.runs, "seed": campaign.seed, "mission": campaign.mission,
                "attitude": campaign.attitude, "wind": campaign.wind,
+               "guidance": _guidance(campaign),
                "definition_hash": campaign.definition_hash()}
     summary.update(summarize_runs(ordered, threshold_speed_mps=campaign.threshold_speed_mps))
     summary["runs"] = campaign.runs  # planned runs (summarize_runs counts the records)

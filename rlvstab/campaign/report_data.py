@@ -14,7 +14,7 @@ __all__ = ["report_data"]
 
 def report_data(vehicle=None, runs: int = 1000, mission: str = "drl", wind: str = "severe",
                 seed: int = 1, out_dir=None, workers: int | None = None, run_one=None,
-                progress: bool = True, parent_dir=None) -> dict:
+                progress: bool = True, parent_dir=None, guidance: str | None = None) -> dict:
     """Campaign for the stability report (``rlvstab report --mc-runs N``).
 
     Runs (or resumes) the campaign in ``out_dir`` (default
@@ -29,6 +29,8 @@ def report_data(vehicle=None, runs: int = 1000, mission: str = "drl", wind: str 
     ----------
     vehicle : Vehicle, optional
         Its ``source`` file is passed to the runs (None or the embedded booster: default).
+    guidance : str, optional
+        Recovery guidance law overriding the mission file's (``report --guidance``).
     """
     vehicle_path = None
     src = getattr(vehicle, "source", None)
@@ -36,7 +38,7 @@ def report_data(vehicle=None, runs: int = 1000, mission: str = "drl", wind: str 
         if Path(src).resolve() != default_vehicle_path().resolve():
             vehicle_path = str(Path(src).resolve())
     camp = Campaign(mission=mission, attitude="perfect", wind=wind, runs=runs, seed=seed,
-                    vehicle_path=vehicle_path)
+                    vehicle_path=vehicle_path, guidance=guidance)
     parent = Path(parent_dir) if parent_dir else Path("reports")
     out = Path(out_dir) if out_dir else parent / f"montecarlo-{camp.definition_hash()[:12]}"
     res = run_campaign(camp, run_one, out, workers=workers,

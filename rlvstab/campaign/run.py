@@ -122,8 +122,9 @@ def load_inputs(campaign) -> CampaignInputs:
     """
     from rlvstab.config.loader import load_vehicle
     from rlvstab.missions.config import load_mission
+    from rlvstab.missions.laws import with_guidance
     vehicle = load_vehicle(campaign.vehicle_path)
-    mission = load_mission(campaign.mission)
+    mission = with_guidance(load_mission(campaign.mission), campaign.guidance, "guidance")
     check_dispersions(campaign)
     return CampaignInputs(vehicle, mission)
 
@@ -200,6 +201,8 @@ class MissionRun:
         if not isinstance(mission, MissionConfig):
             mission = load_mission(mission)
         if campaign is not None:
+            from rlvstab.missions.laws import with_guidance
+            mission = with_guidance(mission, campaign.guidance, "guidance")
             check_dispersions(campaign, attitude)
         if attitude == "closed-loop" and schedule is None and design_schedule is not None:
             schedule = design_schedule(vehicle, mission)
@@ -282,7 +285,10 @@ def montecarlo_run(inputs: Mapping) -> dict:
     ``run_one=None`` in :func:`rlvstab.campaign.run_campaign` does that once per campaign
     instead)."""
     from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions.config import load_mission
+    from rlvstab.missions.laws import with_guidance
+    mission = with_guidance(load_mission(inputs["mission"]), inputs.get("guidance"), "guidance")
     run = MissionRun.prepare(vehicle=load_vehicle(inputs.get("vehicle_path")),
-                             mission=inputs["mission"],
+                             mission=mission,
                              attitude=inputs.get("attitude", "perfect"))
     return run(inputs)

@@ -53,8 +53,11 @@ def run_inputs(campaign: Campaign, k: int) -> dict:
     for d in sorted((d for d in campaign.dispersions if d.active), key=lambda d: d.name):
         dispersions[d.name] = d.sample(np.random.default_rng(
             dispersion_seed_sequence(campaign.seed, k, d.name)))
-    return {"run": int(k), "mission": campaign.mission, "attitude": campaign.attitude,
-            "wind": campaign.wind, "wind_seed": wind_seed, "dispersions": dispersions,
-            "vehicle_path": campaign.vehicle_path}
+    out = {"run": int(k), "mission": campaign.mission, "attitude": campaign.attitude,
+           "wind": campaign.wind, "wind_seed": wind_seed, "dispersions": dispersions,
+           "vehicle_path": campaign.vehicle_path}
+    if campaign.guidance is not None:  # absent: the mission file's law
+        out["guidance"] = campaign.guidance
+    return out
 
 

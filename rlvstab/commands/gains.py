@@ -21,6 +21,7 @@ import numpy as np
 
 from rlvstab.analysis.gain_study import CSV_COLUMNS, GainsAnalysis
 from rlvstab.cli import add_vehicle_argument
+from rlvstab.commands.common import add_guidance_argument
 from rlvstab.errors import ConfigError
 
 NAME = "gains"
@@ -60,6 +61,7 @@ def add_arguments(p):
                    help="check N scheduled points (plus the extreme ones) against "
                         "python-control's acker and stability_margins (default 0: closed "
                         "form only; importing python-control costs ~1.5 s)")
+    add_guidance_argument(p)
     add_vehicle_argument(p)
     p.add_argument("--csv", metavar="PATH", help="write the whole schedule as CSV")
     p.add_argument("--json", metavar="PATH",
@@ -178,9 +180,10 @@ def run(args) -> int:
             print(f"gains: closed-loop simulation {k} done ({outcome_text(res)})",
                   file=sys.stderr)
         ga = iterate(vehicle, args.mission, args.wn, args.zeta, args.sigma_d, args.tol,
-                     args.max_iter, args.gm_min, args.pm_min, args.verify, progress)
+                     args.max_iter, args.gm_min, args.pm_min, args.verify, progress,
+                     guidance=args.guidance)
     else:
-        res, desc = load_result(vehicle, args.mission, args.attitude)
+        res, desc = load_result(vehicle, args.mission, args.attitude, guidance=args.guidance)
         ga = analyse(vehicle, res, args.wn, args.zeta, args.sigma_d, args.gm_min, args.pm_min,
                      args.verify, trajectory=desc)
     s = ga.schedule

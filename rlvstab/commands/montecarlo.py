@@ -56,6 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-figures", action="store_true", dest="no_figures",
                         help="do not draw the figures")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
+    from rlvstab.commands.common import add_guidance_argument
+    add_guidance_argument(parser)
     parser.add_argument("--run-function", default=None, metavar="MODULE:FUNC", dest="run_function",
                         help="physics of one run (default: the mission, its files loaded once)")
     add_vehicle_argument(parser)
@@ -91,7 +93,8 @@ def _campaign(args):
                  "attitude": (args.attitude, "--attitude"), "wind": (args.wind, "--wind"),
                  "seed": (args.seed, "--seed"),
                  "threshold_speed_mps": (args.threshold_speed, "--threshold-speed"),
-                 "vehicle_path": (vehicle, "--vehicle")}
+                 "vehicle_path": (vehicle, "--vehicle"),
+                 "guidance": (args.guidance, "--guidance")}
     campaign = load_campaign(args.campaign, overrides)
     out = Path(args.out) if args.out else Path(
         "reports", f"montecarlo-{campaign.mission}-{campaign.wind}-seed{campaign.seed}"
@@ -117,6 +120,7 @@ def run(args) -> int:
     from rlvstab.campaign import run_campaign
     from rlvstab.campaign.backends import Terminated
     from rlvstab.campaign.run import load_inputs
+    from rlvstab.missions.laws import guidance_of
 
     _check_flags(args)
     campaign, out = _campaign(args)
@@ -146,8 +150,10 @@ def run(args) -> int:
     above = f"{pct(s['touchdown_speed_above_threshold_fraction'], '.2f')} % above {thr:g} m/s"
     if thr != 3.5:
         above += f", {pct(s['touchdown_speed_above_3p5_fraction'], '.2f')} % above 3.5 m/s"
+    guidance = campaign.guidance or guidance_of(inputs.mission)
     lines = [
-        f"campaign  {campaign.mission} / {campaign.attitude} / wind {campaign.wind} / "
+        f"campaign  {campaign.mission} / guidance {guidance} / {campaign.attitude} / "
+        f"wind {campaign.wind} / "
         f"seed {campaign.seed}: {s['runs']} runs ({result.resumed} resumed, "
         f"{result.executed} run now, {result.failed} failed)",
         f"landed    {s['landed']}/{s['runs']} = {pct(s['landed_fraction'])} % "

@@ -15,6 +15,7 @@ import sys
 import time
 
 from rlvstab.cli import add_vehicle_argument
+from rlvstab.commands.common import add_guidance_argument
 from rlvstab.errors import ConfigError
 from rlvstab.reporting import pipeline
 
@@ -53,6 +54,7 @@ def add_arguments(p):
                    help="natural frequency of the attitude loop, rad/s (default: 4)")
     p.add_argument("--zeta", type=float, default=0.8,
                    help="damping ratio of the attitude loop (default: 0.8)")
+    add_guidance_argument(p)
     add_vehicle_argument(p)
 
 
@@ -66,7 +68,7 @@ def options_from_args(args) -> pipeline.ReportOptions:
     return pipeline.ReportOptions(mission=args.mission, wn_radps=args.wn, zeta=args.zeta,
                                   mc_runs=_count(args.mc_runs), vehicle_path=args.vehicle,
                                   command=" ".join(["rlvstab report"] + argv),
-                                  out_dir=str(args.out))
+                                  out_dir=str(args.out), guidance=args.guidance)
 
 
 class _Progress:

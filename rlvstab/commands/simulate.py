@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from rlvstab.cli import add_vehicle_argument
+from rlvstab.commands.common import add_guidance_argument
 
 NAME = "simulate"
 HELP = "fly a launch-and-recovery mission (DRL or RTLS) and print its Table 4 indicators"
@@ -23,6 +24,7 @@ def add_arguments(p):
     p.add_argument("--wind", default="none", choices=("none", "light", "moderate", "severe"),
                    help="Dryden gust level on ascent and descent (default: none)")
     p.add_argument("--seed", type=int, default=None, help="seed of the gust generator")
+    add_guidance_argument(p)
     add_vehicle_argument(p)
     p.add_argument("--json", metavar="PATH", help="write the indicators as JSON")
     p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
@@ -58,15 +60,17 @@ def run_simulation(args):
     """Run the simulation the arguments describe; returns ``(MissionConfig, MissionResult)``.
 
     The flight is read from the disk cache (:class:`rlvstab.cache.DiskCache` at
-    ``$RLVSTAB_CACHE``, keyed on the vehicle, the mission, the attitude mode, the wind,
-    the seed and the code fingerprint) when an identical command ran before, and stored
+    ``$RLVSTAB_CACHE``, keyed on the vehicle, the mission with its recovery guidance
+    (``--guidance`` overrides the file's), the attitude mode, the wind, the seed and the
+    code fingerprint) when an identical command ran before, and stored
     there otherwise; ``RLVSTAB_CACHE=off`` flies every time.
     """
     from rlvstab.cache import DiskCache
     from rlvstab.config.loader import load_vehicle
-    from rlvstab.studies.flights import fly, resolve_inputs
+    from rlvstab.studies.flights import fly, resolve_inputs, with_guidance
     seed = gust_seed(args)
     vehicle, mission = resolve_inputs(load_vehicle(args.vehicle), args.mission)
+    mission = with_guidance(mission, args.guidance)
     return mission, fly(vehicle, mission, attitude=args.attitude, wind=args.wind, seed=seed,
                         disk=DiskCache.from_env())
 
@@ -75,6 +79,7 @@ def run(args) -> int:
     """Entry point: output paths are checked first, then the mission is flown."""
     from rlvstab.commands.outputs import check_output_flags
     from rlvstab.io_utils import write_json
+    from rlvstab.studies.flights import guidance_of
     from rlvstab.validation.summary import summary_table
     check_output_flags(args, "json", "csv")
     mission, result = run_simulation(args)
@@ -86,7 +91,9 @@ def run(args) -> int:
         # numbers are in the report and docs/validation.md
         keys = ("mission", "attitude", "wind", "seed", "landed", "launch", "recovery",
                 "events")
-        write_json(args.json, {k: result.indicators[k] for k in keys})
+        doc = {k: result.indicators[k] for k in keys}
+        doc["guidance"] = guidance_of(mission)
+        write_json(args.json, doc)
         print(f"wrote {args.json}", file=sys.stderr)
     if args.csv:
         result.trajectory.to_csv(args.csv)

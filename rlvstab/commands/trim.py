@@ -27,6 +27,7 @@ from rlvstab.analysis.trim_study import (
     trim_plot_cases,
 )
 from rlvstab.cli import add_vehicle_argument
+from rlvstab.commands.common import add_guidance_argument
 from rlvstab.errors import ConfigError
 
 NAME = "trim"
@@ -74,6 +75,7 @@ def add_arguments(p):
                    help="TVC deflection of split point (2), deg (default 10)")
     p.add_argument("--corners", action="store_true",
                    help="also the 3x3 grid of mu_alpha, mu_f scales {0.7, 1, 1.3} (Fig. 16)")
+    add_guidance_argument(p)
     add_vehicle_argument(p)
     p.add_argument("--json", metavar="PATH", help="write the analysis as JSON (issue 6 shape)")
     p.add_argument("--plot", metavar="PATH",
@@ -223,7 +225,7 @@ def run(args) -> int:
     _check_outputs(args, *([q_alpha_path(args.plot)] if args.plot else []))
     vehicle = load_vehicle(args.vehicle)
     check_limits(vehicle, args.fin_max, args.tvc_max, args.split_tvc)
-    res, desc = load_result(vehicle, args.mission, args.attitude)
+    res, desc = load_result(vehicle, args.mission, args.attitude, guidance=args.guidance)
     cols = trajectory_columns(res.trajectory)
     events = dict(res.trajectory.events)
     print(f"trajectory: {desc}")

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from rlvstab.cli import add_vehicle_argument
+from rlvstab.commands.common import add_guidance_argument
 
 NAME = "validate"
 HELP = "regenerate the validation tables (rlvstab beside the paper) in docs/validation.md"
@@ -19,6 +20,7 @@ def add_arguments(p):
                         "(default: docs/validation.md)")
     p.add_argument("--only", nargs="*", metavar="BLOCK",
                    help="regenerate only these blocks (default: all)")
+    add_guidance_argument(p)
     add_vehicle_argument(p)
 
 
@@ -42,7 +44,11 @@ def run(args) -> int:
         print(f"validate: {name} ... ({time.perf_counter() - t0:.1f} s)", file=sys.stderr)
 
     import os
-    blocks = run_blocks(args.only, vehicle, progress, workers=os.cpu_count() or 1)
+    if args.guidance:
+        print(f"validate: recovery guidance {args.guidance} (overrides the mission files'; "
+              "the guidance-comparison blocks fly every law)", file=sys.stderr)
+    blocks = run_blocks(args.only, vehicle, progress, workers=os.cpu_count() or 1,
+                        guidance=args.guidance)
     rendered = {}
     failed = 0
     for name, b in blocks.items():

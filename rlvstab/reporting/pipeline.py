@@ -80,6 +80,9 @@ class ReportOptions:
     out_dir : str, optional
         The report's output folder; the Monte-Carlo campaign runs in a
         ``montecarlo-<definition hash>`` folder inside it (None: ``reports/``).
+    guidance : str, optional
+        Recovery guidance law of every flight, overriding the mission files' (None: the
+        files'); the guidance-comparison appendix flies every law.
     """
 
     mission: str = "drl"
@@ -89,6 +92,7 @@ class ReportOptions:
     vehicle_path: str | None = None
     command: str = ""
     out_dir: str | None = None
+    guidance: str | None = None
 
 
 @dataclass(frozen=True)
@@ -135,14 +139,18 @@ def stage_inputs(ctx: PipelineContext) -> ReportInputs:
     """Load the vehicle and the mission files (ConfigError: bad inputs, exit 2)."""
     from rlvstab.config.loader import load_vehicle
     from rlvstab.missions import load_mission
+    from rlvstab.missions.laws import with_guidance
     from rlvstab.reporting.sections.configuration import software_versions
     opt = ctx.options
     ctx.vehicle = load_vehicle(opt.vehicle_path)
     names = dict.fromkeys(REPORT_MISSIONS + (opt.mission,))
     params = {"mission": opt.mission, "wn_radps": opt.wn_radps, "zeta": opt.zeta,
               "mc_runs": opt.mc_runs}
+    if opt.guidance:
+        params["guidance"] = opt.guidance
     return ReportInputs(
-        vehicle=ctx.vehicle, missions={n: load_mission(n) for n in names}, parameters=params,
+        vehicle=ctx.vehicle, parameters=params,
+        missions={n: with_guidance(load_mission(n), opt.guidance) for n in names},
         data_sources=(("vehicle", str(getattr(ctx.vehicle, "source", "") or "embedded")),
                       ("mission definitions", "rlvstab/data/missions (embedded)"),
                       ("aero tables", "see the vehicle's aero paths"),
@@ -221,7 +229,7 @@ def stage_montecarlo(ctx: PipelineContext) -> dict:
     from rlvstab.campaign.report_data import report_data
     opt = ctx.options
     data = report_data(ctx.vehicle, runs=opt.mc_runs, mission=opt.mission, wind="severe",
-                       seed=MC_SEED, parent_dir=opt.out_dir)
+                       seed=MC_SEED, parent_dir=opt.out_dir, guidance=opt.guidance)
     return {"summary": data["summary"], "runs": data["runs"],
             "campaign": {"mission": opt.mission, "wind": "severe", "seed": MC_SEED}}
 
@@ -240,7 +248,8 @@ def stage_validation(ctx: PipelineContext) -> ValidationTables:
             ctx.cache_hits.append(f"validation block {n}")
     todo = [n for n in keep if n not in blocks]
     if todo:
-        fresh = run_blocks(names=todo, vehicle=ctx.vehicle, workers=os.cpu_count() or 1)
+        fresh = run_blocks(names=todo, vehicle=ctx.vehicle, workers=os.cpu_count() or 1,
+                           guidance=ctx.options.guidance)
         for n, block in fresh.items():
             blocks[n] = block
             if n in keys and not isinstance(block, BaseException):

@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 from rlvstab.errors import ConfigError
+from rlvstab.missions.laws import GUIDANCES, guidance_of, with_guidance
 
 if TYPE_CHECKING:
     from rlvstab.cache import DiskCache
@@ -22,7 +23,8 @@ if TYPE_CHECKING:
     from rlvstab.missions.results import MissionResult
     from rlvstab.studies.store import Store
 
-__all__ = ["ATTITUDES", "fly", "closed_loop_available", "resolve_inputs"]
+__all__ = ["ATTITUDES", "GUIDANCES", "fly", "closed_loop_available", "guidance_of",
+           "resolve_inputs", "with_guidance"]
 
 #: Attitude modes a mission can be flown in.
 ATTITUDES = ("perfect", "closed-loop")
@@ -63,7 +65,7 @@ def _simulate(vehicle, mission, attitude: str, wind, seed, options: Mapping, sto
 def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
         attitude: str = "perfect", wind: Any = "none", seed: int | None = None, *,
         options: Mapping[str, Any] | None = None, store: Store | None = None,
-        disk: DiskCache | None = None) -> MissionResult:
+        disk: DiskCache | None = None, guidance: str | None = None) -> MissionResult:
     """Fly one mission and return its :class:`~rlvstab.missions.results.MissionResult`.
 
     Parameters
@@ -81,6 +83,9 @@ def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
     disk : DiskCache, optional
         On-disk store read before and written after a simulation (only for a wind given
         by name: a wind model object is not a stored input).
+    guidance : {'convex', 'ctv', 'ctv-drag'}, optional
+        Recovery guidance law overriding the mission's (:func:`with_guidance`); it is part
+        of the mission's content, hence of the memo and disk keys.
 
     Returns
     -------
@@ -89,12 +94,13 @@ def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
     Raises
     ------
     ConfigError
-        For an unknown attitude mode.
+        For an unknown attitude mode or guidance law.
     """
     if attitude not in ATTITUDES:
         raise ConfigError(f"attitude mode '{attitude}' is unknown; allowed: "
                           f"{', '.join(ATTITUDES)}", key="--attitude", value=attitude)
     vehicle, mission = resolve_inputs(vehicle, mission)
+    mission = with_guidance(mission, guidance)
     opts = dict(options or {})
 
     def compute():

@@ -33,7 +33,8 @@ def trajectory_text(mission, attitude: str) -> str:
 
 
 def load_result(vehicle: Vehicle, mission: str, attitude: str = "perfect", *,
-                store: Store | None = None, disk: Disk = "env") -> tuple[MissionResult, str]:
+                store: Store | None = None, disk: Disk = "env",
+                guidance: str | None = None) -> tuple[MissionResult, str]:
     """The mission result to analyse (no wind), from the caches when possible.
 
     Parameters
@@ -48,6 +49,8 @@ def load_result(vehicle: Vehicle, mission: str, attitude: str = "perfect", *,
         In-process memo of the flights.
     disk : DiskCache or None or ``"env"``
         On-disk store (default: the one of ``$RLVSTAB_CACHE``; ``None``: none).
+    guidance : str, optional
+        Recovery guidance law overriding the mission file's (``--guidance``).
 
     Returns
     -------
@@ -64,7 +67,7 @@ def load_result(vehicle: Vehicle, mission: str, attitude: str = "perfect", *,
     from rlvstab.cache import DiskCache
     from rlvstab.missions import load_mission
 
-    m = load_mission(mission)
+    m = flights.with_guidance(load_mission(mission), guidance)
     note = ""
     used = attitude
     if attitude == "closed-loop" and not flights.closed_loop_available():
@@ -110,7 +113,8 @@ def iterate(vehicle: Vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8,
             sigma_d: float = 0.2, tol: float = 0.02, max_iter: int = 5,
             gm_min_db: float = 6.0, pm_min_deg: float = 30.0, verify_points: int = 0,
             progress: Callable[[int, Any], None] | None = None, *,
-            store: Store | None = None, disk: Disk = "env") -> GainsAnalysis:
+            store: Store | None = None, disk: Disk = "env",
+            guidance: str | None = None) -> GainsAnalysis:
     """Design -> closed-loop simulation -> redesign (Sec. IV.A) from the perfect-attitude
     schedule, with :func:`rlvstab.analysis.gains.iterate_schedule`.
 
@@ -135,8 +139,9 @@ def iterate(vehicle: Vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8,
                           "available in this installation", source="--iterate")
     if disk == "env":
         disk = DiskCache.from_env()
-    base, _ = load_result(vehicle, mission, "perfect", store=store, disk=disk)
-    m = load_mission(mission)
+    base, _ = load_result(vehicle, mission, "perfect", store=store, disk=disk,
+                          guidance=guidance)
+    m = flights.with_guidance(load_mission(mission), guidance)
     h0 = _ClosedLoopHistory(base, vehicle)      # the perfect-attitude mu_alpha'
     count = [0]
 

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import dataclasses
-
-from rlvstab.studies.flights import closed_loop_available, fly
+from rlvstab.studies.flights import closed_loop_available, fly, with_guidance
 from rlvstab.studies.store import Store
 
 __all__ = ["ValidationContext"]
@@ -19,20 +17,28 @@ class ValidationContext:
         Default: the embedded reference booster.
     store : Store, optional
         Memo of the flights (default: a new one, owned by this context).
+    guidance : str, optional
+        Recovery guidance law of every flight that does not name its own (``validate
+        --guidance``; default: each mission file's).
     """
 
-    def __init__(self, vehicle=None, store: Store | None = None):
+    def __init__(self, vehicle=None, store: Store | None = None,
+                 guidance: str | None = None):
         from rlvstab.config.loader import load_vehicle
         self.vehicle = vehicle or load_vehicle()
         self.store = store if store is not None else Store()
+        self.guidance = guidance
+
+    def load(self, name: str):
+        """The MissionConfig of ``name`` with this context's guidance law."""
+        from rlvstab.missions import load_mission
+        return with_guidance(load_mission(name), self.guidance)
 
     def mission(self, name: str, law: str | None = None, wind: str = "none",
                 seed: int | None = None):
-        """The perfect-attitude flight of mission ``name`` (recovery ``law`` if given)."""
-        from rlvstab.missions import load_mission
-        m = load_mission(name)
-        if law is not None:
-            m = m.replace(recovery=dataclasses.replace(m.recovery, guidance=law))
+        """The perfect-attitude flight of mission ``name`` (recovery ``law`` if given,
+        else the context's)."""
+        m = with_guidance(self.load(name), law)
         return fly(self.vehicle, m, wind=wind, seed=seed, store=self.store)
 
     def closed_loop(self, name: str = "drl"):
@@ -40,4 +46,4 @@ class ValidationContext:
         closed-loop simulator.  Simulated afresh (not read from the disk cache)."""
         if not closed_loop_available():
             return None
-        return fly(self.vehicle, name, attitude="closed-loop", store=self.store)
+        return fly(self.vehicle, self.load(name), attitude="closed-loop", store=self.store)

@@ -9,12 +9,17 @@ from rlvstab.validation.model import Block
 __all__ = ["render_markdown", "merge_blocks"]
 
 
+def _cell(value) -> str:
+    """A table cell: a ``|`` in the text (``|v_z|``) escaped, so it does not split it."""
+    return str(value).replace("|", "\\|")
+
+
 def render_markdown(block: Block) -> str:
     """Markdown table of a block (with its notes)."""
     lines = [f"**{block.title}**", "",
-             "| " + " | ".join(block.columns) + " |",
+             "| " + " | ".join(_cell(c) for c in block.columns) + " |",
              "|" + "|".join("---" for _ in block.columns) + "|"]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in block.rows]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in block.rows]
     for n in block.notes:
         lines += ["", f"*{n}*"]
     return "\n".join(lines)

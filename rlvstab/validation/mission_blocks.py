@@ -133,7 +133,6 @@ def wind_block(ctx, seeds=(1, 2, 3)) -> Block:
 def rtls_scan_block(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
                     floors_n=(20e3, 10e3)) -> Block:
     """RTLS closure against the pad position and the throttle floor (drag-aware CTV)."""
-    from rlvstab.missions import load_mission
     from rlvstab.missions.config import Pad
     rows = []
     v0 = ctx.vehicle
@@ -141,7 +140,7 @@ def rtls_scan_block(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
         v = dataclasses.replace(v0, engine=dataclasses.replace(v0.engine, thrust_min_n=floor),
                                 input_hash=f"{v0.input_hash}-floor{floor:g}")
         for off in offsets_m:
-            m = load_mission("rtls")
+            m = ctx.load("rtls")
             m = m.replace(pad=Pad("ballistic", offset_downrange_m=off))
             res = fly(v, m)
             rec = res.indicators["recovery"]
@@ -159,7 +158,7 @@ def closed_loop_wind_block(ctx, seeds=(1, 2, 3)) -> Block:
     rows = []
     for level in ("none", "light", "moderate", "severe"):
         for seed in (seeds if level != "none" else (None,)):
-            res = fly(ctx.vehicle, "drl", attitude="closed-loop", wind=level, seed=seed)
+            res = fly(ctx.vehicle, ctx.load("drl"), attitude="closed-loop", wind=level, seed=seed)
             rec = res.indicators["recovery"]
             ctl = res.indicators.get("control", {})
             tvc = ctl.get("tvc_peak_ascent_deg")
@@ -175,12 +174,11 @@ def closed_loop_wind_block(ctx, seeds=(1, 2, 3)) -> Block:
 
 def terminal_block(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> Block:
     """Touchdown against the cut-off rule and the integration step near touchdown."""
-    from rlvstab.missions import load_mission
     rows = []
     for mission in ("drl", "rtls"):
         for cutoff in cutoffs_s:
             for window, step in ((0.0, None), (3.0, 0.02)):
-                m = load_mission(mission)
+                m = ctx.load(mission)
                 rec = dataclasses.replace(m.recovery, cutoff_before_tf_s=cutoff,
                                           terminal_window_s=window,
                                           terminal_step_s=step or m.dt_s)

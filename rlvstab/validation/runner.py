@@ -32,12 +32,12 @@ BLOCKS: dict[str, Callable[[ValidationContext], Block]] = {
 _SERIAL_BLOCKS = ("montecarlo",)
 
 
-def _run_one_block(name, vehicle, vehicle_path=None):
+def _run_one_block(name, vehicle, vehicle_path=None, guidance=None):
     try:
         if vehicle is None and vehicle_path is not None:
             from rlvstab.config.loader import load_vehicle
             vehicle = load_vehicle(vehicle_path)
-        return name, BLOCKS[name](ValidationContext(vehicle))
+        return name, BLOCKS[name](ValidationContext(vehicle, guidance=guidance))
     except Exception as exc:  # a failed block is reported, the others still run
         return name, exc
 
@@ -55,7 +55,8 @@ def _same_vehicle(vehicle, path) -> bool:
 
 def run_blocks(names: Iterable[str] | None = None, vehicle=None,
                progress: Callable[[str], None] | None = None,
-               workers: int | None = None) -> dict[str, Block | Exception]:
+               workers: int | None = None,
+               guidance: str | None = None) -> dict[str, Block | Exception]:
     """Compute the named blocks (all by default); returns ``{name: Block or Exception}``.
 
     Parameters
@@ -68,6 +69,9 @@ def run_blocks(names: Iterable[str] | None = None, vehicle=None,
         Called with each block name as it starts (or, in parallel, as it ends).
     workers : int, optional
         Run independent blocks in this many processes (default: serially).
+    guidance : str, optional
+        Recovery guidance law of the flights that do not name theirs (default: each
+        mission file's).
     """
     names = list(names) if names else None
     todo = [n for n in BLOCKS if not names or n in names]
@@ -79,14 +83,14 @@ def run_blocks(names: Iterable[str] | None = None, vehicle=None,
     if workers and workers > 1 and len(parallel) > 1 and reloadable:
         import concurrent.futures as cf
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futs = [pool.submit(_run_one_block, n, None, path) for n in parallel]
+            futs = [pool.submit(_run_one_block, n, None, path, guidance) for n in parallel]
             for fut in cf.as_completed(futs):
                 name, block = fut.result()
                 out[name] = block
                 if progress:
                     progress(name)
     else:
-        ctx = ValidationContext(vehicle)
+        ctx = ValidationContext(vehicle, guidance=guidance)
         for name in parallel:
             if progress:
                 progress(name)
@@ -98,5 +102,5 @@ def run_blocks(names: Iterable[str] | None = None, vehicle=None,
         if name in _SERIAL_BLOCKS:
             if progress:
                 progress(name)
-            out[name] = _run_one_block(name, vehicle)[1]
+            out[name] = _run_one_block(name, vehicle, guidance=guidance)[1]
     return {n: out[n] for n in todo}

@@ -45,8 +45,8 @@ def summary_table(result, mission=None) -> str:
     result : MissionResult
         The flown mission.
     mission : MissionConfig, optional
-        The mission flown: its ``[landing]`` criteria are printed (default: the named
-        mission of ``result.meta["mission"]``, or DRL).
+        The mission flown: its recovery guidance law and ``[landing]`` criteria are
+        printed (default: the named mission of ``result.meta["mission"]``, or DRL).
     """
     if mission is None:
         from rlvstab.missions import MISSIONS, load_mission
@@ -62,8 +62,9 @@ def summary_table(result, mission=None) -> str:
     line = lambda r: "  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i])  # noqa: E731
                                for i, c in enumerate(r))
     ev = ind["events"]
-    out = [f"rlvstab simulate: mission {ind['mission']}, attitude {ind['attitude']}, wind "
-           f"{ind['wind']}, seed {ind['seed']}",
+    from rlvstab.studies.flights import guidance_of
+    out = [f"rlvstab simulate: mission {ind['mission']}, guidance {guidance_of(mission)}, "
+           f"attitude {ind['attitude']}, wind {ind['wind']}, seed {ind['seed']}",
            f"outcome: {result.meta.get('outcome', '?')}; landed: {ind['landed']} "
            f"(criteria: |v_z| <= {mission.landing_vz_max_mps:g} m/s, |v_xy| <= "
            f"{mission.landing_vxy_max_mps:g} m/s, |r_xy| <= {mission.landing_rxy_max_m:g} m, "

@@ -9,7 +9,8 @@ import pytest
 from rlvstab.missions.config import load_mission
 
 KEYS = {
-    "top": {"mission", "attitude", "wind", "seed", "landed", "launch", "recovery", "events"},
+    "top": {"mission", "guidance", "attitude", "wind", "seed", "landed", "launch", "recovery",
+            "events"},
     "launch": {"propellant_burnt_pct", "max_q_kpa", "max_heat_flux_kw_m2"},
     "recovery": {"propellant_burnt_pct", "max_q_kpa", "max_heat_flux_kw_m2",
                  "touchdown_vz_mps", "touchdown_vxy_mps", "touchdown_rxy_m",

@@ -27,6 +27,9 @@ def test_render_and_merge_replace_only_their_block():
     out = merge_blocks(doc, {"x": md, "y": "new"})
     assert "old" not in out and "kept" in out and out.count("BEGIN GENERATED") == 2
     assert b.to_dict()["rows"] == [["1", "2"]]
+    # a '|' inside a cell (|v_z|) is escaped: the row keeps its two columns
+    row = render_markdown(Block("x", "T", ["a", "b"], [("|v_z|, m/s", "2")])).splitlines()[-1]
+    assert row == "| \\|v_z\\|, m/s | 2 |"
 
 
 def test_summary_prints_the_mission_landing_criteria():
