@@ -58,6 +58,11 @@ def run(args) -> int:
             continue
         rendered[name] = render_markdown(b)
     out = Path(args.out)
+    for b in blocks.values():
+        if not isinstance(b, Exception) and b.data.get("histories"):
+            from rlvstab.reporting.figures.guidance import save_guidance_figures
+            for p in save_guidance_figures(b.data["histories"], out.parent / "figures"):
+                print(f"validate: wrote {p}", file=sys.stderr)
     text = out.read_text(encoding="utf-8") if out.exists() else "# rlvstab validation\n"
     atomic_write_text(out, merge_blocks(text, rendered))
     print(f"validate: wrote {out} ({len(rendered)} blocks, {failed} failed) in "

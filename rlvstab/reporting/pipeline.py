@@ -54,9 +54,9 @@ __all__ = ["ReportOptions", "Stage", "PipelineContext", "SKIPPED_VALIDATION_BLOC
 #: Missions whose perfect-attitude flights every report shows.
 REPORT_MISSIONS = ("drl", "rtls")
 #: Validation blocks too expensive for the report (the 1000-run Monte-Carlo and the
-#: closed-loop gust runs); the Monte-Carlo section covers them, docs/validation.md holds
-#: their tables.
-SKIPPED_VALIDATION_BLOCKS = ("montecarlo", "closed_loop_winds")
+#: closed-loop gust runs, the convex law's Q-ceiling study); the Monte-Carlo section covers
+#: the first, docs/validation.md holds their tables.
+SKIPPED_VALIDATION_BLOCKS = ("montecarlo", "closed_loop_winds", "guidance_q_cap")
 #: Master seed of the report's Monte-Carlo campaign.
 MC_SEED = 1
 

@@ -24,6 +24,9 @@ class Block:
         Cell texts, one sequence per row.
     notes : list of str
         Italic notes under the table.
+    data : dict
+        What a figure of the block is drawn from (arrays; not rendered in the table nor in
+        :meth:`to_dict`), e.g. the time histories of the guidance comparison.
     """
 
     name: str
@@ -31,6 +34,7 @@ class Block:
     columns: list
     rows: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    data: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """JSON form ``{"name", "title", "columns", "rows", "notes"}``."""

@@ -7,6 +7,7 @@ from collections.abc import Callable, Iterable
 
 from rlvstab.validation.context import ValidationContext
 from rlvstab.validation.control_blocks import control_block, trim_block
+from rlvstab.validation.guidance_comparison import guidance_block, q_cap_block
 from rlvstab.validation.mission_blocks import (
     baseline_block,
     closed_loop_wind_block,
@@ -26,7 +27,8 @@ BLOCKS: dict[str, Callable[[ValidationContext], Block]] = {
     "launch": launch_block, "table4": table4_block, "baseline": baseline_block,
     "winds": wind_block, "terminal": terminal_block, "rtls_scan": rtls_scan_block,
     "control": control_block, "closed_loop_winds": closed_loop_wind_block,
-    "trim": trim_block, "montecarlo": montecarlo_block}
+    "trim": trim_block, "guidance": guidance_block,
+    "guidance_q_cap": q_cap_block, "montecarlo": montecarlo_block}
 
 #: Blocks that must run in the main process (they start worker processes themselves).
 _SERIAL_BLOCKS = ("montecarlo",)

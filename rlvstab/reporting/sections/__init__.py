@@ -22,6 +22,7 @@ from rlvstab.reporting.model import Failure, Report, Section
 from rlvstab.reporting.sections.closed_loop import closed_loop_section
 from rlvstab.reporting.sections.common import is_failure
 from rlvstab.reporting.sections.configuration import configuration_section, software_versions
+from rlvstab.reporting.sections.guidance_comparison import guidance_comparison_section
 from rlvstab.reporting.sections.montecarlo import montecarlo_section
 from rlvstab.reporting.sections.stability import stability_section
 from rlvstab.reporting.sections.summary import summary_section
@@ -34,7 +35,8 @@ from rlvstab.reporting.sections.wind_sweep import wind_sweep_section
 __all__ = ["SECTION_BUILDERS", "build_report", "is_failure", "software_versions",
            "summary_section", "configuration_section", "trajectories_section",
            "table4_section", "stability_section", "closed_loop_section", "wind_sweep_section",
-           "trim_section", "montecarlo_section", "validation_section"]
+           "trim_section", "montecarlo_section", "validation_section",
+           "guidance_comparison_section"]
 
 
 def _closed_loop(results):
@@ -53,6 +55,8 @@ SECTION_BUILDERS = [
     ("wind_sweep", "Q-alpha wind sweep", lambda r: wind_sweep_section(r.wind_sweep)),
     ("trim", "Trim", lambda r: trim_section(r.trim)),
     ("montecarlo", "Monte-Carlo", lambda r: montecarlo_section(r.montecarlo)),
+    ("guidance_comparison", "Guidance comparison",
+     lambda r: guidance_comparison_section(r.validation)),
     ("validation", "Validation appendix", lambda r: validation_section(r.validation)),
 ]
 

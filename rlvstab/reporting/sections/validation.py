@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from rlvstab.reporting.model import Section
 from rlvstab.reporting.sections.common import start
+from rlvstab.reporting.sections.guidance_comparison import GUIDANCE_BLOCKS
 
 __all__ = ["validation_section"]
 
@@ -29,7 +30,8 @@ def validation_section(validation) -> Section | None:
         sec.paragraph("Not recomputed here (too long for a report): "
                       + ", ".join(validation.skipped)
                       + "; see docs/validation.md and the Monte-Carlo section (--mc-runs).")
-    for i, (name, block) in enumerate(validation.blocks.items(), 1):
+    own = [(n, b) for n, b in validation.blocks.items() if n not in GUIDANCE_BLOCKS]
+    for i, (name, block) in enumerate(own, 1):  # the guidance blocks have their section
         key = f"validation-{i}"
         if isinstance(block, BaseException):
             err = f"{type(block).__name__}: {block}"
