@@ -128,6 +128,7 @@ def flight_facts(res, q_floor_pa: float = BASE_FIRST_Q_PA) -> dict:
         "max_q_alpha_q_kpa": None if t_qa is None else _interp(t, q, t_qa) / 1e3,
         "max_q_alpha_mach": _interp(t, cols["mach"], t_qa),
         "max_q_alpha_alpha_eff_deg": _interp(t, alpha, t_qa),
+        "pad_downrange_km": float(res.pad["downrange_from_launch_m"]) / 1e3,
         "reignition_s": t_re,
         "reignition_q_kpa": None if t_re is None else _interp(t, q, t_re) / 1e3,
     }
@@ -155,7 +156,8 @@ def _at(value, t, fmt="{:.0f}", t_fmt="{:.0f}"):
 
 
 #: Columns of the comparison block.
-GUIDANCE_COLUMNS = ["mission", "law", "landed", "|v_z| m/s", "|v_xy| m/s", "|r_xy| m",
+GUIDANCE_COLUMNS = ["mission", "law", "pad downrange km", "landed", "|v_z| m/s",
+                    "|v_xy| m/s", "|r_xy| m",
                     "recovery propellant %", "margin %", "max Q kPa", "max heat flux kW/m^2",
                     "worst off base-first deg (t), Q > 2 kPa", "max Q-alpha t s",
                     "Q kPa", "Mach", "alpha_eff deg"]
@@ -163,7 +165,8 @@ GUIDANCE_COLUMNS = ["mission", "law", "landed", "|v_z| m/s", "|v_xy| m/s", "|r_x
 
 def guidance_row(mission: str, law: str, fc: dict) -> list:
     """The comparison row of one flight's :func:`flight_facts`."""
-    return [mission.upper(), law, _landing(fc), _f(fc["touchdown_vz_mps"]),
+    return [mission.upper(), law, _f(fc["pad_downrange_km"]), _landing(fc),
+            _f(fc["touchdown_vz_mps"]),
             _f(fc["touchdown_vxy_mps"]), _f(fc["touchdown_rxy_m"], "{:.3f}"),
             _f(fc["propellant_burnt_pct"]), _f(fc["propellant_margin_pct"]),
             _f(fc["max_q_kpa"], "{:.1f}"), _f(fc["max_heat_flux_kw_m2"], "{:.1f}"),
@@ -181,8 +184,9 @@ def guidance_block(ctx, missions=MISSIONS, laws=LAWS) -> Block:
                  for m in missions}
     from rlvstab.missions import load_mission
     pads = "; ".join(f"{m.upper()}: {_pad_text(load_mission(m))}" for m in missions)
-    notes = [f"Perfect attitude, no wind, each mission file's pad, the same for every law "
-             f"({pads}).  "
+    notes = [f"Perfect attitude, no wind, each mission file's pad ({pads}; pad downrange: "
+             "the pad each flight flew to, distance from the launch site along the launch "
+             "azimuth).  "
              "Recovery propellant: burnt after separation, % of the initial propellant "
              "(Table 4's; RTLS includes the boostback burn); margin: left at the end.  "
              "Worst off base-first: 180 deg - alpha_eff at its minimum from re-ignition "

@@ -4,11 +4,12 @@
   ctv row is what ``rlvstab simulate --guidance ctv`` flies (no shared cache);
 - a convex flight with a dynamic-pressure ceiling keeps its recovery Q within the ceiling
   (up to :data:`Q_TOLERANCE_KPA`), or finds no plan when the ceiling is below the Q at
-  re-ignition; a ceiling never makes a landed flight cheaper than no ceiling (it only
-  removes descents from the plan's feasible set).  Between two ceilings the propellant
-  is not monotone: the free-time search and the re-plans settle in different local
-  minima (measured, pad 8 km uprange: 2.62 % without, 2.98 % at 55 kPa, 2.65 % at
-  45 kPa; docs/validation.md);
+  re-ignition, and the 45 kPa ceiling (the DRL default) costs under half a percentage
+  point of propellant.  The flown propellant is *not* monotone in the ceiling, and it is
+  not asserted: a tighter ceiling removes descents from each plan's feasible set, but
+  the closed loop's free-time search and re-plans settle in different local minima
+  (measured, pad 8 km uprange, no wind: 2.62 % without, 2.98 % at 55 kPa, 2.65 % at
+  45 kPa; severe wind, seed 1: 2.96 % without, 2.69 % at 45 kPa; docs/validation.md);
 - the report draws the block's figures and leaves its tables out of the validation
   appendix.
 """
@@ -126,14 +127,15 @@ def test_a_capped_convex_flight_stays_within_its_ceiling(q_cap):
 
 
 @pytest.mark.slow
-def test_a_ceiling_never_makes_a_landed_flight_cheaper(q_cap):
+def test_the_45_kpa_ceiling_costs_little_propellant(q_cap):
+    """The default ceiling's premise (docs/validation.md): near the paper's DRL level it
+    lands and costs at most half a percentage point of the initial propellant."""
     rows = _cap_rows(q_cap)
-    free = float(rows["none"]["recovery propellant %"])
-    for cap, row in rows.items():
-        if row["landed"] == "yes":
-            # 0.05 % points: the plans' convergence tolerance and the time-of-flight grid
-            assert float(row["recovery propellant %"]) >= free - 0.05, cap
-            assert float(row["extra propellant vs no ceiling, % points"]) >= -0.05, cap
+    assert rows["45"]["landed"] == "yes"
+    assert abs(float(rows["45"]["extra propellant vs no ceiling, % points"])) <= 0.5
+    free, capped = (float(rows[c]["recovery propellant %"]) for c in ("none", "45"))
+    assert capped - free == pytest.approx(
+        float(rows["45"]["extra propellant vs no ceiling, % points"]), abs=0.011)
 
 
 def test_the_report_draws_the_figures_and_keeps_the_tables_out_of_the_appendix(ctv_block):
