@@ -205,7 +205,8 @@ def montecarlo_block(ctx, runs=1000, out_dir=None) -> Block:
 
     from rlvstab.campaign import Campaign, run_campaign
     out = Path(out_dir or os.environ.get("RLVSTAB_VALIDATION_MC", "reports/validation-montecarlo"))
-    camp = Campaign(mission="drl", attitude="perfect", wind="severe", runs=runs, seed=1)
+    camp = Campaign(mission="drl", attitude="perfect", wind="severe", runs=runs, seed=1,
+                    guidance=getattr(ctx, "guidance", None))
     res = run_campaign(camp, None, out, resume=(out / "campaign.json").exists(),
                        progress=True, lock_timeout_s=None)
     s = res.summary

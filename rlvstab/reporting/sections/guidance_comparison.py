@@ -55,7 +55,7 @@ def guidance_comparison_section(validation) -> Section | None:
     block = blocks["guidance"]
     _table(sec, block, "guidance")
     if not isinstance(block, BaseException):
-        for mission, hist in block.data.get("histories", {}).items():
+        for mission, hist in (getattr(block, "data", None) or {}).get("histories", {}).items():
             add_figure(sec, guidance_caption(mission),
                        lambda h=hist, m=mission: guidance_figure(h, m),
                        key=f"guidance-{mission}")
