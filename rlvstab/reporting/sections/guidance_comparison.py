@@ -11,11 +11,9 @@ from __future__ import annotations
 
 from rlvstab.reporting.model import Section
 from rlvstab.reporting.sections.common import add_figure, start
+from rlvstab.reporting.sections.validation import GUIDANCE_BLOCKS, add_block
 
 __all__ = ["GUIDANCE_BLOCKS", "guidance_comparison_section"]
-
-#: Validation blocks shown here instead of in the validation appendix.
-GUIDANCE_BLOCKS = ("guidance", "guidance_q_cap")
 
 _INTRO = ("The recovery guidance laws flown on the same missions and pads (perfect "
           "attitude, no wind): the paper's CTV of Eqs. (47)-(49), the drag-aware CTV "
@@ -26,14 +24,7 @@ _INTRO = ("The recovery guidance laws flown on the same missions and pads (perfe
 
 
 def _table(sec: Section, block, key: str) -> None:
-    if isinstance(block, BaseException):
-        err = f"{type(block).__name__}: {block}"
-        sec.subsection(key, key, "failed", err)
-        sec.fail(f"{key}: {err}")
-        return
-    sub = sec.subsection(key, block.title)
-    sub.table(block.title, list(block.columns), [list(r) for r in block.rows],
-              list(block.notes), key=f"{key}-tab")
+    add_block(sec, key, key, block, f"{key}-tab")
 
 
 def guidance_comparison_section(validation) -> Section | None:

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 from rlvstab.reporting.model import Section
 from rlvstab.reporting.sections.common import start
-from rlvstab.reporting.sections.guidance_comparison import GUIDANCE_BLOCKS
 
-__all__ = ["validation_section"]
+#: Validation blocks shown in their own section (reporting.sections.guidance_comparison).
+GUIDANCE_BLOCKS = ("guidance", "guidance_q_cap")
+
+__all__ = ["validation_section", "add_block"]
 
 _INTRO = ("The generated tables of docs/validation.md (rlvstab validate), computed again "
           "from the same code and data for this report; the hand-written explanations of "
@@ -32,13 +34,18 @@ def validation_section(validation) -> Section | None:
                       + "; see docs/validation.md and the Monte-Carlo section (--mc-runs).")
     own = [(n, b) for n, b in validation.blocks.items() if n not in GUIDANCE_BLOCKS]
     for i, (name, block) in enumerate(own, 1):  # the guidance blocks have their section
-        key = f"validation-{i}"
-        if isinstance(block, BaseException):
-            err = f"{type(block).__name__}: {block}"
-            sec.subsection(key, name, "failed", err)
-            sec.fail(f"{name}: {err}")
-            continue
-        sub = sec.subsection(key, block.title)
-        sub.table(block.title, list(block.columns), [list(r) for r in block.rows],
-                  list(block.notes), key=f"validation-tab-{i}")
+        add_block(sec, f"validation-{i}", name, block, f"validation-tab-{i}")
     return sec
+
+
+def add_block(sec: Section, key: str, name: str, block, table_key: str) -> None:
+    """One validation block as a subsection of ``sec`` with its table; a block that
+    failed (an exception) as a failed subsection, marking ``sec`` failed."""
+    if isinstance(block, BaseException):
+        err = f"{type(block).__name__}: {block}"
+        sec.subsection(key, name, "failed", err)
+        sec.fail(f"{name}: {err}")
+        return
+    sub = sec.subsection(key, block.title)
+    sub.table(block.title, list(block.columns), [list(r) for r in block.rows],
+              list(block.notes), key=table_key)
