@@ -239,7 +239,7 @@ def run(args) -> int:
     print(format_key_points(an, args.split_tvc))
     if args.json:
         from rlvstab.io_utils import write_json
-        write_json(args.json, an.to_dict())
+        write_json(args.json, dict(an.to_dict(), trajectory=desc))  # names the guidance
         print(f"wrote {args.json}", file=sys.stderr)
     if args.plot:
         from rlvstab.reporting.figures import save_figure

@@ -50,7 +50,9 @@ def _finite_or_null(v):
 
 
 def test_json_has_the_issue_shape(doc300):
-    assert set(doc300) == {"t_s", "condition", "key_points", "corners", "curves"}
+    assert set(doc300) == {"t_s", "condition", "key_points", "corners", "curves",
+                           "trajectory"}
+    assert " guidance" in doc300["trajectory"]
     assert doc300["t_s"] == 320.0
     assert CONDITION_KEYS <= set(doc300["condition"])
     assert doc300["condition"]["configuration"] == "first_stage"
