@@ -4,7 +4,7 @@
   ctv row is what ``rlvstab simulate --guidance ctv`` flies (no shared cache);
 - a convex flight with a dynamic-pressure ceiling keeps its recovery Q within the ceiling
   (up to :data:`Q_TOLERANCE_KPA`), or finds no plan when the ceiling is below the Q at
-  re-ignition, and the 45 kPa ceiling (the DRL default) costs under half a percentage
+  re-ignition, and the 45 kPa ceiling (the paper's DRL level) costs under half a percentage
   point of propellant.  The flown propellant is *not* monotone in the ceiling, and it is
   not asserted: a tighter ceiling removes descents from each plan's feasible set, but
   the closed loop's free-time search and re-plans settle in different local minima
@@ -128,8 +128,8 @@ def test_a_capped_convex_flight_stays_within_its_ceiling(q_cap):
 
 @pytest.mark.slow
 def test_the_45_kpa_ceiling_costs_little_propellant(q_cap):
-    """The default ceiling's premise (docs/validation.md): near the paper's DRL level it
-    lands and costs at most half a percentage point of the initial propellant."""
+    """Near the paper's DRL level, with the pad 8 km uprange, the ceiling lands and costs
+    at most half a percentage point of the initial propellant (docs/validation.md)."""
     rows = _cap_rows(q_cap)
     assert rows["45"]["landed"] == "yes"
     assert abs(float(rows["45"]["extra propellant vs no ceiling, % points"])) <= 0.5

@@ -57,7 +57,7 @@ def _mission_file(tmp_path, **edits) -> str:
     ("n_nodes = 40", "n_nodes = 40.5", "recovery.convex.n_nodes", "an integer in [5, 400]"),
     ("t_flight_max_s = 120.0", "t_flight_max_s = 30.0", "recovery.convex.t_flight_max_s",
      "(40, 1000] s"),
-    ("q_max_kpa = 45.0", "q_max_kpa = 0", "recovery.convex.q_max_kpa", "(0, 1000] kPa"),
+    ("# q_max_kpa = 45.0", "q_max_kpa = 0", "recovery.convex.q_max_kpa", "(0, 1000] kPa"),
     ("lift = true", "lift = 1", "recovery.convex.lift", "true or false"),
     ("scan_to_m = 14000.0", "scan_to_m = 3000.0", "pad.scan_to_m", "[5000, 100000] m"),
     ("drag_dispersion = 0.1", "drag_dispersion = 0.5", "pad.drag_dispersion", "[0, 0.5)"),
@@ -112,27 +112,25 @@ def test_convex_settings_are_read_in_si_and_reach_the_law(tmp_path):
     from rlvstab.missions.runner import build_setup
     m = load_mission(_mission_file(tmp_path, **{
         'guidance = "ctv-drag"': 'guidance = "convex"', "cone_deg = 20.0": "cone_deg = 12.5",
-        "q_max_kpa = 45.0": "q_max_kpa = 46", "n_nodes = 40": "n_nodes = 30",
+        "# q_max_kpa = 45.0": "q_max_kpa = 45", "n_nodes = 40": "n_nodes = 30",
         "t_flight_min_s = 40.0": "t_flight_min_s = 50"}))
     c = m.recovery.convex
-    assert (c.cone_rad, c.q_max_pa, c.n_nodes) == (math.radians(12.5), 46e3, 30)
-    assert load_mission("drl").recovery.convex.q_max_pa == 45e3   # the DRL default
-    assert load_mission("rtls").recovery.convex.q_max_pa == math.inf     # absent: none
+    assert (c.cone_rad, c.q_max_pa, c.n_nodes) == (math.radians(12.5), 45e3, 30)
+    assert load_mission("drl").recovery.convex.q_max_pa == math.inf      # absent: none
     vehicle = load_vehicle()
     law = RECOVERY_LAWS[m.recovery.guidance](build_setup(vehicle, m), m.recovery)
     assert law.spec.pointing_half_angle_rad == math.radians(12.5)
-    assert law.spec.q_max_pa == 46e3 and law.socp.n == 30
+    assert law.spec.q_max_pa == 45e3 and law.socp.n == 30
     assert law.t_bounds_s == (50.0, 120.0)
     # the vehicle's throttle range, not the file's
     assert (law.spec.thrust_min_n, law.spec.thrust_max_n) == (
         vehicle.engine.thrust_min_n, vehicle.engine.thrust_max_n)
     # every [recovery.convex] default is the descent problem's, but for the touchdown rate
-    # and the DRL's dynamic-pressure ceiling (docs/validation.md)
     spec = DescentSpec(isp_s=1.0, thrust_min_n=1.0, thrust_max_n=2.0, dry_mass_kg=1.0,
                        s_ref_m2=1.0)
     defaults = load_mission("drl").recovery.convex.spec_overrides()
     assert {k: v for k, v in defaults.items() if getattr(spec, k) != v} == {
-        "touchdown_speed_mps": 1.0, "q_max_pa": 45e3}
+        "touchdown_speed_mps": 1.0}
 
 
 def test_a_planned_thrust_below_the_engine_floor_names_the_mission_key(tmp_path):
