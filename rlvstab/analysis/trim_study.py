@@ -285,10 +285,11 @@ def trim_plot_cases(an, c_n) -> list:
 
 def q_alpha_sweep(columns: dict, events: dict, wind_mps: ArrayLike) -> QAlphaSweep:
     """Q-alpha histories under the wind grid (Fig. 14) on trajectory columns, launch and
-    recovery split at the apogee (else the separation, else the end of the trajectory)."""
+    recovery split at the separation (the launch phase ends there; else the apogee, else the
+    end of the trajectory)."""
     from rlvstab.analysis.trim import q_alpha_wind_sweep
 
-    split = events.get("apogee", events.get("separation", float(columns["t_s"][-1])))
+    split = events.get("separation", events.get("apogee", float(columns["t_s"][-1])))
     return q_alpha_wind_sweep(columns["t_s"], columns["q_pa"], columns["alpha_rad"],
                               columns["speed_air_mps"], wind_mps, split,
                               columns.get("beta_rad", 0.0))

@@ -49,6 +49,7 @@ from rlvstab.reporting.results import ReportInputs, ReportResults, ValidationTab
 from rlvstab.studies.store import Store
 
 __all__ = ["ReportOptions", "Stage", "PipelineContext", "SKIPPED_VALIDATION_BLOCKS",
+           "SHOWN_ELSEWHERE_BLOCKS",
            "build_stages", "run_stages", "assemble", "stage_key", "document_key"]
 
 #: Missions whose perfect-attitude flights every report shows.
@@ -57,6 +58,8 @@ REPORT_MISSIONS = ("drl", "rtls")
 #: closed-loop gust runs, the convex law's Q-ceiling study); the Monte-Carlo section covers
 #: the first, docs/validation.md holds their tables.
 SKIPPED_VALIDATION_BLOCKS = ("montecarlo", "closed_loop_winds", "guidance_q_cap")
+#: Validation blocks another section of the report already shows (block -> section).
+SHOWN_ELSEWHERE_BLOCKS = {"table4": "Table 4 comparison"}
 #: Master seed of the report's Monte-Carlo campaign.
 MC_SEED = 1
 
@@ -238,7 +241,8 @@ def stage_validation(ctx: PipelineContext) -> ValidationTables:
     """The generated tables of docs/validation.md, but the campaign blocks; each block
     read from and written to the disk cache on its own (a failed block is not stored)."""
     from rlvstab.validation import BLOCKS, run_blocks
-    keep = [n for n in BLOCKS if n not in SKIPPED_VALIDATION_BLOCKS]
+    keep = [n for n in BLOCKS if n not in SKIPPED_VALIDATION_BLOCKS
+            and n not in SHOWN_ELSEWHERE_BLOCKS]
     keys = {n: stage_key(ctx, f"validation block {n}") for n in keep} if ctx.disk else {}
     blocks = {}
     for n in keys:
@@ -255,7 +259,8 @@ def stage_validation(ctx: PipelineContext) -> ValidationTables:
             if n in keys and not isinstance(block, BaseException):
                 ctx.disk.save_object(keys[n], block)
     return ValidationTables(blocks={n: blocks[n] for n in keep if n in blocks},
-                            skipped=tuple(n for n in BLOCKS if n in SKIPPED_VALIDATION_BLOCKS))
+                            skipped=tuple(n for n in BLOCKS if n in SKIPPED_VALIDATION_BLOCKS),
+                            elsewhere=dict(SHOWN_ELSEWHERE_BLOCKS))
 
 
 def build_stages(options: ReportOptions) -> list:

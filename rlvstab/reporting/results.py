@@ -76,10 +76,13 @@ class ValidationTables:
         :func:`rlvstab.validation.run_blocks` output (an exception: that block failed).
     skipped : tuple of str
         Blocks not recomputed (too long for a report).
+    elsewhere : dict of str to str
+        Blocks not repeated because a section shows them (block -> section title).
     """
 
     blocks: dict
     skipped: tuple = ()
+    elsewhere: dict = field(default_factory=dict)
 
 
 @dataclass

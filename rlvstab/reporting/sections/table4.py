@@ -11,18 +11,34 @@ from rlvstab.validation import paper
 __all__ = ["TABLE4_ROWS", "table4_section"]
 
 #: Rows of Table 4: (indicator label, unit, indicator key); the published values are
-#: :data:`rlvstab.validation.paper.TABLE4_PUBLISHED`.
+#: :data:`rlvstab.validation.paper.TABLE4_PUBLISHED` and, for the propellant margin (given
+#: in the text of Sec. V.A, "about"), :data:`_MARGIN_PUBLISHED`.
 TABLE4_ROWS = [
     ("Propellant burnt, m_burnt/m_prop(0)", "%", "propellant_burnt_pct"),
+    ("Propellant margin left at touchdown", "%", "propellant_margin_pct"),
     ("Maximum dynamic pressure, max Q", "kPa", "max_q_kpa"),
     ("Maximum heat flux, max Q_H", "kW/m²", "max_heat_flux_kw_m2"),
     ("Touchdown vertical speed, |v_Rz(t_f)|", "m/s", "touchdown_vz_mps"),
     ("Touchdown horizontal speed, |v_Rxy(t_f)|", "m/s", "touchdown_vxy_mps"),
     ("Touchdown position error, |r_Rxy(t_f)|", "m", "touchdown_rxy_m"),
 ]
-#: Indicators whose relative difference is shown (loads; touchdown errors are ~0 by design).
-_RELATIVE = ("propellant_burnt_pct", "max_q_kpa", "max_heat_flux_kw_m2")
+#: The propellant margins of Sec. V.A ("a margin of about 4.7 %", "only 0.1 %").
+_MARGIN_PUBLISHED = {"DRL": f"{paper.TABLE4['drl']['propellant_margin_pct']:g}",
+                     "RTLS": f"{paper.TABLE4['rtls']['propellant_margin_pct']:g}"}
 _CASES = ("Launch", "DRL", "RTLS")
+
+
+def _published(key: str) -> dict:
+    return _MARGIN_PUBLISHED if key == "propellant_margin_pct" else paper.TABLE4_PUBLISHED[key]
+
+
+def _shown_decimals(value: float, published_decimals: int) -> int:
+    """Decimals that show ``value`` with at least two significant digits (and at least
+    the paper's decimals): 0.014 beside a published 0.01 is not "0.01"."""
+    if value == 0 or not math.isfinite(value):
+        return published_decimals
+    need = 1 - int(math.floor(math.log10(abs(value))))
+    return min(max(published_decimals, need), 4)
 
 
 def _row(label, unit, key, case, published: str, value) -> list:
@@ -30,12 +46,13 @@ def _row(label, unit, key, case, published: str, value) -> list:
         value = abs(value)
     if not math.isfinite(value):
         return [label, unit, case, published, Cell("not available", "muted"), "–", "–"]
-    dec = decimals(published)
-    d = round(round(value, dec) - float(published), dec) + 0.0  # no "-0.00"
-    rel = (f"{100 * d / float(published):+.0f} %".replace("-", "−") if key in _RELATIVE
-           else "–")
-    return [label, unit, case, published, fmt(value, dec), ("+" if d >= 0 else "") +
-            fmt(d, dec), rel]
+    pub = float(published)
+    dec = _shown_decimals(value, decimals(published))
+    d = value - pub
+    d_dec = _shown_decimals(d, decimals(published)) if abs(d) > 0 else dec
+    rel = f"{100 * d / pub:+.0f} %".replace("-", "−") if pub else "–"
+    return [label, unit, case, published, fmt(value, dec),
+            ("+" if d >= 0 else "") + fmt(d, d_dec), rel]
 
 
 def _indicator_blocks(missions, failed: list) -> dict:
@@ -68,23 +85,24 @@ def table4_section(missions) -> Section | None:
     if sec is None:
         return None
     sec.paragraph("The nominal launch and recovery indicators of the paper's Table 4 beside "
-                  "rlvstab's (perfect attitude control, no wind). Differences are rlvstab "
-                  "minus paper; relative differences are given for the launch and recovery "
-                  "loads only (the touchdown errors are near zero by design and are compared "
-                  "in absolute terms).")
+                  "rlvstab's (perfect attitude control, no wind), with the propellant margins "
+                  "the paper gives in its text (Sec. V.A). Differences are rlvstab minus "
+                  "paper, relative to the paper's value; rlvstab's values and the "
+                  "differences keep at least two significant digits.")
     failed = []
     blocks = _indicator_blocks(missions, failed) if sec.status != "failed" else \
         {c: {} for c in _CASES}
-    rows = [_row(label, unit, key, case, paper.TABLE4_PUBLISHED[key][case],
-                 num(blocks[case].get(key)))
+    rows = [_row(label, unit, key, case, _published(key)[case], num(blocks[case].get(key)))
             for label, unit, key in TABLE4_ROWS for case in _CASES
-            if case in paper.TABLE4_PUBLISHED[key]]
+            if case in _published(key)]
     sec.table("Nominal launch and recovery performance indicators: paper (Table 4) and "
               "rlvstab.", ["Indicator", "Unit", "Case", "Paper", "rlvstab", "Difference",
                            "Relative"], rows,
               notes=["The paper prints the heat-flux unit as kW/cm²; with the Sutton-Graves "
                      "relation (Eq. 20) the published values are in kW/m², as used here.",
-                     "Launch values are the DRL run's ascent (both missions share it)."],
+                     "Launch values are the DRL run's ascent (both missions share it).",
+                     "Propellant margins: the paper's text says 'about 4.7 %' (DRL) and "
+                     "'only 0.1 %' (RTLS); they are not in its Table 4."],
               key="table4")
     if failed:
         sec.fail("; ".join(failed))

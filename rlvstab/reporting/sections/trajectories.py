@@ -51,9 +51,30 @@ def _loads_panel(traj, use_phases):
     return p
 
 
+def _legend_by_colour_and_style(panel: dict, traj, use_phases: bool) -> dict:
+    """The panel's legend: one solid entry per quantity (its colour) and, with phases, one
+    grey entry per line style naming the phases drawn in it, as the caption says."""
+    from rlvstab.reporting.sections.common import phase_styles
+    proxies, seen = [], set()
+    for part in (panel, panel.get("right") or {}):
+        stripped = []
+        for x, y, label, style in part.get("series", ()):
+            if label and label not in seen:
+                seen.add(label)
+                proxies.append((label, {"color": style["color"], "linestyle": "-"}))
+            stripped.append((x, y, None, style))
+        part["series"] = stripped
+    if use_phases and traj.phases:
+        proxies += [(names, {"color": "#4a525c", "linestyle": ls})
+                    for ls, names in phase_styles(traj)]
+    panel["legend_proxies"] = proxies
+    return panel
+
+
 def flight_panels_xy(traj, use_phases=True) -> list:
     """Velocity components vs altitude, Q and Q_H vs Mach (left-hand plots of Fig. 10)."""
-    return [p for p in (_velocity_panel(traj, use_phases), _loads_panel(traj, use_phases))
+    return [_legend_by_colour_and_style(p, traj, use_phases)
+            for p in (_velocity_panel(traj, use_phases), _loads_panel(traj, use_phases))
             if p is not None]
 
 
@@ -72,17 +93,24 @@ def _attitude_panel(traj, t):
     return {"ylabel": "Angle (deg)", "series": att} if att else None
 
 
-def _thrust_panel(traj, t):
+def _thrust_panels(traj, t) -> list:
+    """Thrust and |M_aero| along the flight, and the thrust after separation on its own
+    scale (the recovery burns, 10-800 kN, vanish beside the 2 MN of the ascent)."""
     thrust, mom = column(traj, "thrust_n"), column(traj, "aero_moment_nm")
     if thrust is None and mom is None:
-        return None
+        return []
     p = {"ylabel": "Thrust T (kN)", "series": []}
     if thrust is not None:
         p["series"] = [(t, thrust / 1e3, "T_ref", None)]
     if mom is not None:
         p["right"] = {"ylabel": "|M_aero| (kN·m)",
                       "series": [(t, np.abs(mom) / 1e3, "|M_aero|", None)]}
-    return p
+    panels = [p]
+    sep = num(traj.events.get("separation"))
+    if thrust is not None and np.isfinite(sep) and np.any(thrust[t > sep] > 0):
+        panels.append({"ylabel": "Thrust after sep. (kN)", "legend": False,
+                       "series": [(t, np.where(t > sep, thrust / 1e3, np.nan), None, None)]})
+    return panels
 
 
 def _mass_panels(traj, t):
@@ -101,8 +129,8 @@ def _mass_panels(traj, t):
 def mission_time_panels(traj) -> list:
     """Right-hand plots of Fig. 10: attitude, thrust and moment, mass, CP/CG."""
     t = np.asarray(traj.time_s, float)
-    panels = [p for p in (_attitude_panel(traj, t), _thrust_panel(traj, t)) if p is not None]
-    return panels + _mass_panels(traj, t)
+    att = _attitude_panel(traj, t)
+    return ([att] if att is not None else []) + _thrust_panels(traj, t) + _mass_panels(traj, t)
 
 
 def _touchdown_text(name: str, ind: dict) -> str:
@@ -132,7 +160,8 @@ def _mission_figures(sub: Section, mk: str, key: str, traj) -> None:
     pt = mission_time_panels(traj)
     if pt:
         add_figure(sub, f"{name}: attitude references and total angle of attack, thrust "
-                   "and aerodynamic moment, mass, CP and CG positions along the flight "
+                   "and aerodynamic moment (the recovery thrust after separation on its own "
+                   "scale), mass, CP and CG positions along the flight "
                    f"(cf. paper Fig. {fig_no}, right); phases shaded.",
                    lambda: time_history_panels(pt, phases=traj.phases,
                                                events=event_list(traj),
@@ -150,8 +179,10 @@ def _events_table(sub: Section, name: str, key: str, ev: dict) -> None:
         return
     notes = []
     if ev.get("apogee_mach") is not None:
-        notes.append(f"Mach number at apogee: {fmt(ev['apogee_mach'], 2)} "
-                     f"(paper: about {paper.LAUNCH['apogee_mach']:g}).")
+        # the paper gives the apogee Mach number of its DRL flight (Fig. 10) only
+        ref = (f"paper, DRL: about {paper.LAUNCH['apogee_mach']:g}" if name == "DRL"
+               else f"the paper publishes none for {name}")
+        notes.append(f"Mach number at apogee: {fmt(ev['apogee_mach'], 2)} ({ref}).")
     sub.table(f"{name}: events.", ["Event", "Time (s)", "Altitude (km)"], rows,
               notes=notes, key=f"{key}-events")
 
