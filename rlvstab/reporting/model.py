@@ -416,7 +416,9 @@ def layout(report: Report) -> dict:
                     cells = []
                     for c in r:
                         value, status = (c.value, c.status) if isinstance(c, Cell) else (c, None)
-                        numeric = ((isinstance(value, (int, float)) and not isinstance(value, bool))
+                        numeric = (value is None  # "–" sits where the number would
+                                   or (isinstance(value, (int, float))
+                                       and not isinstance(value, bool))
                                    or type(value).__module__ == "numpy"
                                    or (isinstance(value, str)
                                        and _NUMERIC.match(value) is not None))

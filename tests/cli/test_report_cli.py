@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -177,6 +178,17 @@ def test_real_command_writes_valid_pdf(tmp_path):
     assert "Summary" in text and "Configuration" in text
     if proc.returncode == 1:
         assert "failed" in proc.stderr and "This analysis failed" in text
+    # the default report as a reader gets it (issue 14): no path of this machine, no page
+    # left mostly empty, figure text selectable, the known words whole, one Table 4
+    from fixtures.pdf_checks import absolute_paths, read_pages, sparse_pages
+    pages = read_pages(pdf.read_bytes())
+    assert absolute_paths(text) == []
+    assert sparse_pages(pages) == []
+    assert text.count("Time t (s)") >= 5
+    flat = re.sub(r"\s+", " ", text)
+    assert "trimmabl e" not in flat and "boostback_th rust" not in flat
+    assert flat.count("Nominal launch and recovery performance indicators") == 1
+    assert "Table 4: nominal launch and recovery indicators" not in flat  # not repeated
 
 
 def test_unreadable_vehicle_file_exit_2(tmp_path, capsys):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
+from html import unescape as html_unescape
 import math
 import os
 import re
@@ -27,7 +28,8 @@ from rlvstab.reporting.figures.statistics import (covariance_ellipse, histogram,
                                                   scatter_with_ellipse)
 from rlvstab.reporting.figures.timehistory import time_history_panels
 from rlvstab.reporting.figures.trim import trim_curves
-from rlvstab.reporting.model import (Cell, Failure, Figure, Report, Section, format_value,
+from rlvstab.reporting.model import (Cell, Failure, Figure, Report, Section, Table,
+                                     format_value,
                                      layout)
 from rlvstab.reporting.render import render_html, sanitize_svg, write_report
 from rlvstab.reporting.sections import (SECTION_BUILDERS, build_report, table4_section,
@@ -498,3 +500,76 @@ def test_summary_status_carries_each_sections_flags():
     assert "recovery / Min |GM| (dB): 5.237" in rows["Stability"][2]
     assert rows["Trim"][1].value == "ok" and rows["Trim"][2] == ""
     assert flagged.findings() == ["recovery / Min |GM| (dB): 5.237"]
+
+
+# ------------------------------------------------------- the typeset PDF read back ------
+@pytest.fixture(scope="module")
+def typeset(pdf_bytes):
+    from fixtures.pdf_checks import read_pages
+    return read_pages(pdf_bytes)
+
+
+def _cell_words(report) -> set:
+    """Words (6+ letters, digits, '_', '.') of every table cell of the report."""
+    words = set()
+    for top in report.sections:
+        for sec in top.walk():
+            for t in (b for b in sec.content if isinstance(b, Table)):
+                for row in t.rows:
+                    for c in row:
+                        v = c.value if isinstance(c, Cell) else c
+                        words |= set(re.findall(r"[A-Za-z][A-Za-z0-9_.]{5,}",
+                                                v if isinstance(v, str) else ""))
+    return words
+
+
+def test_pdf_no_word_broken_inside_a_table_cell(report, typeset):
+    """Every word of every table cell is on one line of the PDF (no 'trimmabl|e')."""
+    text = re.sub(r"[ \t]+", " ", "\n".join(t for t, _ in typeset))
+    words = _cell_words(report)
+    assert "trimmable" in words                          # the known case is in the tables
+    broken = [w for w in words if w not in text]
+    assert not broken, broken
+
+
+def test_pdf_prints_no_absolute_path(typeset):
+    from fixtures.pdf_checks import absolute_paths
+    text = "\n".join(t for t, _ in typeset)
+    assert "rlvstab/data/vehicle/default.toml (package data)" in text
+    assert absolute_paths(text) == []
+
+
+def test_pdf_summary_status_matches_each_sections_flags(report, typeset):
+    """The status table says 'flagged (N)' for a section with N marked cells, 'ok' only
+    for one with none, and the PDF prints what the model says."""
+    summary = report.section("summary")
+    status = next(b for b in summary.content if getattr(b, "key", None) == "summary-status")
+    rows = {r[0]: r[1].value for r in status.rows}
+    text = re.sub(r"\s+", " ", typeset[0][0] + typeset[1][0] + typeset[2][0])
+    for sec in report.sections[1:]:
+        n = len(sec.findings()) if sec.status == "ok" else 0
+        want = f"flagged ({n})" if n else sec.status
+        assert rows[sec.title] == want, sec.title
+        assert f"{sec.title} {'✗' if n or sec.status == 'failed' else '✓'} {want}" in text \
+            or f"{sec.title} {want}" in text, sec.title
+
+
+def test_pdf_pages_are_filled(report, typeset):
+    """No page less than a quarter full (but the last, or before a figure too tall for
+    it), and no more pages than the figures and tables can need."""
+    from fixtures.pdf_checks import sparse_pages
+    assert sparse_pages(typeset) == []
+    view = layout(report)
+    assert len(typeset) <= 2 + view["n_figures"] + view["n_tables"] // 3
+
+
+def test_pdf_figures_have_selectable_text(report, typeset):
+    """Each figure's axis labels are text in the PDF (SVG text, not glyph outlines or a
+    raster image)."""
+    text = re.sub(r"\s+", " ", "\n".join(t for t, _ in typeset))
+    for fig in _figures(report):
+        labels = [html_unescape(s) for s in re.findall(r"<text[^>]*>([^<]{6,})</text>",
+                                                       fig.svg)]
+        assert labels, fig.caption
+        longest = max(labels, key=len).strip()
+        assert re.sub(r"\s+", " ", longest) in text, (fig.caption, longest)

@@ -14,7 +14,7 @@ from rlvstab.control.allocation import Mode
 from rlvstab.reporting.figures import styled
 from rlvstab.reporting.figures.timehistory import time_history_panels
 
-__all__ = ["mode_label", "closed_loop_figures"]
+__all__ = ["mode_label", "actuator_limits", "closed_loop_figures", "GIMBAL_BAND_DEG"]
 
 
 def mode_label(mode: Mode) -> str:
@@ -24,9 +24,30 @@ def mode_label(mode: Mode) -> str:
     return " + ".join(w if w == "TVC" else w.lower() for w in words)
 
 
-def _deg_wrapped(a):
-    """Degrees in (-180, 180]."""
-    return np.degrees(np.angle(np.exp(1j * np.asarray(a, float))))
+def _deg_unwrapped(a):
+    """Degrees, continuous through +-180 deg (no jump of 360 deg drawn across the axes)."""
+    a = np.asarray(a, float)
+    ok = np.isfinite(a)
+    out = np.full(a.shape, np.nan)
+    out[ok] = np.degrees(np.unwrap(a[ok]))
+    return out
+
+
+#: Half-width of the band around theta = +-90 deg where yaw and roll are not drawn, deg.
+GIMBAL_BAND_DEG = 10.0
+
+
+def _outside_gimbal_lock(theta_rad):
+    """Mask of the times where the Euler yaw and roll are defined one by one: pitch farther
+    than :data:`GIMBAL_BAND_DEG` from +-90 deg (at 90 deg only psi -+ phi is defined)."""
+    return np.abs(np.cos(np.asarray(theta_rad, float))) > np.sin(np.radians(GIMBAL_BAND_DEG))
+
+
+def _limit_lines(limit_deg):
+    """Reference lines at +-limit, labelled once ("limit +-40 deg (vehicle file)")."""
+    if limit_deg is None or not np.isfinite(limit_deg):
+        return []
+    return [(limit_deg, f"limit ±{limit_deg:g}° (vehicle file)"), (-limit_deg, None)]
 
 
 def _events(tr):
@@ -34,75 +55,74 @@ def _events(tr):
     return [(k, v) for k, v in tr.events.items() if k in keep]
 
 
-def _attitude(tr, ph, ev):
+def _attitude(tr, ph, ev, limits):
     t = tr.time_s
     mode_ticks = [(int(m), f"{int(m)} {mode_label(m)}") for m in Mode]
+    keep = _outside_gimbal_lock(tr["theta_rad"])
+    keep_ref = _outside_gimbal_lock(tr["theta_ref_rad"])
+
+    def masked(name, mask):
+        return np.where(mask, _deg_unwrapped(tr[name]), np.nan)
     fig = time_history_panels([
-        {"ylabel": "Pitch (deg)", "series": [
-            (t, _deg_wrapped(tr["theta_ref_rad"]), "guidance theta_ref", "--"),
-            (t, _deg_wrapped(tr["theta_cmd_rad"]), "shaped reference", ":"),
-            (t, _deg_wrapped(tr["theta_rad"]), "actual theta", None)]},
-        {"ylabel": "Yaw (deg)", "series": [
-            (t, _deg_wrapped(tr["psi_ref_rad"]), "guidance psi_ref", "--"),
-            (t, _deg_wrapped(tr["psi_rad"]), "actual psi", None)]},
-        {"ylabel": "Roll (deg)", "series": [
-            (t, _deg_wrapped(tr["phi_rad"]), "actual phi", None)]},
+        {"ylabel": "Pitch θ (deg)", "series": [
+            (t, _deg_unwrapped(tr["theta_ref_rad"]), "guidance θ_ref", "--"),
+            (t, _deg_unwrapped(tr["theta_cmd_rad"]), "shaped reference", ":"),
+            (t, _deg_unwrapped(tr["theta_rad"]), "actual θ", None)],
+         "hlines": [(90.0, "θ = 90° (vertical)")]},
+        {"ylabel": "Yaw ψ (deg)", "series": [
+            (t, masked("psi_ref_rad", keep_ref), "guidance ψ_ref", "--"),
+            (t, masked("psi_rad", keep), "actual ψ", None)]},
+        {"ylabel": "Roll φ (deg)", "series": [(t, masked("phi_rad", keep), "actual φ", None)]},
         {"ylabel": "Mode (-)", "series": [(t, tr["allocation_mode"].astype(float), None, None)],
-         "yticks": mode_ticks, "ylim": (-0.5, len(Mode) - 0.5)},
+         "yticks": mode_ticks, "ylim": (-0.5, len(Mode) - 0.5), "legend": False},
     ], phases=ph, events=ev, panel_height_in=1.5)
     return ("Closed-loop DRL: commanded (guidance and shaped reference) and actual "
-            "attitude relative to the launch pad, and the Table 3 allocation mode. "
-            "Near theta = 90 deg (lift-off, touchdown) yaw and roll are individually "
-            "degenerate (gimbal lock of the Euler angles); the controller works on the "
-            "body-axis pointing error, which is not.", fig)
+            "attitude relative to the launch pad (pitch continuous through ±180°), and the "
+            "Table 3 allocation mode. Yaw and roll are left out where the pitch is within "
+            f"{GIMBAL_BAND_DEG:g}° of 90° (lift-off, touchdown): there the Euler angles are "
+            "degenerate (gimbal lock, only ψ ∓ φ is defined); the body-axis pointing error "
+            "of the next figure, which the controller works on, is defined at every time.",
+            fig)
 
 
-def _pointing(tr, ph, ev):
+def _pointing(tr, ph, ev, limits):
     t, deg = tr.time_s, np.degrees
     fig = time_history_panels([
         {"ylabel": "Pointing error (deg)", "series": [
             (t, deg(np.hypot(tr["e_pitch_rad"], tr["e_yaw_rad"])), None, None)]},
-        {"ylabel": "m_ctr (1/s^2)", "series": [
+        {"ylabel": "m_ctr (1/s²)", "series": [
             (t, tr["m_ctr_pitch"], "pitch", None), (t, tr["m_ctr_yaw"], "yaw", None)]},
-        {"ylabel": "k_p (1/s^2)", "series": [(t, tr["kp"], None, None)],
-         "yscale": "log"},
-        {"ylabel": "Alpha_eff (deg)", "series": [(t, deg(tr["alpha_eff_rad"]), None, None)],
-         "hlines": [(90.0, None)]},
+        {"ylabel": "k_p (1/s²)", "series": [(t, tr["kp"], None, None)],
+         "yscale": "log", "legend": False},
+        {"ylabel": "α_eff (deg)", "series": [(t, deg(tr["alpha_eff_rad"]), None, None)],
+         "hlines": [(90.0, "α_eff = 90° (broadside)")]},
     ], phases=ph, events=ev, panel_height_in=1.5)
     return ("Closed-loop DRL: pointing error (angle between the body axis and the "
             "shaped reference), specific control moments of Eq. (51), scheduled "
             "proportional gain and effective angle of attack.", fig)
 
 
-def _limit_lines(lim_rad):
-    """Dashed lines at the actuator limit (the vehicle file's, through the allocation)."""
-    if lim_rad is None:
-        return []
-    d = float(np.degrees(lim_rad))
-    return [(d, f"limit ±{d:g}°"), (-d, None)]
-
-
-def _tvc(tr, ph, ev, lim=None):
+def _tvc(tr, ph, ev, limits):
     t, deg = tr.time_s, np.degrees
     fig = time_history_panels([
-        {"ylabel": "beta_TVC (deg)", "series": [
-            (t, deg(tr["beta_tvc_y_rad"]), "beta_TVC,y", None),
-            (t, deg(tr["beta_tvc_z_rad"]), "beta_TVC,z", None)],
-         "hlines": _limit_lines((lim or {}).get("tvc_max_rad"))},
+        {"ylabel": "β_TVC (deg)", "series": [
+            (t, deg(tr["beta_tvc_y_rad"]), "β_TVC,y", None),
+            (t, deg(tr["beta_tvc_z_rad"]), "β_TVC,z", None)],
+         "hlines": _limit_lines(limits.get("tvc_deg"))},
         {"ylabel": "Thrust (kN)", "series": [(t, tr["thrust_n"] / 1e3, None, None)],
          "yscale": "log"},
     ], phases=ph, events=ev, panel_height_in=1.7)
     return ("Closed-loop DRL: TVC deflections (Eq. 21) and thrust.", fig)
 
 
-def _tvc_ascent(tr, ph, ev):
+def _tvc_ascent(tr, ph, ev, limits):
     t, deg = tr.time_s, np.degrees
     sep = tr.events["separation"]
     asc = t <= sep
     fig = time_history_panels([
-        {"ylabel": "beta_TVC (deg)", "series": [
-            (t[asc], deg(tr["beta_tvc_y_rad"][asc]), "beta_TVC,y", None),
-            (t[asc], deg(tr["beta_tvc_z_rad"][asc]), "beta_TVC,z", None)]},
+        {"ylabel": "β_TVC (deg)", "series": [
+            (t[asc], deg(tr["beta_tvc_y_rad"][asc]), "β_TVC,y", None),
+            (t[asc], deg(tr["beta_tvc_z_rad"][asc]), "β_TVC,z", None)]},
         {"ylabel": "Pointing error (deg)", "series": [
             (t[asc], deg(np.hypot(tr["e_pitch_rad"][asc], tr["e_yaw_rad"][asc])), None,
              None)]},
@@ -112,16 +132,15 @@ def _tvc_ascent(tr, ph, ev):
             "error; the paper reports at most 2 deg of TVC.", fig)
 
 
-def _fins(tr, ph, ev, lim=None):
+def _fins(tr, ph, ev, limits):
     t, deg = tr.time_s, np.degrees
-    fin_lim = _limit_lines((lim or {}).get("fin_max_rad"))
+    lim = _limit_lines(limits.get("fin_deg"))
     fig = time_history_panels([
         {"ylabel": "Pitch fins (deg)", "series": [
-            (t, deg(tr["beta_fin_1_rad"]), "beta_fin,1 = beta_fin,2", None)],
-         "hlines": fin_lim},
+            (t, deg(tr["beta_fin_1_rad"]), "β_fin,1 = β_fin,2", None)], "hlines": lim},
         {"ylabel": "Yaw fins (deg)", "series": [
-            (t, deg(tr["beta_fin_3_rad"]), "beta_fin,3", None),
-            (t, deg(tr["beta_fin_4_rad"]), "beta_fin,4", "--")], "hlines": fin_lim},
+            (t, deg(tr["beta_fin_3_rad"]), "β_fin,3", None),
+            (t, deg(tr["beta_fin_4_rad"]), "β_fin,4", "--")], "hlines": lim},
         {"ylabel": "Fin 3 - fin 4 (deg)", "series": [
             (t, deg(tr["beta_fin_3_rad"] - tr["beta_fin_4_rad"]), None, None)]},
     ], phases=ph, events=ev, panel_height_in=1.5)
@@ -129,12 +148,14 @@ def _fins(tr, ph, ev, lim=None):
             "roll-rate damping term 2 k_phi p of Eq. (53).", fig)
 
 
-def _thrusters(tr, ph, ev):
+def _thrusters(tr, ph, ev, limits):
     t, deg = tr.time_s, np.degrees
+    cmd = limits.get("thruster_command")
     fig = time_history_panels([
         {"ylabel": "Thruster command (-)", "series": [
-            (t, tr["beta_thr_y"], "beta_thr,y", None),
-            (t, tr["beta_thr_z"], "beta_thr,z", None)]},
+            (t, tr["beta_thr_y"], "β_thr,y", None),
+            (t, tr["beta_thr_z"], "β_thr,z", None)],
+         "hlines": ([(cmd, f"limit ±{cmd:g} (vehicle file)"), (-cmd, None)] if cmd else [])},
         {"ylabel": "Body rates (deg/s)", "series": [
             (t, deg(tr["p_radps"]), "p", None), (t, deg(tr["q_radps"]), "q", None),
             (t, deg(tr["r_radps"]), "r", None)]},
@@ -143,8 +164,30 @@ def _thrusters(tr, ph, ev):
             "body rates relative to the launch pad.", fig)
 
 
+def actuator_limits(vehicle) -> dict:
+    """The actuator limits the plots draw, from the vehicle file (the one source the
+    allocation uses): ``{"tvc_deg", "fin_deg", "thruster_command"}`` (empty without a
+    vehicle)."""
+    if vehicle is None:
+        return {}
+    return {"tvc_deg": float(np.degrees(vehicle.engine.tvc_max_rad)),
+            "fin_deg": float(np.degrees(vehicle.fins.max_deflection_rad)),
+            "thruster_command": float(vehicle.thrusters.max_command)}
+
+
+def _flight_limits(result, limits: dict) -> dict:
+    """The limits drawn: those the flight's allocation used (``meta["allocation"]``, read
+    from the vehicle), else the vehicle's (:func:`actuator_limits`)."""
+    out = dict(limits or {})
+    alloc = (getattr(result, "meta", None) or {}).get("allocation") or {}
+    for key, name in (("tvc_max_rad", "tvc_deg"), ("fin_max_rad", "fin_deg")):
+        if alloc.get(key) is not None:
+            out[name] = float(np.degrees(alloc[key]))
+    return out
+
+
 @styled
-def closed_loop_figures(result) -> list:
+def closed_loop_figures(result, limits: dict | None = None) -> list:
     """Figures of a closed-loop mission.
 
     Parameters
@@ -152,6 +195,8 @@ def closed_loop_figures(result) -> list:
     result : MissionResult
         Output of :func:`~rlvstab.missions.closed_loop.simulate_closed_loop` (needs the
         columns of :data:`~rlvstab.missions.closed_loop.CONTROL_COLUMNS`).
+    limits : dict, optional
+        :func:`actuator_limits` of the vehicle flown, drawn as reference lines.
 
     Returns
     -------
@@ -162,6 +207,6 @@ def closed_loop_figures(result) -> list:
     """
     tr = result.trajectory
     ph, ev = tr.phases, _events(tr)
-    lim = (getattr(result, "meta", None) or {}).get("allocation")   # the vehicle's limits
-    return [_attitude(tr, ph, ev), _pointing(tr, ph, ev), _tvc(tr, ph, ev, lim),
-            _tvc_ascent(tr, ph, ev), _fins(tr, ph, ev, lim), _thrusters(tr, ph, ev)]
+    lim = _flight_limits(result, limits)
+    return [draw(tr, ph, ev, lim)
+            for draw in (_attitude, _pointing, _tvc, _tvc_ascent, _fins, _thrusters)]

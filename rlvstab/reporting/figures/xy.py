@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
 from rlvstab.reporting.figures import (COLOURS, EmptyFigureError, line_kwargs,
@@ -85,9 +86,17 @@ def _panel(ax, p: dict, where: str):
     if right:
         h2, l2 = ar.get_legend_handles_labels()
         handles, labels = handles + h2, labels + l2
+    for lab, kw in p.get("legend_proxies", ()):
+        handles.append(Line2D([], [], **kw))
+        labels.append(lab)
     want = p.get("legend", any(lab and not lab.startswith("_") for lab in labels))
     if want and handles:
-        ax.legend(handles, labels, loc=p.get("legend_loc", "best"))
+        loc = p.get("legend_loc", "below")
+        if loc == "below":  # under the axes: a legend never hides a curve
+            ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.2),
+                      ncols=2, frameon=False, handlelength=2.2)
+        else:
+            ax.legend(handles, labels, loc=loc)
 
 
 @styled
@@ -107,7 +116,10 @@ def xy_curves(series, xlabel: str, ylabel: str, ax=None, height_in: float = 3.0,
     **options
         ``xscale``, ``yscale`` ('log'), ``xlim``, ``ylim``, ``vlines``/``hlines`` =
         [(value, label)], ``markers`` = [(x, y, label)], ``equal`` (bool), ``title``,
-        ``right`` = {``ylabel``, ``series``}, ``legend``, ``legend_loc``.
+        ``right`` = {``ylabel``, ``series``}, ``legend``, ``legend_loc`` (default
+        ``'below'``: under the axes; or a matplotlib location), ``legend_proxies`` =
+        [(label, Line2D properties)] (legend entries drawn by no series, e.g. the line
+        style of a phase).
 
     Returns
     -------

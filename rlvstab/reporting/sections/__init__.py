@@ -41,7 +41,8 @@ __all__ = ["SECTION_BUILDERS", "build_report", "is_failure", "software_versions"
 
 def _closed_loop(results):
     return closed_loop_section(results.closed_loop,
-                               results.mission_config(results.closed_loop_mission))
+                               results.mission_config(results.closed_loop_mission),
+                               getattr(results.inputs, "vehicle", None))
 
 
 #: (section key, section title, builder of ReportResults) in report order, after the

@@ -30,13 +30,13 @@ _CONTROL_FACTS = (("tvc_peak_recovery_deg", "Peak TVC deflection during recovery
                    "deg"))
 
 
-def _specific_figures(sec: Section, result) -> None:
+def _specific_figures(sec: Section, result, vehicle=None) -> None:
     """The figures of :mod:`rlvstab.reporting.figures.closed_loop` (attitude tracking,
     pointing errors, control moments, every effector, modes)."""
     from rlvstab.reporting.figures import EmptyFigureError, fig_to_svg
-    from rlvstab.reporting.figures.closed_loop import closed_loop_figures
+    from rlvstab.reporting.figures.closed_loop import actuator_limits, closed_loop_figures
     try:
-        figs = closed_loop_figures(result)
+        figs = closed_loop_figures(result, actuator_limits(vehicle))
     except EmptyFigureError as exc:
         sec.fail(f"figure not drawn: {exc}")
         return
@@ -93,7 +93,7 @@ def _mode_table(sec: Section, result) -> None:
               rows, key="cl-modes-t")
 
 
-def closed_loop_section(result, mission=None) -> Section | None:
+def closed_loop_section(result, mission=None, vehicle=None) -> Section | None:
     """Closed-loop 6-DOF flight (Fig. 13): landing against the mission's criteria, flight
     envelope, attitude tracking and effectors, key numbers, mode sequence (Table 3).
 
@@ -103,6 +103,8 @@ def closed_loop_section(result, mission=None) -> Section | None:
         Closed-loop flight with the control columns and ``indicators["control"]``.
     mission : MissionConfig, optional
         The mission flown: its ``[landing]`` criteria judge the touchdown.
+    vehicle : Vehicle, optional
+        The vehicle flown: its actuator limits are drawn on the actuator plots.
     """
     from rlvstab.reporting.figures.xy import xy_panels
     sec = start("closed_loop", "Closed-loop DRL", result)
@@ -124,7 +126,7 @@ def closed_loop_section(result, mission=None) -> Section | None:
         add_figure(sec, "Closed-loop DRL: velocity components against altitude, aerothermal "
                    "loads against Mach number (cf. paper Fig. 13, left).",
                    lambda: xy_panels(pxy, ncols=2, height_in=2.9), key="cl-xy")
-    _specific_figures(sec, result)
+    _specific_figures(sec, result, vehicle)
     _facts_table(sec, result)
     _mode_table(sec, result)
     return sec

@@ -11,7 +11,7 @@ import numpy as np
 from rlvstab.reporting.model import Cell, Failure, Section
 
 __all__ = ["DEG", "is_failure", "error_text", "start", "add_figure", "num", "fmt", "decimals",
-           "column", "prefixed", "event_list", "split_by_phase", "phase_caption",
+           "column", "prefixed", "event_list", "split_by_phase", "phase_styles", "phase_caption",
            "LANDING_LIMITS", "landing_cells", "landed_cell", "landing_caption"]
 
 DEG = 180.0 / math.pi
@@ -118,13 +118,25 @@ def split_by_phase(traj, x, y, label, colour, use_phases=True):
     return out or [(x, y, label, {"color": colour})]
 
 
+def phase_styles(traj) -> list:
+    """``[(line style, "phase, phase")]``: the phases drawn in each line style, in flight
+    order (a phase flown twice is named once)."""
+    groups = {}
+    for name, _, _ in traj.phases or ():
+        names = groups.setdefault(_phase_style(name), [])
+        if name not in names:
+            names.append(name)
+    return [(ls, ", ".join(names)) for ls, names in groups.items()]
+
+
 def phase_caption(traj) -> str:
     """Caption sentence naming the line style of each phase ("" without phases)."""
     if not traj.phases:
         return ""
     words = {"-.": "dash-dotted", "--": "dashed", "-": "solid"}
-    parts = [f"{words[_phase_style(n)]} {n}" for n, _, _ in traj.phases]
-    return " Line styles by phase: " + ", ".join(parts) + "."
+    parts = [f"{words[ls]} {names}" for ls, names in phase_styles(traj)]
+    return (" Colours are the quantities; line styles the phases: " + "; ".join(parts)
+            + " (grey in the legend).")
 
 
 # ------------------------------------------------------------------ landing criteria ---
@@ -133,6 +145,10 @@ def phase_caption(traj) -> str:
 LANDING_LIMITS = (("touchdown_vz_mps", "landing_vz_max_mps"),
                   ("touchdown_vxy_mps", "landing_vxy_max_mps"),
                   ("touchdown_rxy_m", "landing_rxy_max_m"))
+
+
+#: Decimals of each touchdown indicator in the landing tables (one precision per column).
+LANDING_DECIMALS = {"touchdown_vz_mps": 2, "touchdown_vxy_mps": 2, "touchdown_rxy_m": 3}
 
 
 def landing_cells(recovery: dict, mission) -> list:
@@ -144,9 +160,9 @@ def landing_cells(recovery: dict, mission) -> list:
         status = None
         if math.isfinite(v) and mission is not None:
             status = "pass" if v <= getattr(mission, limit_field) else "fail"
-        cells.append(Cell(v, status))
+        cells.append(Cell(fmt(v, LANDING_DECIMALS[key]), status))
     m = num(recovery.get("propellant_margin_pct"))
-    cells.append(Cell(m, None if not math.isfinite(m) else ("pass" if m > 0 else "fail")))
+    cells.append(Cell(fmt(m, 2), None if not math.isfinite(m) else ("pass" if m > 0 else "fail")))
     return cells
 
 

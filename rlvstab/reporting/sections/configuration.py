@@ -12,7 +12,7 @@ import numpy as np
 from rlvstab.reporting.model import Section
 from rlvstab.reporting.sections.common import DEG, start
 
-__all__ = ["SOFTWARE_PACKAGES", "software_versions", "configuration_section"]
+__all__ = ["SOFTWARE_PACKAGES", "software_versions", "display_path", "configuration_section"]
 
 #: Packages whose versions the configuration section lists.
 SOFTWARE_PACKAGES = ("rlvstab", "numpy", "scipy", "control", "matplotlib", "jinja2",
@@ -59,23 +59,95 @@ def _flatten(obj, prefix="") -> list:
     return out
 
 
+#: Reading names of the vehicle file's groups and keys (the unit suffix removed); a key
+#: not listed is named from its words.
+_GROUP_LABELS = {"engine": "Engine", "tanks": "Tanks", "dry": "Dry stage",
+                 "payload": "Payload (upper stages)", "fins": "Grid fins",
+                 "thrusters": "Cold-gas thrusters", "aero": "Aerodynamics",
+                 "site": "Launch site"}
+_KEY_LABELS = {
+    "isp": "specific impulse I_sp", "thrust_max": "maximum thrust (recovery)",
+    "thrust_min": "minimum thrust (recovery)", "boostback_thrust": "boostback thrust",
+    "x_pvp": "TVC pivot from the base x_PVP", "tvc_max": "TVC deflection limit",
+    "oxidizer_fuel_mass_ratio": "oxidiser/fuel mass ratio",
+    "oxidizer_fuel_density_ratio": "oxidiser/fuel density ratio",
+    "fuel_mass": "fuel mass", "oxidizer_mass": "oxidiser mass",
+    "fuel_tank_height": "fuel tank height", "oxidizer_tank_height": "oxidiser tank height",
+    "fuel_tank_depth": "fuel tank depth", "oxidizer_tank_depth": "oxidiser tank depth",
+    "radius": "tank radius", "mass": "mass", "cg_height": "CG height from the base",
+    "moi_axial": "axial moment of inertia", "moi_lateral": "lateral moment of inertia",
+    "area": "fin area", "c_fin_max": "maximum fin coefficient C_fin,max",
+    "x_fin": "fin position from the base", "max_deflection": "fin deflection limit",
+    "thrust": "thrust per thruster", "x_thr": "thruster position from the base",
+    "max_command": "command limit", "s_ref": "reference area S_ref",
+    "r_ref": "reference radius", "k_h": "Sutton-Graves constant k_H",
+    "length": "reference length", "path": "table file", "alpha_deg_range": "α_eff range",
+    "mach_range": "Mach range", "shape": "grid (α × Mach points)", "latitude": "latitude",
+    "longitude": "longitude", "altitude": "altitude", "azimuth": "launch azimuth",
+}
+_UNITLESS = {"alpha_deg_range": "deg", "k_h": "SI (Eq. 20)"}
+
+
+def display_path(path) -> str:
+    """A file path as the report prints it: inside the package ``rlvstab/...`` (package
+    data), inside the working folder relative to it, else the file name only (no absolute
+    path of the machine, e.g. a virtual environment, in a report)."""
+    from pathlib import Path
+    p = Path(str(path))
+    pkg = Path(__file__).resolve().parents[3]  # the folder holding the rlvstab package
+    for root, fmt in ((pkg, "{} (package data)"), (Path.cwd(), "{}")):
+        try:
+            return fmt.format(p.resolve().relative_to(root).as_posix())
+        except ValueError:
+            continue
+    return p.name
+
+
+def _label(name: str) -> str:
+    parts = name.split(".")
+    group = _GROUP_LABELS.get(parts[0], parts[0].replace("_", " ").capitalize())
+    middle = [x.replace("_", " ") for x in parts[1:-1]]
+    leaf = _KEY_LABELS.get(parts[-1], parts[-1].replace("_", " ")) if len(parts) > 1 else ""
+    return ": ".join([group, " ".join(middle + [leaf]).strip()]) if leaf else group
+
+
+def _value_text(leaf: str, value):
+    if leaf == "path":
+        return display_path(value)
+    if isinstance(value, (list, tuple)) and len(value) == 2:
+        sep = " × " if leaf == "shape" else " – "
+        return sep.join(f"{x:g}" if isinstance(x, (int, float)) else str(x) for x in value)
+    if isinstance(value, (int, float, bool)) or value is None:
+        return value
+    return str(value)
+
+
 def _param_row(name: str, value) -> list:
+    """[label, value, unit] of a vehicle-file value (SI; angles in degrees)."""
     leaf = name.rsplit(".", 1)[-1]
     for suf, unit, factor in _SUFFIX_UNITS:
         if leaf.endswith(suf) and isinstance(value, (int, float)) and not isinstance(value, bool):
-            return [name[: len(name) - len(suf)], value * factor, unit]
-    return [name, value if isinstance(value, (int, float, bool)) or value is None
-            else str(value), ""]
+            return [_label(name[: len(name) - len(suf)]), value * factor, unit]
+    return [_label(name), _value_text(leaf, value), _UNITLESS.get(leaf, "–" if isinstance(
+        value, (int, float)) and not isinstance(value, bool) else "")]
 
 
 def _vehicle_table(sec: Section, vehicle) -> None:
     name, src = vehicle.name, getattr(vehicle, "source", None)
-    sec.paragraph(f"Vehicle '{name}' read from {src}." if src else f"Vehicle '{name}'.")
+    sec.paragraph(f"Vehicle '{name}' read from {display_path(src)}." if src
+                  else f"Vehicle '{name}'.")
     rows = [_param_row(n, v) for n, v in _flatten(vehicle.to_dict())
             if n not in ("name", "source", "input_hash")]
     if rows:
         sec.table("Vehicle data (SI units; angles in degrees).", ["Parameter", "Value",
                   "Unit"], rows, key="config-vehicle")
+
+
+#: Reading names and units of the report's analysis parameters.
+_PARAMETER_LABELS = {"mission": ("Mission of the stability analyses", ""),
+                     "wn_radps": ("Attitude-loop natural frequency ω_n", "rad/s"),
+                     "zeta": ("Attitude-loop damping ratio ζ", "–"),
+                     "mc_runs": ("Monte-Carlo runs", "–")}
 
 
 def _facts(inputs) -> list:
@@ -89,8 +161,15 @@ def _facts(inputs) -> list:
         facts.append(f"Input hash (SHA-256 of the vehicle data and parameters): "
                      f"{inputs.input_hash}.")
     if inputs.command:
-        facts.append(f"Command: {inputs.command}")
+        words = [f"…/{w.rstrip('/').rsplit('/', 1)[-1]}" if w.startswith("/") else w
+                 for w in inputs.command.split()]
+        facts.append("Command: " + " ".join(words))
     return facts
+
+
+def _source_text(source) -> str:
+    text = str(source)
+    return display_path(text) if text.startswith("/") else text
 
 
 def configuration_section(inputs) -> Section | None:
@@ -106,13 +185,16 @@ def configuration_section(inputs) -> Section | None:
     if inputs.vehicle is not None:
         _vehicle_table(sec, inputs.vehicle)
     if inputs.parameters:
-        rows = [[str(k), v if isinstance(v, (int, float, bool)) or v is None else str(v)]
-                for k, v in inputs.parameters.items()]
-        sec.table("Analysis parameters of this report.", ["Parameter", "Value"], rows,
+        rows = [[_PARAMETER_LABELS.get(k, (str(k), ""))[0],
+                 v.upper() if k == "mission" and isinstance(v, str) else
+                 (v if isinstance(v, (int, float, bool)) or v is None else str(v)),
+                 _PARAMETER_LABELS.get(k, ("", ""))[1]] for k, v in inputs.parameters.items()]
+        sec.table("Analysis parameters of this report.", ["Parameter", "Value", "Unit"], rows,
                   key="config-parameters")
     if inputs.data_sources:
         sec.table("Data sources.", ["Data", "Source"],
-                  [[str(a), str(b)] for a, b in inputs.data_sources], key="config-sources")
+                  [[str(a), _source_text(b)] for a, b in inputs.data_sources],
+                  key="config-sources")
     soft = inputs.software or software_versions()
     sec.table("Software versions.", ["Package", "Version"],
               [[k, str(v)] for k, v in soft.items()], key="config-software")

@@ -90,19 +90,60 @@ def _margins_figure(sec: Section, ga, t) -> None:
                    "series": [(t, _array(ga, "linear.phase_margin_deg", t.size), None, None)],
                    "hlines": [(lin.pm_min_deg, f"limit {lin.pm_min_deg:g}°")]})
     max_real = _max_real_pole(ga, t)
-    if max_real is not None:
+    drawn = max_real is not None and not _poles_constant(ga)
+    if drawn:
         panels.append({"ylabel": "max Re(pole) (1/s)", "series": [(t, max_real, None, None)],
                        "hlines": [(0.0, "stability boundary")]})
     add_figure(sec, "Stability margins of the attitude loop along the flight "
-               "(control.stability_margins) and the largest real part of the "
-               "closed-loop poles; red bands: flagged regions.",
+               "(control.stability_margins)"
+               + (" and the largest real part of the closed-loop poles" if drawn else "")
+               + "; red bands: flagged regions.",
                lambda: time_history_panels(panels, phases=ga.phases, flags=ga.flags,
                                            panel_height_in=1.5),
                key="stab-margins")
 
 
+#: Relative spread below which the closed-loop poles count as one point along the flight.
+_POLE_SPREAD_REL = 0.01
+
+
+def _finite_poles(ga) -> np.ndarray:
+    pp = np.asarray(ga.linear.poles, complex)
+    return pp[np.isfinite(pp)] if pp.size else pp.ravel()
+
+
+def _poles_constant(ga) -> bool:
+    """True when every closed-loop pole stays within 1 % of its scale along the flight
+    (the scheduled gains place them, Eq. 52): a map or a history of them shows nothing."""
+    pp = np.asarray(ga.linear.poles, complex)
+    if pp.ndim == 1:
+        pp = pp[:, None]
+    if not pp.size or not np.isfinite(pp).any():
+        return False
+    scale = np.nanmax(np.abs(pp))
+    spread = np.nanmax(np.abs(pp - np.nanmedian(pp.real, axis=0) - 1j * np.nanmedian(
+        pp.imag, axis=0)))
+    return bool(spread <= _POLE_SPREAD_REL * scale)
+
+
+def _pole_text(pp) -> str:
+    uniq = []
+    for p in sorted(pp, key=lambda z: (z.real, z.imag)):
+        if not any(abs(p - q) <= _POLE_SPREAD_REL * max(abs(p), 1e-9) for q in uniq):
+            uniq.append(p)
+    return ", ".join(f"{p.real:.2f}{'+' if p.imag >= 0 else '−'}{abs(p.imag):.2f}j".replace(
+        "-", "−") if abs(p.imag) > 1e-9 else f"{p.real:.2f}".replace("-", "−") for p in uniq)
+
+
 def _poles_figure(sec: Section, ga) -> None:
     from rlvstab.reporting.figures.stability import pole_map
+    if _poles_constant(ga):
+        sec.paragraph("The closed-loop poles of the attitude loop stay at s = "
+                      f"{_pole_text(_finite_poles(ga))} (1/s) at every scheduled time, within "
+                      f"{100 * _POLE_SPREAD_REL:g} %: the scheduled gains place them there "
+                      "(Eq. 52), so neither their s-plane map nor their largest real part is "
+                      "drawn.")
+        return
     add_figure(sec, "Closed-loop poles of the attitude loop in the s-plane, coloured "
                "by flight time.", lambda: pole_map(ga.linear.t_s, ga.linear.poles),
                key="stab-poles")
