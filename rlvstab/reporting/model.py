@@ -424,11 +424,13 @@ def layout(report: Report) -> dict:
                                        and _NUMERIC.match(value) is not None))
                         text = format_value(value)
                         cells.append({"text": text, "status": status, "num": bool(numeric),
-                                      "short": len(text) <= 10})
+                                      "short": len(text) <= 14})
                     rows.append(cells)
                 blocks.append({"type": "table", "number": n, "anchor": f"tab-{n}",
                                "caption": resolve(b.caption), "columns": list(b.columns),
-                               "width": "narrow" if len(b.columns) <= 3 else "wide",
+                               "width": "narrow" if len(b.columns) <= 3 and max(
+                                   (len(c["text"]) for r in rows for c in r), default=0) <= 40
+                               else "wide",
                                "rows": rows, "notes": [resolve(x) for x in b.notes]})
             elif isinstance(b, Figure):
                 counters["fig"] += 1

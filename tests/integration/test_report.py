@@ -239,12 +239,12 @@ def test_table4_differences_against_published_values():
     table = next(b for b in sec.content if getattr(b, "key", None) == "table4")
     rows = {(r[0], r[2]): r for r in table.rows}
     q = rows[("Maximum dynamic pressure, max Q", "DRL")]
-    assert q[3] == "44.8" and q[4] == "46.0" and q[5] == "+1.2" and q[6] == "+3 %"
+    assert q[3] == "44.8" and q[4] == "46.0" and q[5] == "+1.2" and q[6] == "+2.7 %"
     vz = rows[("Touchdown vertical speed, |v_Rz(t_f)|", "DRL")]
     assert vz[3] == "0.39" and vz[4] == "0.52" and vz[5] == "+0.13"   # magnitude of -0.52
     burnt = rows[("Propellant burnt, m_burnt/m_prop(0)", "Launch")]
     assert burnt[3] == "90.3" and burnt[5] == "−0.2"
-    assert len(table.rows) == 15
+    assert len(table.rows) == 17          # with the propellant margins of DRL and RTLS
 
 
 # ----------------------------------------------------------------------- figures -------
@@ -535,7 +535,7 @@ def test_pdf_no_word_broken_inside_a_table_cell(report, typeset):
 def test_pdf_prints_no_absolute_path(typeset):
     from fixtures.pdf_checks import absolute_paths
     text = "\n".join(t for t, _ in typeset)
-    assert "rlvstab/data/vehicle/default.toml (package data)" in text
+    assert "rlvstab/data/vehicle/default.toml (package data)" in re.sub(r"\s+", " ", text)
     assert absolute_paths(text) == []
 
 

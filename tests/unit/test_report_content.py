@@ -29,9 +29,11 @@ def test_launch_peak_of_the_wind_sweep_is_before_separation():
 def test_table4_row_keeps_two_significant_digits_and_relative_difference():
     # 0.014 m beside a published 0.01 m is 40 % more, not "+0.00"
     row = _row("r", "m", "touchdown_rxy_m", "DRL", "0.01", 0.014)
-    assert row[3:] == ["0.01", "0.014", "+0.0040", "+40 %"]
+    assert row[3:] == ["0.01", "0.014", "+0.004", "+40 %"]
     row = _row("Q", "kPa", "max_q_kpa", "DRL", "44.8", 59.04)
     assert row[3:] == ["44.8", "59.0", "+14.2", "+32 %"]
+    row = _row("burnt", "%", "propellant_burnt_pct", "Launch", "90.3", 90.1)
+    assert row[3:] == ["90.3", "90.1", "−0.2", "−0.2 %"]
 
 
 def test_table4_has_the_propellant_margin_rows():

@@ -8,8 +8,8 @@ import math
 import numpy as np
 
 from rlvstab.control.allocation import Mode
-from rlvstab.reporting.figures.closed_loop import mode_label
-from rlvstab.reporting.model import Section
+from rlvstab.reporting.figures.closed_loop import actuator_limits, mode_label
+from rlvstab.reporting.model import Cell, Section
 from rlvstab.reporting.sections.common import (DEG, add_figure, column, landed_cell,
                                                landing_caption, landing_cells, num, prefixed,
                                                start)
@@ -34,7 +34,7 @@ def _specific_figures(sec: Section, result, vehicle=None) -> None:
     """The figures of :mod:`rlvstab.reporting.figures.closed_loop` (attitude tracking,
     pointing errors, control moments, every effector, modes)."""
     from rlvstab.reporting.figures import EmptyFigureError, fig_to_svg
-    from rlvstab.reporting.figures.closed_loop import actuator_limits, closed_loop_figures
+    from rlvstab.reporting.figures.closed_loop import closed_loop_figures
     try:
         figs = closed_loop_figures(result, actuator_limits(vehicle))
     except EmptyFigureError as exc:
@@ -58,25 +58,60 @@ def _fin_at_max_recovery_q_alpha(traj, meco_s: float):
     return float(t[i]), max(abs(float(v[i])) for v in fins.values()) * DEG
 
 
-def _facts_table(sec: Section, result) -> None:
+def report_flags() -> dict:
+    """The thresholds of ``rlvstab/data/report/flags.toml`` (saturation fraction,
+    attitude-error bound)."""
+    import tomllib
+    from importlib import resources
+    text = (resources.files("rlvstab") / "data" / "report" / "flags.toml").read_text("utf-8")
+    return tomllib.loads(text)
+
+
+def _limit_of(key: str, limits: dict):
+    """The actuator limit that bounds control indicator ``key`` (None: none)."""
+    if key.startswith("tvc_"):
+        return limits.get("tvc_deg")
+    if key.startswith("fin_"):
+        return limits.get("fin_deg")
+    if key.startswith("thruster_"):
+        return limits.get("thruster_command")
+    return None
+
+
+def _judged(key: str, value: float, limits: dict, flags: dict) -> Cell:
+    """A control indicator, marked 'warn' at its actuator limit (saturation) or, for an
+    attitude error, above the tracking bound."""
+    lim = _limit_of(key, limits)
+    if lim and math.isfinite(value) and abs(value) >= flags["saturation_fraction"] * lim:
+        return Cell(f"{value:.3g} (at limit {lim:g})", "warn")
+    if key.startswith("pointing_error") and value > flags["attitude_error_max_deg"]:
+        return Cell(f"{value:.3g} (> {flags['attitude_error_max_deg']:g})", "warn")
+    return Cell(float(f"{value:.3g}"))
+
+
+def _facts_table(sec: Section, result, limits: dict) -> None:
     ind = result.indicators
     ctl = ind.get("control") or {}
+    flags = report_flags()
     facts = []
     if ctl.get("tvc_peak_ascent_deg") is not None:
         facts.append(["Peak TVC deflection during ascent", "deg",
-                      num(ctl["tvc_peak_ascent_deg"]),
+                      _judged("tvc_peak_ascent_deg", num(ctl["tvc_peak_ascent_deg"]), limits,
+                              flags),
                       f"{paper.CLOSED_LOOP['tvc_peak_ascent_deg']:g} (max)"])
     fin = _fin_at_max_recovery_q_alpha(result.trajectory,
                                        num((ind.get("events") or {}).get("meco_s")))
     if fin is not None:
         facts.append([f"Fin deflection at max recovery Qα (t = {fin[0]:.0f} s)", "deg",
-                      fin[1],
+                      _judged("fin_at_max_q_alpha", fin[1], limits, flags),
                       f"about {paper.CLOSED_LOOP['fin_at_max_recovery_q_alpha_deg']:g}"])
-    facts += [[lab, unit, num(ctl[k]), "–"] for k, lab, unit in _CONTROL_FACTS
-              if ctl.get(k) is not None]
+    facts += [[lab, unit, _judged(k, num(ctl[k]), limits, flags), "–"]
+              for k, lab, unit in _CONTROL_FACTS if ctl.get(k) is not None]
     if facts:
-        sec.table("Closed-loop key numbers beside the paper's.", ["Quantity", "Unit",
-                  "rlvstab", "Paper"], facts, key="cl-facts")
+        sec.table("Closed-loop key numbers beside the paper's; marked: an actuator at its "
+                  "limit (the vehicle file's) or an attitude error above "
+                  f"{flags['attitude_error_max_deg']:g}° (data/report/flags.toml).",
+                  ["Quantity", "Unit", "rlvstab", "Paper"], facts, key="cl-facts")
 
 
 def _mode_table(sec: Section, result) -> None:
@@ -127,6 +162,6 @@ def closed_loop_section(result, mission=None, vehicle=None) -> Section | None:
                    "loads against Mach number (cf. paper Fig. 13, left).",
                    lambda: xy_panels(pxy, ncols=2, height_in=2.9), key="cl-xy")
     _specific_figures(sec, result, vehicle)
-    _facts_table(sec, result)
+    _facts_table(sec, result, actuator_limits(vehicle))
     _mode_table(sec, result)
     return sec

@@ -147,7 +147,7 @@ def _vehicle_table(sec: Section, vehicle) -> None:
 _PARAMETER_LABELS = {"mission": ("Mission of the stability analyses", ""),
                      "wn_radps": ("Attitude-loop natural frequency ω_n", "rad/s"),
                      "zeta": ("Attitude-loop damping ratio ζ", "–"),
-                     "mc_runs": ("Monte-Carlo runs", "–")}
+                     "mc_runs": ("Severe-wind campaign runs (--mc-runs)", "–")}
 
 
 def _facts(inputs) -> list:

@@ -49,8 +49,12 @@ def _row(label, unit, key, case, published: str, value) -> list:
     pub = float(published)
     dec = _shown_decimals(value, decimals(published))
     d = value - pub
-    d_dec = _shown_decimals(d, decimals(published)) if abs(d) > 0 else dec
-    rel = f"{100 * d / pub:+.0f} %".replace("-", "−") if pub else "–"
+    # the difference to the decimals of the value shown; two significant digits when that
+    # would round it to zero
+    d_dec = dec if round(abs(d), dec) > 0 or d == 0 else _shown_decimals(d, dec)
+    r = 100 * d / pub if pub else float("nan")
+    rel = (f"{r:+.{1 if abs(r) < 10 else 0}f} %".replace("-", "−")
+           if math.isfinite(r) else "–")
     return [label, unit, case, published, fmt(value, dec),
             ("+" if d >= 0 else "") + fmt(d, d_dec), rel]
 
