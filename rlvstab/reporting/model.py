@@ -427,6 +427,7 @@ def layout(report: Report) -> dict:
                                       "short": len(text) <= 14})
                     rows.append(cells)
                 blocks.append({"type": "table", "number": n, "anchor": f"tab-{n}",
+                               "key": b.key or "",
                                "caption": resolve(b.caption), "columns": list(b.columns),
                                "width": "narrow" if len(b.columns) <= 3 and max(
                                    (len(c["text"]) for r in rows for c in r), default=0) <= 40
