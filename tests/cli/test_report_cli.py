@@ -89,6 +89,15 @@ def test_warm_report_is_the_cached_document(tmp_path, monkeypatch, capsys):
     assert calls.count("gains") == 2          # the failed report was computed both times
 
 
+def test_cache_off_computes_every_time(tmp_path, monkeypatch, private_cache):
+    calls = []
+    monkeypatch.setattr(pipeline, "build_stages", _fake_stages(calls=calls))
+    monkeypatch.setenv("RLVSTAB_CACHE", "off")
+    for _ in range(2):
+        assert main(["report", "--format", "html", "--out", str(tmp_path / "o")]) == 0
+    assert calls.count("gains") == 2 and not private_cache.exists()
+
+
 def test_cached_stage_is_not_recomputed(private_cache):
     from rlvstab.cache import DiskCache
     from fixtures.report_results import synthetic_inputs

@@ -105,6 +105,6 @@ def family_curves(x, family_values, y, xlabel: str, ylabel: str, colorbar_label:
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    if hi_line is not None and highlight_label:
-        ax.legend(loc="best")
+    if hi_line is not None and highlight_label:  # under the axes: never over a curve
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), frameon=False)
     return fig

@@ -197,5 +197,5 @@ def histogram(values, xlabel: str, ylabel: str = "Runs (-)", bins="auto",
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)  # outside
     return fig
