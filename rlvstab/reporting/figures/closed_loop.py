@@ -14,7 +14,8 @@ from rlvstab.control.allocation import Mode
 from rlvstab.reporting.figures import styled
 from rlvstab.reporting.figures.timehistory import time_history_panels
 
-__all__ = ["mode_label", "actuator_limits", "closed_loop_figures", "GIMBAL_BAND_DEG"]
+__all__ = ["mode_label", "actuator_limits", "figure_events", "closed_loop_figures",
+           "GIMBAL_BAND_DEG"]
 
 
 def mode_label(mode: Mode) -> str:
@@ -50,9 +51,10 @@ def _limit_lines(limit_deg):
     return [(limit_deg, f"limit ±{limit_deg:g}° (vehicle file)"), (-limit_deg, None)]
 
 
-def _events(tr):
+def figure_events(tr) -> list:
+    """``[(name, t_s)]`` of the events the closed-loop figures draw (dotted lines)."""
     keep = ("meco", "separation", "recovery_start", "terminal_start", "touchdown")
-    return [(k, v) for k, v in tr.events.items() if k in keep]
+    return [(k, float(v)) for k, v in tr.events.items() if k in keep]
 
 
 def _attitude(tr, ph, ev, limits):
@@ -206,7 +208,7 @@ def closed_loop_figures(result, limits: dict | None = None) -> list:
         panels draw the actuator limits (``meta["allocation"]``, read from the vehicle).
     """
     tr = result.trajectory
-    ph, ev = tr.phases, _events(tr)
+    ph, ev = tr.phases, figure_events(tr)
     lim = _flight_limits(result, limits)
     return [draw(tr, ph, ev, lim)
             for draw in (_attitude, _pointing, _tvc, _tvc_ascent, _fins, _thrusters)]

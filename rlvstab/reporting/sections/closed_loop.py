@@ -10,7 +10,8 @@ import numpy as np
 from rlvstab.control.allocation import Mode
 from rlvstab.reporting.figures.closed_loop import actuator_limits, mode_label
 from rlvstab.reporting.model import Cell, Section
-from rlvstab.reporting.sections.common import (DEG, add_figure, column, landed_cell,
+from rlvstab.reporting.sections.common import (DEG, add_figure, column, event_caption,
+                                               landed_cell,
                                                landing_caption, landing_cells, num, prefixed,
                                                start)
 from rlvstab.reporting.sections.trajectories import flight_panels_xy
@@ -40,8 +41,10 @@ def _specific_figures(sec: Section, result, vehicle=None) -> None:
     except EmptyFigureError as exc:
         sec.fail(f"figure not drawn: {exc}")
         return
+    from rlvstab.reporting.figures.closed_loop import figure_events
+    events = event_caption(figure_events(result.trajectory))
     for i, (caption, fig) in enumerate(figs):
-        sec.figure(caption, fig_to_svg(fig), key=f"cl-specific-{i}")
+        sec.figure(caption + events, fig_to_svg(fig), key=f"cl-specific-{i}")
 
 
 def _fin_at_max_recovery_q_alpha(traj, meco_s: float):

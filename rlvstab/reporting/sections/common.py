@@ -12,6 +12,7 @@ from rlvstab.reporting.model import Cell, Failure, Section
 
 __all__ = ["DEG", "is_failure", "error_text", "start", "add_figure", "num", "fmt", "decimals",
            "column", "prefixed", "event_list", "split_by_phase", "phase_styles", "phase_caption",
+           "event_caption", "LANDING_DECIMALS",
            "LANDING_LIMITS", "landing_cells", "landed_cell", "landing_caption"]
 
 DEG = 180.0 / math.pi
@@ -116,6 +117,18 @@ def split_by_phase(traj, x, y, label, colour, use_phases=True):
                     {"color": colour, "linestyle": _phase_style(name)}))
         first = False
     return out or [(x, y, label, {"color": colour})]
+
+
+def event_caption(events) -> str:
+    """Caption sentence naming the dotted vertical lines of the events ``[(name, t_s)]``."""
+    named = [(str(n).removesuffix("_s").replace("_", " "), t)
+             for n, t in sorted(events, key=lambda e: e[1])]
+    names = [f"{'MECO' if n == 'meco' else n} ({t:.0f} s)" for n, t in named
+             if not n.endswith(" start")]
+    if not names:
+        return ""
+    starts = " and the starts of the phases" if len(names) < len(named) else ""
+    return f" Dotted vertical lines: {', '.join(names)}{starts}."
 
 
 def phase_styles(traj) -> list:

@@ -7,7 +7,7 @@ import numpy as np
 
 from rlvstab.reporting.model import Section
 from rlvstab.reporting.sections.common import (DEG, add_figure, column, error_text,
-                                               event_list, fmt, is_failure, num,
+                                               event_caption, event_list, fmt, is_failure, num,
                                                phase_caption, split_by_phase, start)
 from rlvstab.validation import paper
 
@@ -162,7 +162,8 @@ def _mission_figures(sub: Section, mk: str, key: str, traj) -> None:
         add_figure(sub, f"{name}: attitude references and total angle of attack, thrust "
                    "and aerodynamic moment (the recovery thrust after separation on its own "
                    "scale), mass, CP and CG positions along the flight "
-                   f"(cf. paper Fig. {fig_no}, right); phases shaded.",
+                   f"(cf. paper Fig. {fig_no}, right); phases shaded."
+                   + event_caption(event_list(traj)),
                    lambda: time_history_panels(pt, phases=traj.phases,
                                                events=event_list(traj),
                                                panel_height_in=1.45),
