@@ -12,7 +12,7 @@ from rlvstab.reporting.model import Cell, Failure, Section
 
 __all__ = ["DEG", "is_failure", "error_text", "start", "add_figure", "num", "fmt", "decimals",
            "column", "prefixed", "event_list", "split_by_phase", "phase_styles", "phase_caption",
-           "event_caption", "LANDING_DECIMALS",
+           "event_caption", "column_texts", "LANDING_DECIMALS",
            "LANDING_LIMITS", "landing_cells", "landed_cell", "landing_caption"]
 
 DEG = 180.0 / math.pi
@@ -68,9 +68,27 @@ def decimals(s: str) -> int:
 def fmt(v, n_decimals: int) -> str:
     """A number with ``n_decimals`` decimals and a true minus sign; "n/a" or "–" if none."""
     x = num(v)
+    if math.isinf(x):
+        return "∞" if x > 0 else "−∞"
     if not math.isfinite(x):
         return "n/a" if v is not None else "–"
     return f"{x:.{n_decimals}f}".replace("-", "−")
+
+
+def column_texts(values, significant: int = 3) -> list:
+    """One format for a whole table column: fixed decimals giving ``significant`` digits
+    to its largest magnitude, or, when the column spans more than three decades,
+    scientific notation with ``significant`` digits for every entry (no 0.001661 beside
+    9.300e-05 in one column)."""
+    x = np.asarray([num(v) for v in values], float)
+    fin = np.abs(x[np.isfinite(x) & (x != 0)])
+    if not fin.size:
+        return [fmt(v, 0) for v in x]
+    if fin.max() / fin.min() > 1e3:
+        return [f"{v:.{significant - 1}e}".replace("-", "−") if math.isfinite(v) and v != 0
+                else fmt(v, 0) for v in x]
+    dec = max(0, significant - 1 - int(math.floor(math.log10(fin.max()))))
+    return [fmt(v, dec) for v in x]
 
 
 # --------------------------------------------------------------------- trajectories ----

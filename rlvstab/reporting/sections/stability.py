@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from rlvstab.reporting.model import Cell, Section
-from rlvstab.reporting.sections.common import add_figure, start
+from rlvstab.reporting.sections.common import add_figure, column_texts, fmt, start
 
 __all__ = ["stability_section"]
 
@@ -153,8 +153,11 @@ def _key_times_table(sec: Section, ga, t) -> None:
     idx = [int(k["index"]) for k in ga.key_times]
     if not idx:
         return
-    cols = [_array(ga, path, t.size) for path, _ in _KEY_COLUMNS]
-    rows = [[float(t[i])] + [float(c[i]) for c in cols] for i in idx]
+    cols = [[fmt(v, 1) for v in _array(ga, path, t.size)[idx]]  # margins: 0.1 dB / deg
+            if path.startswith("linear.") else column_texts(_array(ga, path, t.size)[idx])
+            for path, _ in _KEY_COLUMNS]
+    times = column_texts(t[idx], 4)
+    rows = [[times[k]] + [c[k] for c in cols] for k in range(len(idx))]
     sec.table("Effectiveness (1/s²), gains and margins at key times.",
               ["t (s)"] + [lab for _, lab in _KEY_COLUMNS], rows, key="stab-keytimes")
 
