@@ -69,12 +69,17 @@ def synthetic_report(n_figures: int = 10):
     return Report("Benchmark report", "synthetic", {"figures": n_figures}, [sec]), t_fig
 
 
-def _timed_report(out: str, cache: str) -> float:
+def _timed_report(out: str, cache: str) -> tuple:
+    """(wall s, CPU s of the command and its worker processes) of one ``rlvstab report``."""
+    import resource
     import subprocess
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "rlvstab", "report", "--out", out], check=True,
                    env=dict(os.environ, RLVSTAB_CACHE=cache), stderr=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def real_report() -> None:
@@ -82,15 +87,16 @@ def real_report() -> None:
     import tempfile
     with tempfile.TemporaryDirectory() as tmp:
         cache, out = os.path.join(tmp, "cache"), os.path.join(tmp, "out")
-        cold = _timed_report(out, cache)
-        warm = min(_timed_report(out, cache) for _ in range(2))
+        load0 = os.getloadavg()[0]
+        cold, cold_cpu = _timed_report(out, cache)
+        warm, warm_cpu = min(_timed_report(out, cache) for _ in range(2))
         size = sum(f.stat().st_size for f in Path(cache).rglob("*") if f.is_file())
     print(f"machine: {platform.machine()} {os.cpu_count()} cpus, python "
           f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
-          f"load average {os.getloadavg()[0]:.1f}")
-    print(f"  rlvstab report, cold (empty cache): {cold:.1f} s")
-    print(f"  rlvstab report, warm (best of 2):   {warm:.1f} s  (cold / warm = "
-          f"{cold / warm:.0f}x)")
+          f"load average {load0:.1f} -> {os.getloadavg()[0]:.1f}")
+    print(f"  rlvstab report, cold (empty cache): {cold:.1f} s wall, {cold_cpu:.1f} s CPU")
+    print(f"  rlvstab report, warm (best of 2):   {warm:.1f} s wall, {warm_cpu:.1f} s CPU  "
+          f"(cold / warm = {cold / warm:.0f}x wall, {cold_cpu / warm_cpu:.0f}x CPU)")
     print(f"  cache size after the runs:          {size / 1e6:.1f} MB")
 
 
