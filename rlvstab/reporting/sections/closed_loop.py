@@ -47,17 +47,35 @@ def _specific_figures(sec: Section, result, vehicle=None) -> None:
         sec.figure(caption + events, fig_to_svg(fig), key=f"cl-specific-{i}")
 
 
-def _fin_at_max_recovery_q_alpha(traj, meco_s: float):
-    """(t, largest |fin deflection| in deg) at the largest Q·alpha after MECO, or None."""
+def _max_recovery_q_alpha_time(traj, vehicle):
+    """The max recovery Q-alpha design point of the trim section
+    (:func:`rlvstab.analysis.trim_study.trajectory_times`: smoothed, away from transients
+    and saturation), or None when the trajectory lacks its columns."""
+    from rlvstab.analysis.gain_study import trajectory_columns
+    from rlvstab.analysis.trim_study import trajectory_times
+    try:
+        t = trajectory_times(trajectory_columns(traj), dict(traj.events), vehicle)
+    except (KeyError, ValueError, TypeError):
+        return None
+    return t.get("max_recovery_q_alpha_s")
+
+
+def _fin_at_max_recovery_q_alpha(traj, meco_s: float, vehicle=None):
+    """(t, largest |fin deflection| in deg) at the max recovery Q·alpha design point (the
+    trim section's), else at the largest Q·alpha after MECO; None without fins."""
     qa = column(traj, "q_alpha_pa_rad")
     fins = prefixed(traj, "beta_fin_", "_rad")
     if qa is None or not fins:
         return None
     t = np.asarray(traj.time_s, float)
-    after = np.where(t > (meco_s if math.isfinite(meco_s) else -np.inf), qa, np.nan)
-    if not np.isfinite(after).any():
-        return None
-    i = int(np.nanargmax(after))
+    t_star = _max_recovery_q_alpha_time(traj, vehicle)
+    if t_star is not None and math.isfinite(t_star):
+        i = int(np.argmin(np.abs(t - t_star)))
+    else:
+        after = np.where(t > (meco_s if math.isfinite(meco_s) else -np.inf), qa, np.nan)
+        if not np.isfinite(after).any():
+            return None
+        i = int(np.nanargmax(after))
     return float(t[i]), max(abs(float(v[i])) for v in fins.values()) * DEG
 
 
@@ -92,7 +110,7 @@ def _judged(key: str, value: float, limits: dict, flags: dict) -> Cell:
     return Cell(float(f"{value:.3g}"))
 
 
-def _facts_table(sec: Section, result, limits: dict) -> None:
+def _facts_table(sec: Section, result, limits: dict, vehicle=None) -> None:
     ind = result.indicators
     ctl = ind.get("control") or {}
     flags = report_flags()
@@ -103,9 +121,9 @@ def _facts_table(sec: Section, result, limits: dict) -> None:
                               flags),
                       f"{paper.CLOSED_LOOP['tvc_peak_ascent_deg']:g} (max)"])
     fin = _fin_at_max_recovery_q_alpha(result.trajectory,
-                                       num((ind.get("events") or {}).get("meco_s")))
+                                       num((ind.get("events") or {}).get("meco_s")), vehicle)
     if fin is not None:
-        facts.append([f"Fin deflection at max recovery Qα (t = {fin[0]:.0f} s)", "deg",
+        facts.append([f"Fin deflection at max recovery Qα (t = {fin[0]:.1f} s)", "deg",
                       _judged("fin_at_max_q_alpha", fin[1], limits, flags),
                       f"about {paper.CLOSED_LOOP['fin_at_max_recovery_q_alpha_deg']:g}"])
     facts += [[lab, unit, _judged(k, num(ctl[k]), limits, flags), "–"]
@@ -165,6 +183,6 @@ def closed_loop_section(result, mission=None, vehicle=None) -> Section | None:
                    "loads against Mach number (cf. paper Fig. 13, left).",
                    lambda: xy_panels(pxy, ncols=2, height_in=2.9), key="cl-xy")
     _specific_figures(sec, result, vehicle)
-    _facts_table(sec, result, actuator_limits(vehicle))
+    _facts_table(sec, result, actuator_limits(vehicle), vehicle)
     _mode_table(sec, result)
     return sec
