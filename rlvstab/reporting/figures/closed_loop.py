@@ -65,11 +65,19 @@ def _attitude(tr, ph, ev, limits):
 
     def masked(name, mask):
         return np.where(mask, _deg_unwrapped(tr[name]), np.nan)
+    theta = _deg_unwrapped(tr["theta_rad"])
+
+    def beside_theta(name):
+        """A reference on the branch of the actual pitch (never drawn 360 deg away); the
+        line breaks where it is 180 deg from the actual (a tumble), not joined across."""
+        ref = theta + np.degrees(np.angle(np.exp(1j * (tr[name] - tr["theta_rad"]))))
+        jump = np.abs(np.diff(ref, prepend=ref[:1])) > 180.0
+        return np.where(jump, np.nan, ref)
     fig = time_history_panels([
         {"ylabel": "Pitch θ (deg)", "series": [
-            (t, _deg_unwrapped(tr["theta_ref_rad"]), "guidance θ_ref", "--"),
-            (t, _deg_unwrapped(tr["theta_cmd_rad"]), "shaped reference", ":"),
-            (t, _deg_unwrapped(tr["theta_rad"]), "actual θ", None)],
+            (t, beside_theta("theta_ref_rad"), "guidance θ_ref", "--"),
+            (t, beside_theta("theta_cmd_rad"), "shaped reference", ":"),
+            (t, theta, "actual θ", None)],
          "hlines": [(90.0, "θ = 90° (vertical)")]},
         {"ylabel": "Yaw ψ (deg)", "series": [
             (t, masked("psi_ref_rad", keep_ref), "guidance ψ_ref", "--"),
@@ -79,7 +87,8 @@ def _attitude(tr, ph, ev, limits):
          "yticks": mode_ticks, "ylim": (-0.5, len(Mode) - 0.5), "legend": False},
     ], phases=ph, events=ev, panel_height_in=1.5)
     return ("Closed-loop DRL: commanded (guidance and shaped reference) and actual "
-            "attitude relative to the launch pad (pitch continuous through ±180°), and the "
+            "attitude relative to the launch pad (pitch continuous through ±180°, the "
+            "references drawn within ±180° of it, broken where they are 180° away), and the "
             "Table 3 allocation mode. Yaw and roll are left out where the pitch is within "
             f"{GIMBAL_BAND_DEG:g}° of 90° (lift-off, touchdown): there the Euler angles are "
             "degenerate (gimbal lock, only ψ ∓ φ is defined); the body-axis pointing error "
