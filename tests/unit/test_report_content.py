@@ -51,3 +51,25 @@ def test_apogee_mach_is_compared_with_the_paper_only_for_drl():
         _events_table(sec, name, f"k-{name}", {"apogee_s": 189.0, "apogee_mach": 2.6})
         (note,) = sec.content[0].notes
         assert expected in note
+
+
+def test_closed_loop_attitude_figure_pitch_continuous_and_yaw_left_out_near_vertical():
+    """Pitch never jumps by 360 deg (unwrapped), its references stay within 180 deg of it,
+    and yaw/roll are not drawn within GIMBAL_BAND_DEG of theta = 90 deg (gimbal lock)."""
+    from fixtures.report_results import synthetic_closed_loop
+    from rlvstab.reporting.figures.closed_loop import GIMBAL_BAND_DEG, closed_loop_figures
+    res = synthetic_closed_loop()
+    tr = res.trajectory
+    _, fig = closed_loop_figures(res)[0]
+    pitch, yaw = fig.axes[0], fig.axes[1]
+    lines = {ln.get_label(): np.asarray(ln.get_ydata(), float) for ln in pitch.get_lines()}
+    theta = lines["actual θ"]
+    assert np.nanmax(np.abs(np.diff(theta))) < 180.0
+    ref = lines["guidance θ_ref"]
+    ok = np.isfinite(ref)
+    assert ok.any() and np.all(np.abs(ref[ok] - theta[ok]) <= 180.0 + 1e-9)
+    psi = next(np.asarray(ln.get_ydata(), float) for ln in yaw.get_lines()
+               if ln.get_label() == "actual ψ")
+    near = np.abs(np.cos(np.asarray(tr["theta_rad"], float))) <= np.sin(
+        np.radians(GIMBAL_BAND_DEG))
+    assert near.any() and np.all(np.isnan(psi[near]))
