@@ -35,6 +35,7 @@ versions).  A failed stage or a report with a failed section is never stored.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
@@ -286,7 +287,9 @@ def _key_inputs(ctx: PipelineContext) -> tuple:
     if not isinstance(inputs, ReportInputs):
         raise RuntimeError("stage keys need the inputs stage")
     missions = tuple(sorted(inputs.missions.items()))
-    return (ctx.vehicle, missions, opt.mission, opt.wn_radps, opt.zeta, opt.mc_runs)
+    options = {k: v for k, v in dataclasses.asdict(opt).items()
+               if k not in ("command", "out_dir")}  # every analysis option (guidance, ...)
+    return (ctx.vehicle, missions, options)
 
 
 def stage_key(ctx: PipelineContext, name: str) -> str:
