@@ -1,78 +1,125 @@
-"""Convex powered-descent planner: cost per subproblem, iterations, time-of-flight search.
+"""Convex powered-descent guidance: cost per subproblem, the first plan, full flights.
 
-From the default DRL's re-ignition state (perfect attitude, no wind: 25 km, 1.41 km/s,
-11.7 t), with the first stage's base-first drag (C_D at alpha_eff = 180 deg) and the
-US 1976 atmosphere, the pad moved uprange along the ground track by each offset: the
-minimum-propellant plan for the pointing cone kappa, its time of flight, propellant,
-iterations, mean/max solver time per convex subproblem and the wall time of the search.
+1. From the default DRL's nominal re-ignition state (perfect attitude, no wind, the pad
+   moved uprange by ``--pad-offset-m``), the time-of-flight search with the stage's lift
+   (the law's first plan): convex subproblems, solver time per subproblem (mean / median /
+   max), the rest of an SCvx iteration (linearisation, assembly), wall time.
+2. Full missions under perfect attitude with ``[recovery] guidance = "convex"``: cold (a
+   fresh memo: the search runs) and warm (the same memo, median of ``--reps`` runs: the
+   first plan is a memo hit), the re-plans and their SCvx iterations, and the warm
+   ``ctv-drag`` flight of the same mission in the same process (the ratio).
 
-Run: ``python benchmarks/bench_convex.py [--kappa 20] [--nodes 40]``.
+Run: ``python benchmarks/bench_convex.py [--pad-offset-m -8000] [--reps 3]``.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import dataclasses
+import os
 import platform
+import statistics
 import time
 
 import numpy as np
 
 from rlvstab.config.loader import load_vehicle
-from rlvstab.environment.atmosphere import default_table
-from rlvstab.guidance.convex import DescentSOCP, DescentSpec, plan_free_time
-from rlvstab.missions import simulate_mission
+from rlvstab.missions import load_mission, simulate_mission
+from rlvstab.missions.convex_law import ConvexLaw
+from rlvstab.missions.runner import build_setup, recovery_pad
+from rlvstab.studies.store import Store
+
+
+def _mission(name: str, law: str, offset_m: float | None):
+    m = load_mission(name)
+    m = m.replace(recovery=dataclasses.replace(m.recovery, guidance=law))
+    if offset_m is not None:
+        m = m.replace(pad=dataclasses.replace(m.pad, offset_downrange_m=offset_m))
+    return m
+
+
+def _first_plan_cost(vehicle, mission) -> None:
+    plan_r = recovery_pad(vehicle, mission)
+    setup = build_setup(vehicle, mission, pad=plan_r.pad)
+    setup.nominal_reignition = plan_r.ballistic["reignition"]
+    law = ConvexLaw(setup, mission.recovery, n_nodes=mission.recovery.convex.n_nodes)
+    r, v, m, g = law._nominal_start()
+    t0 = time.perf_counter()
+    plan = law._search(r, v, m, g)
+    wall = time.perf_counter() - t0
+    if plan is None:
+        print(f"first plan: infeasible ({wall:.1f} s)")
+        return
+    st = np.asarray(plan.solve_times_s) * 1e3
+    print(f"first plan (t_f search, 9 times of flight, N = {law.n_nodes}): wall {wall:.2f} s; "
+          f"best t_f {plan.t_s[-1]:.1f} s, propellant {plan.propellant_kg:.0f} kg, "
+          f"{plan.iterations} subproblems at that t_f")
+    print(f"  per subproblem at that t_f: Clarabel {st.mean():.1f} mean / "
+          f"{np.median(st):.1f} median / {st.max():.1f} max ms; whole SCvx iteration "
+          f"{1e3 * plan.wall_time_s / plan.iterations:.1f} ms")
+
+
+def _fly(vehicle, mission, store, laws):
+    t0 = time.perf_counter()
+    res = simulate_mission(vehicle, mission, store=store)
+    return time.perf_counter() - t0, res, (laws[-1] if laws else None)
+
+
+def _flights(vehicle, name: str, offset_m, reps: int) -> None:
+    laws: list = []
+    orig = ConvexLaw.__init__
+
+    def spy(self, *a, **k):
+        orig(self, *a, **k)
+        laws.append(self)
+
+    ConvexLaw.__init__ = spy
+    try:
+        store = Store()
+        conv = _mission(name, "convex", offset_m)
+        cold, res, law = _fly(vehicle, conv, store, laws)
+        warm = []
+        for _ in range(reps):
+            w, res, law = _fly(vehicle, conv, store, laws)
+            warm.append(w)
+        ctv = _mission(name, "ctv-drag", offset_m)
+        _fly(vehicle, ctv, store, laws)
+        ctv_w = statistics.median(_fly(vehicle, ctv, store, laws)[0] for _ in range(reps))
+    finally:
+        ConvexLaw.__init__ = orig
+    rec = res.indicators["recovery"]
+    s = law.summary()
+    w = statistics.median(warm)
+    print(f"| {name} | {offset_m if offset_m is not None else 'file'} | "
+          f"{res.meta['outcome']} | {rec['touchdown_vz_mps'] or float('nan'):.2f} / "
+          f"{rec['touchdown_vxy_mps'] or float('nan'):.3f} / "
+          f"{rec['touchdown_rxy_m'] or float('nan'):.3f} | {cold:.2f} | {w:.2f} | "
+          f"{ctv_w:.3f} | {w / ctv_w:.1f} | {s.get('replans')} ({s.get('failed_replans')} "
+          f"failed) | {sum(s.get('replan_iterations', []))} | "
+          f"{s.get('replan_solver_s', 0.0):.2f} |")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--kappa", type=float, default=20.0, help="pointing cone, deg")
-    ap.add_argument("--nodes", type=int, default=40)
-    ap.add_argument("--offsets-km", default="0,5,10,15", help="pad moved uprange, km")
+    ap.add_argument("--pad-offset-m", type=float, default=-8000.0,
+                    help="DRL pad moved along the ground track, m (negative: uprange)")
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--skip-search", action="store_true")
     args = ap.parse_args()
-    veh = load_vehicle()
-    res = simulate_mission(veh, "drl")
-    tr = res.trajectory
-    i = int(np.searchsorted(tr.time_s, res.indicators["events"]["reignition_s"]))
-    r0 = np.array([tr[f"r_r_{a}_m"][i] for a in "xyz"])
-    v0 = np.array([tr[f"v_r_{a}_mps"][i] for a in "xyz"])
-    m0 = float(tr["mass_kg"][i])
-    m_prop0 = veh.tanks.fuel_mass_kg + veh.tanks.oxidizer_mass_kg
-    atm = default_table()
-    table = veh.aero.first_stage
-
-    def cd_base_first(mach):
-        return table.coefficients(math.pi, mach)[0]
-
-    spec = DescentSpec(isp_s=veh.engine.isp_s, thrust_min_n=veh.engine.thrust_min_n,
-                       thrust_max_n=veh.engine.thrust_max_n, dry_mass_kg=veh.dry.mass_kg,
-                       s_ref_m2=veh.aero.s_ref_m2,
-                       pointing_half_angle_rad=math.radians(args.kappa))
-    t0 = time.perf_counter()
-    socp = DescentSOCP(spec, n_nodes=args.nodes)
-    t_build = time.perf_counter() - t0
-    print(f"# {time.strftime('%Y-%m-%d')} {platform.node()} {platform.processor() or ''} "
-          f"python {platform.python_version()}")
-    print(f"re-ignition: r_r = {np.round(r0, 1)} m, v_r = {np.round(v0, 1)} m/s, "
-          f"m = {m0:.0f} kg; kappa = {args.kappa:g} deg, N = {args.nodes}; "
-          f"problem built in {t_build:.2f} s")
-    print("| pad uprange (km) | t_f (s) | propellant (% of initial) | iterations | "
-          "subproblem mean / max (ms) | search wall (s) |")
-    print("|---|---|---|---|---|---|")
-    g = np.array([0.0, 0.0, -9.79])
-    for off in (float(x) for x in args.offsets_km.split(",")):
-        r = r0 + np.array([off * 1e3, 0.0, 0.0])
-        t0 = time.perf_counter()
-        plan, tried = plan_free_time(socp, r, v0, m0, g, atm.density_sound, cd_base_first,
-                                     t_bounds_s=(40.0, 160.0), n_scan=7, n_refine=6)
-        wall = time.perf_counter() - t0
-        if plan is None:
-            print(f"| {off:g} | infeasible ({len(tried)} times of flight tried) | | | | "
-                  f"{wall:.1f} |")
-            continue
-        st = np.array(plan.solve_times_s) * 1e3
-        print(f"| {off:g} | {plan.t_flight_s:.1f} | {100 * plan.propellant_kg / m_prop0:.2f} | "
-              f"{plan.iterations} | {st.mean():.1f} / {st.max():.1f} | {wall:.1f} |")
+    os.environ.setdefault("RLVSTAB_CACHE", "off")
+    vehicle = load_vehicle()
+    load = os.getloadavg()[0]
+    print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} {platform.node()} "
+          f"{os.cpu_count()} CPUs, python {platform.python_version()}, load {load:.1f}")
+    if not args.skip_search:
+        _first_plan_cost(vehicle, _mission("drl", "convex", args.pad_offset_m))
+    print("| mission | pad offset (m) | outcome | touchdown v_z / v_xy / r_xy | cold (s) | "
+          "warm (s) | ctv-drag warm (s) | ratio | re-plans | SCvx iterations | "
+          "re-plan solver (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    _flights(vehicle, "drl", args.pad_offset_m, args.reps)
+    _flights(vehicle, "rtls", None, args.reps)
+    print(f"load at the end {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

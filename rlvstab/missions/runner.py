@@ -195,7 +195,21 @@ def ballistic_impact(vehicle, mission: MissionConfig, wind=None,
     lat, lon, _ = frames.ecef_to_geodetic_scalar(*rec.state[-1, :3])
     lat, lon = apply_pad_offset(lat, lon, vehicle.site.azimuth_rad, mission.pad)
     return {"latitude_rad": lat, "longitude_rad": lon, "flip_end_theta_rad": theta_end,
-            "impact_s": rec.events["impact"], "record": rec}
+            "impact_s": rec.events["impact"], "record": rec,
+            "reignition": _reignition_state(setup, rec)}
+
+
+def _reignition_state(setup, record):
+    """``(t, x, y, z, vx, vy, vz, m_prop)`` of the first sample after separation at or
+    below the ignition altitude, descending: the nominal re-ignition state."""
+    from rlvstab.dynamics.translational import altitude_fast
+    env, m = setup.env, setup.mission
+    for t, s in zip(record.t, record.state):
+        if t > m.separation_s and s[0] * s[3] + s[1] * s[4] + s[2] * s[5] < 0.0 and \
+                altitude_fast(s[0], s[1], s[2], env.a_m, env.b_m) <= \
+                m.recovery.ignition_altitude_m:
+            return (float(t),) + tuple(float(v) for v in s)
+    return None
 
 
 #: Largest distance between a given (fixed) pad and the stage's natural impact point that
@@ -328,7 +342,8 @@ def simulate_mission(vehicle=None, mission="drl", attitude="perfect", wind="none
         Pad and flip-over planned beforehand (e.g. on the nominal vehicle of a
         Monte-Carlo campaign); default: :func:`recovery_pad` of this vehicle.
     store : rlvstab.studies.Store, optional
-        Memo of the recovery plan (the ballistic runs), owned by the caller.
+        Memo of the recovery plan (the ballistic runs) and of the convex law's first plan,
+        owned by the caller.
 
     Returns
     -------
@@ -350,6 +365,9 @@ def simulate_mission(vehicle=None, mission="drl", attitude="perfect", wind="none
         pad = pad_c
     wind_model = make_wind(wind, seed, mission.dt_s) if isinstance(wind, str) else wind
     setup = build_setup(vehicle, mission, wind=wind_model, pad=pad)
+    # planning inputs of a law that plans at re-ignition (the convex law's first plan)
+    setup.memo = store
+    setup.nominal_reignition = (bal or {}).get("reignition")
     record = fly(setup, initial_state(vehicle, setup), 0.0, flip_end_theta=theta_end)
     return build_result(vehicle, mission, setup, record, attitude=attitude, wind=wind_name,
                         seed=seed, pad=pad, ballistic=bal, flip_end_theta_rad=theta_end)

@@ -58,6 +58,12 @@ class FlightSetup:
         ``np.asarray`` gives the matrix.
     r_launch_e, r_pad_e : tuple of float
         Launch- and recovery-pad origins (ECEF, m).
+    memo : object, optional
+        Memo of expensive planning results owned by the caller (``get(kind, key_parts,
+        compute)``, e.g. :class:`rlvstab.studies.store.Store`): the convex law's first plan.
+    nominal_reignition : tuple, optional
+        ``(t_s, x, y, z, vx, vy, vz, m_prop_kg)`` (ECEF) where the nominal un-propelled
+        stage crosses the ignition altitude (the convex law's nominal start).
     """
 
     env: Environment
@@ -78,6 +84,8 @@ class FlightSetup:
     thrust_max_n: float
     mission: object
     engine: object = None
+    memo: object = None
+    nominal_reignition: tuple | None = None
 
 
 @dataclass

@@ -208,7 +208,6 @@ def lift_descent():
     # times the thrust's lateral component and the iterate settles at a 0.1 m/s defect
     spec = _spec(thrust_plan_fraction=1.0, thrust_min_n=80.0e3)
     socp = DescentSOCP(spec, n_nodes=40)
-    assert socp.problem.is_dpp()
     r0, v0, m0, tf = [-6000.0, 0.0, 25000.0], [350.0, 0.0, -1370.0], 11700.0, 100.0
     plan = plan_descent(socp, r0, v0, m0, tf, G, _exp_air, lambda M: 1.2,
                         coefficients=_table)

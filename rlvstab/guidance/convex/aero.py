@@ -19,8 +19,11 @@ With ``x_b = u / |u|`` the lift is linear in the thrust acceleration for a given
 ``C_D(alpha_eff)`` and lift) in the thrust direction about a reference (a tangent
 model: at the engine floor ``K`` reaches -20 to -100 at high Q, and ``C_L / sin(alpha)``
 varies by a factor 3 within a 20 deg cone, so the secant ``K (I - w w^T)`` makes the
-successive convexification cycle); :func:`aero_acceleration_nodes` is the nonlinear model (through
-:func:`rlvstab.vehicle.aerodynamics.aero_force_body`, Eq. 13) the plans are checked against.
+successive convexification cycle); :func:`aero_acceleration_nodes` is the nonlinear
+model (Eq. 13, the expressions of :func:`rlvstab.vehicle.aerodynamics.aero_force_body`
+over the nodes) the plans are checked against.  The node loops are numpy expressions;
+the table and the atmosphere are called once per node and point (they are the flight's
+scalar functions).
 """
 
 from __future__ import annotations
@@ -29,14 +32,24 @@ import math
 
 import numpy as np
 
-from rlvstab.vehicle.aerodynamics import aero_force_body
-from rlvstab.vehicle.angles import aero_angles
 
-__all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians"]
+__all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians",
+           "air_nodes"]
 
 #: Smallest ``pi - alpha_eff`` used in the secant ``C_L / sin(alpha_eff)``, rad (the table
 #: is linear between its last two rows, so the ratio is constant below it).
 EPS_MIN_RAD = 1.0e-4
+
+
+def air_nodes(r, atmosphere) -> tuple:
+    """Density and speed of sound at the nodes' heights ``r[:, 2]`` (arrays)."""
+    ds = np.array([atmosphere(float(h)) for h in np.asarray(r)[:, 2]], dtype=float)
+    return ds[:, 0], ds[:, 1]
+
+
+def _table(coefficients, alpha, mach, index) -> np.ndarray:
+    """``coefficients(alpha[k], mach[k])[index]`` over the nodes."""
+    return np.array([coefficients(float(a), float(m))[index] for a, m in zip(alpha, mach)])
 
 
 def thrust_axis(u, va) -> np.ndarray:
@@ -58,14 +71,19 @@ def thrust_axis(u, va) -> np.ndarray:
     return axis
 
 
+def _axial_normal(va, axis) -> tuple:
+    """``v_x = v_air . x_b``, the normal part ``v_air - v_x x_b``, its norm and ``alpha_eff``
+    (Eq. 14 in the atan2 form of :func:`rlvstab.vehicle.angles.aero_angles`)."""
+    vx = np.einsum("ki,ki->k", va, axis)
+    perp = va - vx[:, None] * axis
+    vp = np.linalg.norm(perp, axis=1)
+    moving = np.linalg.norm(va, axis=1) > 0.0
+    return vx, perp, vp, np.where(moving, np.arctan2(vp, vx), 0.0)
+
+
 def alpha_eff_nodes(axis, va) -> np.ndarray:
     """``alpha_eff`` (Eq. 14, :func:`~rlvstab.vehicle.angles.aero_angles`) per node, rad."""
-    out = np.zeros(len(axis))
-    for k in range(len(axis)):
-        vx = float(np.dot(va[k], axis[k]))
-        vp = float(np.linalg.norm(va[k] - vx * axis[k]))
-        out[k] = aero_angles(vx, vp, 0.0)[2]
-    return out
+    return _axial_normal(np.asarray(va, dtype=float), np.asarray(axis, dtype=float))[3]
 
 
 def aero_acceleration_nodes(r, v, u, m, s_ref_m2, atmosphere, coefficients,
@@ -83,7 +101,7 @@ def aero_acceleration_nodes(r, v, u, m, s_ref_m2, atmosphere, coefficients,
         ``altitude_m -> (density, speed_of_sound)``.
     coefficients : callable
         ``(alpha_eff_rad, mach) -> (C_D, C_L, ...)``.
-    wind : numpy.ndarray, shape (3,)
+    wind : numpy.ndarray, shape (3,) or (n, 3)
 
     Returns
     -------
@@ -92,38 +110,38 @@ def aero_acceleration_nodes(r, v, u, m, s_ref_m2, atmosphere, coefficients,
     """
     va = np.asarray(v, dtype=float) - wind
     axis = thrust_axis(u, va)
-    acc = np.zeros_like(va)
-    for k in range(len(m)):
-        rho, a_snd = atmosphere(float(r[k, 2]))
-        sp = float(np.linalg.norm(va[k]))
-        if rho <= 0.0 or sp == 0.0:
-            continue
-        vx = float(np.dot(va[k], axis[k]))
-        perp = va[k] - vx * axis[k]
-        vp = float(np.linalg.norm(perp))
-        alpha = aero_angles(vx, vp, 0.0)[2]
-        cd, cl = coefficients(alpha, sp / a_snd)[:2]
-        fx, fy, _ = aero_force_body(0.5 * rho * sp * sp, s_ref_m2, cd, cl, alpha, vx, vp, 0.0)
-        f = fx * axis[k] + (fy * perp / vp if vp > 0.0 else 0.0)
-        acc[k] = f / m[k]
+    rho, a_snd = air_nodes(r, atmosphere)
+    sp = np.linalg.norm(va, axis=1)
+    vx, perp, vp, alpha = _axial_normal(va, axis)
+    mach = sp / a_snd
+    cd, cl = _table(coefficients, alpha, mach, 0), _table(coefficients, alpha, mach, 1)
+    qs = 0.5 * rho * sp * sp * s_ref_m2
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    # F_b = -Q S [C_A, C_N] (aero_force_body): axial along x_b, normal along the normal part
+    fx = -qs * (cd * ca - cl * sa)
+    fn = -qs * (cl * ca + cd * sa)
+    unit = np.divide(perp, vp[:, None], out=np.zeros_like(perp), where=vp[:, None] > 0.0)
+    acc = (fx[:, None] * axis + fn[:, None] * unit) / np.asarray(m, dtype=float)[:, None]
+    acc[(rho <= 0.0) | (sp == 0.0)] = 0.0
     return acc
 
 
 def _direction_acceleration(e, w, qs_m, mach, coefficients) -> np.ndarray:
     """``(Q S / m) [-C_D(alpha) w + (C_L(alpha) / sin(alpha)) (I - w w^T) e]`` (Eq. 13).
 
-    The aerodynamic acceleration for the body axis ``e`` (any length: only its direction
-    counts) in the flow direction ``w``; ``C_L / sin(alpha)`` stays finite base first.
+    The aerodynamic acceleration for the body axes ``e`` (rows, any length: only their
+    direction counts) in the flow directions ``w``; ``C_L / sin(alpha)`` stays finite
+    base first.
     """
-    e = e / np.linalg.norm(e)
-    vx = float(np.dot(w, e))
-    e_perp = e - float(np.dot(e, w)) * w
-    alpha = aero_angles(vx, float(np.linalg.norm(w - vx * e)), 0.0)[2]
-    a_s = min(alpha, math.pi - EPS_MIN_RAD) if alpha > 0.5 * math.pi \
-        else max(alpha, EPS_MIN_RAD)
-    cd = coefficients(alpha, mach)[0]
-    c_n = coefficients(a_s, mach)[1] / math.sin(a_s)
-    return qs_m * (-cd * w + c_n * e_perp)
+    e = e / np.linalg.norm(e, axis=1)[:, None]
+    vx = np.einsum("ki,ki->k", w, e)
+    alpha = np.arctan2(np.linalg.norm(w - vx[:, None] * e, axis=1), vx)
+    a_s = np.where(alpha > 0.5 * math.pi, np.minimum(alpha, math.pi - EPS_MIN_RAD),
+                   np.maximum(alpha, EPS_MIN_RAD))
+    cd = _table(coefficients, alpha, mach, 0)
+    c_n = _table(coefficients, a_s, mach, 1) / np.sin(a_s)
+    e_perp = e - vx[:, None] * w
+    return qs_m[:, None] * (-cd[:, None] * w + c_n[:, None] * e_perp)
 
 
 def direction_jacobians(r, v, u, m, spec, atmosphere, coefficients, wind) -> tuple:
@@ -149,27 +167,31 @@ def direction_jacobians(r, v, u, m, spec, atmosphere, coefficients, wind) -> tup
         reference's ``alpha_eff``.
     """
     va = np.asarray(v, dtype=float) - wind
+    u = np.asarray(u, dtype=float)
+    m = np.asarray(m, dtype=float)
     n = len(m)
     axis = thrust_axis(u, va)
+    rho, a_snd = air_nodes(r, atmosphere)
+    sp = np.linalg.norm(va, axis=1)
+    mach = sp / a_snd
     alpha = alpha_eff_nodes(axis, va)
+    cd = _table(coefficients, np.where(sp > 0.0, alpha, math.pi), mach, 0)
     jac = np.zeros((n, 3, 3))
-    cd = np.zeros(n)
-    for k in range(n):
-        rho, a_snd = atmosphere(float(r[k, 2]))
-        sp = float(np.linalg.norm(va[k]))
-        mach = sp / a_snd
-        cd[k] = coefficients(alpha[k] if sp > 0.0 else math.pi, mach)[0]
-        u_abs = max(float(np.linalg.norm(u[k])), spec.thrust_min_n / float(m[k]))
-        if rho <= 0.0 or sp == 0.0 or not np.any(u[k]):
-            continue
-        w = va[k] / sp
-        qs_m = 0.5 * rho * sp * sp * spec.s_ref_m2 / float(m[k])
-        e0 = axis[k] * u_abs
-        step = 1.0e-4 * u_abs
-        for j in range(3):
-            de = np.zeros(3)
-            de[j] = step
-            jac[k][:, j] = (_direction_acceleration(e0 + de, w, qs_m, mach, coefficients)
-                            - _direction_acceleration(e0 - de, w, qs_m, mach, coefficients)
-                            ) / (2.0 * step)
+    live = (rho > 0.0) & (sp > 0.0) & np.any(u != 0.0, axis=1)
+    if not np.any(live):
+        return jac, cd
+    u_abs = np.maximum(np.linalg.norm(u[live], axis=1), spec.thrust_min_n / m[live])
+    w = va[live] / sp[live, None]
+    qs_m = 0.5 * rho[live] * sp[live] ** 2 * spec.s_ref_m2 / m[live]
+    e0 = axis[live] * u_abs[:, None]
+    step = 1.0e-4 * u_abs
+    k = len(e0)
+    # the six perturbed axes of every node in one evaluation: rows (+x, +y, +z, -x, -y, -z)
+    de = np.einsum("k,ij->kij", step, np.eye(3))
+    e = np.concatenate([e0[:, None, :] + de, e0[:, None, :] - de], axis=1).reshape(6 * k, 3)
+    rep = np.repeat
+    acc = _direction_acceleration(e, rep(w, 6, axis=0), rep(qs_m, 6), rep(mach[live], 6),
+                                  coefficients).reshape(k, 6, 3)
+    sub = np.transpose(acc[:, :3] - acc[:, 3:], (0, 2, 1)) / (2.0 * step[:, None, None])
+    jac[live] = sub
     return jac, cd

@@ -29,25 +29,33 @@ dynamic-pressure ceiling (linearised), a landing-approach limit on the descent r
 thrust margin left to the follower, and the terminal state ``r = 0``, ``v = (0, 0,
 -touchdown_speed_mps)`` with a vertical thrust.
 
-The problem is built once per node count with cvxpy parameters (disciplined parametrised
-programming), so a re-plan only changes parameter values; the solver is Clarabel.
-Variables are scaled (length ``L``, speed ``V``, time ``L / V``).
+The cone programme is assembled directly as Clarabel's sparse matrices (``min x'Px/2 +
+q'x`` subject to ``A x + s = b``, ``s`` in a product of the zero, non-negative and
+second-order cones): the index layout is fixed per node count, the values are recomputed
+from the reference at each solve in a few vectorised array operations.  Through cvxpy
+the same programme (kept in ``tests/unit/test_convex_socp.py`` as an independent
+transcription) cost about 13 ms of compilation and parameter checks on top of the
+solver's 25 ms; assembled here it costs under 1 ms.  Variables are scaled (length
+``L``, speed ``V``, time ``L / V``); the nodes may be spaced unevenly in time
+(``node_fractions``: finer near touchdown).
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
-import cvxpy as cp
+import clarabel
 import numpy as np
+from scipy import sparse
 
 from rlvstab.errors import ConfigError
 
-__all__ = ["DescentSpec", "DescentSOCP"]
+__all__ = ["DescentSpec", "DescentSOCP", "touchdown_grid", "OPTIMAL", "OPTIMAL_INACCURATE"]
 
 G0_MPS2 = 9.80665
+#: Status strings of a solved subproblem (cvxpy's names, kept for the callers).
+OPTIMAL, OPTIMAL_INACCURATE = "optimal", "optimal_inaccurate"
 
 
 @dataclass(frozen=True)
@@ -145,12 +153,58 @@ class DescentSpec:
         return 1.0 / (self.isp_s * G0_MPS2)
 
 
-class DescentSOCP:
-    """The parametrised convex subproblem of one successive-convexification iteration.
+def touchdown_grid(n_nodes: int, fine_fraction: float = 0.0, fine_share: float = 0.0):
+    """Node times as fractions of the time of flight, finer near touchdown.
 
-    Built once for ``n_nodes``; :meth:`solve` sets the parameters (initial state, time of
-    flight, gravity, the reference trajectory's drag linearisation, pointing axes) and
-    solves.  Scaled units: length ``length_m``, speed ``speed_mps``.
+    Parameters
+    ----------
+    n_nodes : int
+        Number of nodes.
+    fine_fraction : float
+        Share of the time of flight (the last part) given ``fine_share`` of the intervals;
+        0: uniform nodes.
+    fine_share : float
+        Share of the intervals in that last part, in [0, 1).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_nodes,)
+        Increasing from 0 to 1.
+    """
+    n_int = int(n_nodes) - 1
+    if fine_fraction <= 0.0 or fine_share <= 0.0:
+        return np.linspace(0.0, 1.0, int(n_nodes))
+    n_fine = max(1, min(n_int - 1, int(round(fine_share * n_int))))
+    coarse = np.linspace(0.0, 1.0 - fine_fraction, n_int - n_fine + 1)
+    fine = np.linspace(1.0 - fine_fraction, 1.0, n_fine + 1)[1:]
+    return np.concatenate([coarse, fine])
+
+
+class _Rows:
+    """Triplets ``(row, col, value)`` and right-hand sides of a block of constraint rows."""
+
+    def __init__(self):
+        self.rows, self.cols, self.vals, self.b = [], [], [], []
+        self.count = 0
+
+    def add(self, n_rows: int, entries, b) -> None:
+        """Rows ``count .. count + n_rows``; ``entries`` of ``(local_row, col, value)``."""
+        for r, c, v in entries:
+            r, c, v = np.broadcast_arrays(np.asarray(r), np.asarray(c), np.asarray(v, float))
+            self.rows.append(r.ravel() + self.count)
+            self.cols.append(c.ravel())
+            self.vals.append(v.ravel())
+        self.b.append(np.broadcast_to(np.asarray(b, float), (n_rows,)))
+        self.count += n_rows
+
+
+class DescentSOCP:
+    """The convex subproblem of one successive-convexification iteration (Clarabel).
+
+    Built once for ``n_nodes`` (index layout and settings); :meth:`solve` assembles the
+    matrices from the initial state, time of flight, gravity, the reference trajectory's
+    aerodynamic linearisation and the pointing axes, and solves.  Scaled units: length
+    ``length_m``, speed ``speed_mps``.
 
     Parameters
     ----------
@@ -162,78 +216,190 @@ class DescentSOCP:
     w_fuel, w_virtual, w_trust : float
         Weights of the final log-mass (``w_fuel = 100``: one unit per per cent of mass),
         the virtual-control 1-norm and the trust-region penalty.
+    node_fractions : array_like, optional
+        Node times as fractions of the time of flight (increasing, 0 to 1; default
+        uniform; :func:`touchdown_grid`).
     """
 
     def __init__(self, spec: DescentSpec, n_nodes: int = 40, length_m: float = 1000.0,
                  speed_mps: float = 100.0, w_fuel: float = 100.0, w_virtual: float = 1.0e4,
-                 w_trust: float = 1.0):
+                 w_trust: float = 1.0, node_fractions=None):
         if int(n_nodes) < 5:
             raise ConfigError("must be an integer >= 5", key="n_nodes", value=n_nodes)
         self.spec = spec
         self.n = n = int(n_nodes)
         self.L, self.V = float(length_m), float(speed_mps)
         self.A = self.V * self.V / self.L          # acceleration scale
-        self._build(n, float(w_fuel), float(w_virtual), float(w_trust))
+        self.w_fuel, self.w_vc, self.w_tr = float(w_fuel), float(w_virtual), float(w_trust)
+        grid = np.linspace(0.0, 1.0, n) if node_fractions is None \
+            else np.asarray(node_fractions, dtype=float)
+        if grid.shape != (n,) or grid[0] != 0.0 or grid[-1] != 1.0 \
+                or not np.all(np.diff(grid) > 0.0):
+            raise ConfigError("must increase from 0 to 1 with one value per node",
+                              key="node_fractions", value=node_fractions)
+        self.grid = grid
+        # variable layout: r, v (n x 3), z (n), u (n x 3), sigma (n), nu, |nu| ((n-1) x 3)
+        k = np.arange(n)
+        self.ir = (3 * k[:, None] + np.arange(3)).astype(np.int64)
+        self.iv = self.ir + 3 * n
+        self.iz = 6 * n + k
+        self.iu = self.ir + 7 * n
+        self.i_s = 10 * n + k
+        self.inu = 11 * n + self.ir[:-1]
+        self.it = self.inu + 3 * (n - 1)
+        self.n_var = 11 * n + 6 * (n - 1)
+        self.settings = clarabel.DefaultSettings()
+        self.settings.verbose = False
 
-    # ---- construction -------------------------------------------------------------------
-    def _build(self, n: int, w_fuel: float, w_vc: float, w_tr: float) -> None:
-        P = cp.Parameter
-        self.r = r = cp.Variable((n, 3), name="r")
-        self.v = v = cp.Variable((n, 3), name="v")
-        self.z = z = cp.Variable(n, name="z")
-        self.u = u = cp.Variable((n, 3), name="u")
-        self.s = s = cp.Variable(n, name="sigma")
-        self.nu = nu = cp.Variable((n - 1, 3), name="nu")
-        self.dz = dz = cp.Variable(n, name="dz")
-        p = self.p = {
-            "r0": P(3), "v0": P(3), "zinit": P(), "dt": P(nonneg=True),
-            "g_dt": P(3), "alpha_dt": P(nonneg=True),
-            "zref": P(n), "zmin": P(n), "zmax": P(n), "mu1": P(n, nonneg=True),
-            "mu2": P(n, nonneg=True),
-            "dcst_dt": P((n, 3)), "dz_dt": P((n, 3)), "dh_dt": P((n, 3)),
-            "axis": P((n, 3)), "cos_k": P(n), "rbar": P((n, 3)), "vbar": P((n, 3)),
-            "q_lin_v": P((n, 3)), "q_lin_h": P(n), "q_rhs": P(n),
-            "wu": P(nonneg=True), "wu_ubar": P((n, 3)),
-        }
-        self.dv_dt = [P((3, 3)) for _ in range(n)]
-        self.lu_dt = [P((3, 3)) for _ in range(n)]     # lift per unit thrust acceleration
-        cons = [r[0] == p["r0"], v[0] == p["v0"], z[0] == p["zinit"],
-                r[n - 1] == 0,
-                v[n - 1] == np.array([0.0, 0.0, -self.spec.touchdown_speed_mps / self.V]),
-                u[n - 1, 0:2] == 0,
-                dz == z - p["zref"], z >= p["zmin"], z <= p["zmax"]]
-        drag = [p["dcst_dt"][k] + self.dv_dt[k] @ v[k] + p["dz_dt"][k] * z[k]
-                + p["dh_dt"][k] * r[k, 2] + self.lu_dt[k] @ u[k] for k in range(n)]
-        for k in range(n - 1):
-            cons += [r[k + 1] == r[k] + 0.5 * p["dt"] * (v[k] + v[k + 1]),
-                     v[k + 1] == v[k] + 0.5 * p["dt"] * (u[k] + u[k + 1]) + p["g_dt"]
-                     + 0.5 * (drag[k] + drag[k + 1]) + nu[k],
-                     z[k + 1] == z[k] - 0.5 * p["alpha_dt"] * (s[k] + s[k + 1])]
-        cons += [cp.norm(u, 2, axis=1) <= s,
-                 cp.multiply(p["mu1"], 1 - dz + 0.5 * cp.square(dz)) <= s,
-                 s <= cp.multiply(p["mu2"], 1 - dz),
-                 cp.sum(cp.multiply(p["axis"], u), axis=1) >= cp.multiply(p["cos_k"], s)]
+    # ---- assembly ---------------------------------------------------------------------
+    def _equalities(self, eq: _Rows, x0: dict, h, c) -> None:
+        """Boundary conditions and the trapezoidal dynamics (rows of the zero cone)."""
+        n, ir, iv, iz, iu, i_s = self.n, self.ir, self.iv, self.iz, self.iu, self.i_s
+        e3 = np.arange(3)
+        eq.add(3, [(e3, ir[0], 1.0)], x0["r0"])
+        eq.add(3, [(e3, iv[0], 1.0)], x0["v0"])
+        eq.add(1, [(0, iz[0], 1.0)], x0["z0"])
+        eq.add(3, [(e3, ir[n - 1], 1.0)], 0.0)
+        eq.add(3, [(e3, iv[n - 1], 1.0)], [0.0, 0.0, -self.spec.touchdown_speed_mps / self.V])
+        eq.add(2, [(e3[:2], iu[n - 1, :2], 1.0)], 0.0)
+        m = n - 1
+        rows = 3 * np.arange(m)[:, None] + e3          # (m, 3): interval k, component i
+        hh = h[:, None]
+        eq.add(3 * m, [(rows, ir[1:], 1.0), (rows, ir[:-1], -1.0),
+                       (rows, iv[:-1], -0.5 * hh), (rows, iv[1:], -0.5 * hh)], 0.0)
+        # v[k+1] - v[k] - h/2 (u[k] + u[k+1] + D[k] + D[k+1]) - nu[k] = h g, with the affine
+        # aerodynamics D[k] = dc[k] + DV[k] v[k] + dz[k] z[k] + dh[k] r_z[k] + LU[k] u[k]
+        r3 = rows[:, :, None]                              # (m, 3, 1) row of component i
+        w = -0.5 * h[:, None, None]
+        ent = [(rows, iv[1:], 1.0), (rows, iv[:-1], -1.0), (rows, self.inu, -1.0),
+               (rows, iu[:-1], -0.5 * hh), (rows, iu[1:], -0.5 * hh)]
+        for sl, sh in ((slice(0, m), 0), (slice(1, n), 1)):
+            ent += [(r3, iv[sl][:, None, :], w * c["dv"][sl]),
+                    (r3, iu[sl][:, None, :], w * c["lu"][sl]),
+                    (rows, iz[sl][:, None], -0.5 * hh * c["dz"][sl]),
+                    (rows, ir[sl][:, 2:3], -0.5 * hh * c["dh"][sl])]
+        b = hh * c["g"] + 0.5 * hh * (c["dc"][:-1] + c["dc"][1:])
+        eq.add(3 * m, ent, b.ravel())
+        hz = 0.5 * c["alpha"] * h
+        eq.add(m, [(np.arange(m), iz[1:], 1.0), (np.arange(m), iz[:-1], -1.0),
+                   (np.arange(m), i_s[:-1], hz), (np.arange(m), i_s[1:], hz)], 0.0)
+
+    def _inequalities(self, ineq: _Rows, c) -> None:
+        """Mass bounds, the upper thrust bound, pointing, |nu|, tilt, approach, Q."""
+        spec, n = self.spec, self.n
+        k = np.arange(n)
+        iz, iu, i_s, ir, iv = self.iz, self.iu, self.i_s, self.ir, self.iv
+        ineq.add(n, [(k, iz, -1.0)], -c["zmin"])
+        ineq.add(n, [(k, iz, 1.0)], c["zmax"])
+        ineq.add(n, [(k, i_s, 1.0), (k, iz, c["mu2"])], c["mu2"] * (1.0 + c["zref"]))
+        ineq.add(n, [(k[:, None], iu, -c["axis"]), (k, i_s, c["cos_k"])], 0.0)
+        m3 = 3 * (n - 1)
+        j = np.arange(m3)
+        ineq.add(m3, [(j, self.inu.ravel(), 1.0), (j, self.it.ravel(), -1.0)], 0.0)
+        ineq.add(m3, [(j, self.inu.ravel(), -1.0), (j, self.it.ravel(), -1.0)], 0.0)
+        kt = np.arange(n - spec.terminal_tilt_nodes, n)
+        jt = np.arange(len(kt))
+        ineq.add(len(kt), [(jt, iu[kt, 2], -1.0), (jt, i_s[kt], math.cos(spec.tilt_max_rad))],
+                 0.0)
+        if math.isfinite(spec.approach_time_s):
+            c_app = (self.L / self.V) / spec.approach_time_s
+            ineq.add(n, [(k, iv[:, 2], -1.0), (k, ir[:, 2], -c_app)],
+                     spec.approach_speed_mps / self.V)
+        if math.isfinite(spec.q_max_pa):
+            ineq.add(n, [(k[:, None], iv, c["q_v"]), (k, ir[:, 2], c["q_h"])], c["q_rhs"])
+        if not math.tan(spec.glide_slope_rad) > 0.0:
+            ineq.add(n, [(k, ir[:, 2], -1.0)], 0.0)
+
+    def _cones(self, soc: _Rows, c) -> list:
+        """Second-order cones: ``|u| <= sigma``, the glide slope, the lower thrust bound."""
+        n = self.n
+        k = np.arange(n)[:, None]
+        soc.add(4 * n, [(4 * k, self.i_s[:, None], -1.0),
+                        (4 * k + np.arange(1, 4), self.iu, -1.0)], 0.0)
+        dims = [4] * n
         tan_gs = math.tan(self.spec.glide_slope_rad)
         if tan_gs > 0.0:
-            cons.append(tan_gs * cp.norm(r[:, 0:2], 2, axis=1) <= r[:, 2])
-        else:
-            cons.append(r[:, 2] >= 0)
-        m_t = self.spec.terminal_tilt_nodes
-        cons.append(u[n - m_t:, 2] >= math.cos(self.spec.tilt_max_rad) * s[n - m_t:])
-        if math.isfinite(self.spec.approach_time_s):
-            cons.append(-v[:, 2] <= self.spec.approach_speed_mps / self.V
-                        + r[:, 2] * (self.L / self.V) / self.spec.approach_time_s)
-        if math.isfinite(self.spec.q_max_pa):
-            cons.append(cp.sum(cp.multiply(p["q_lin_v"], v), axis=1)
-                        + cp.multiply(p["q_lin_h"], r[:, 2]) <= p["q_rhs"])
-        trust = cp.sum_squares(r - p["rbar"]) + cp.sum_squares(v - p["vbar"]) \
-            + cp.sum_squares(dz) + cp.sum_squares(p["wu"] * u - p["wu_ubar"])
-        self.objective = -w_fuel * z[n - 1] + w_vc * cp.sum(cp.abs(nu)) + w_tr * trust
-        self.problem = cp.Problem(cp.Minimize(self.objective), cons)
-        if not self.problem.is_dpp():  # pragma: no cover - a construction error
-            raise RuntimeError("descent SOCP is not DPP")
+            soc.add(3 * n, [(3 * k, self.ir[:, 2:3], -1.0),
+                            (3 * k + np.arange(1, 3), self.ir[:, :2], -tan_gs)], 0.0)
+            dims += [3] * n
+        # mu1 (1 - dz + dz^2 / 2) <= sigma, dz = z - zref: dz^2 <= 2 w with w = sigma / mu1
+        # - 1 + dz, i.e. |(dz, w/2 - 1)| <= w/2 + 1 (all rows scaled by mu1)
+        mu1, zref = c["mu1"][:, None], c["zref"][:, None]
+        b = mu1 * np.hstack([0.5 * (1.0 - zref), -zref, -0.5 * (3.0 + zref)])
+        soc.add(3 * n, [(3 * k + np.array([0, 2]), self.i_s[:, None], -0.5),
+                        (3 * k + np.arange(3), self.iz[:, None],
+                         np.array([-0.5, -1.0, -0.5]) * mu1)], b.ravel())
+        dims += [3] * n
+        return dims
+
+    def _objective(self, c):
+        """``P`` (diagonal, upper triangle) and ``q``: fuel, |nu| and the trust region."""
+        n, w_tr = self.n, self.w_tr
+        pd = np.zeros(self.n_var)
+        q = np.zeros(self.n_var)
+        wu2 = c["wu"] ** 2
+        for idx, ref, wt in ((self.ir, c["rbar"], 1.0), (self.iv, c["vbar"], 1.0),
+                             (self.iz, c["zref"], 1.0), (self.iu, c["ubar"], wu2)):
+            pd[idx] = 2.0 * w_tr * wt
+            q[idx] = -2.0 * w_tr * wt * ref
+        q[self.iz[n - 1]] -= self.w_fuel
+        q[self.it] = self.w_vc
+        return sparse.diags(pd, format="csc"), q
 
     # ---- one solve --------------------------------------------------------------------
+    def coefficients(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin) -> dict:
+        """Scaled data of the subproblem (node times, bounds, linearisation), SI inputs."""
+        spec, L, V, A = self.spec, self.L, self.V, self.A
+        t = float(t_flight_s) * self.grid
+        al = spec.alpha_spm
+        t_hi = spec.thrust_plan_fraction * spec.thrust_max_n
+        # the log-mass variable is centred on the initial one, y = z - ln m0 (conditioning)
+        zc = math.log(m0_kg)
+        zref = np.log(ref["m"])
+        wu = float(lin.get("trust_u", 0.0))
+        n = self.n
+        return {
+            "t": t, "h": np.diff(t) / (L / V), "alpha": al * A * (L / V), "z_centre": zc,
+            "x0": {"r0": np.asarray(r0_m, float) / L, "v0": np.asarray(v0_mps, float) / V,
+                   "z0": 0.0},
+            "g": np.asarray(g_mps2, float) / A, "zref": zref - zc,
+            "zmin": np.log(np.maximum(m0_kg - al * t_hi * t, spec.dry_mass_kg)) - zc,
+            "zmax": np.log(np.maximum(m0_kg - al * spec.thrust_min_n * t,
+                                      spec.dry_mass_kg)) - zc,
+            "mu1": spec.thrust_min_n * np.exp(-zref) / A,
+            "mu2": t_hi * np.exp(-zref) / A,
+            "dc": (lin["d_const"] + lin["d_z"] * zc) / A, "dz": lin["d_z"] / A,
+            "dh": lin["d_h"] * L / A,
+            "dv": lin["d_v"] * V / A,
+            "lu": lin["l_u"] if "l_u" in lin else np.zeros((n, 3, 3)),
+            "axis": lin["axis"], "cos_k": lin["cos_k"],
+            "rbar": ref["r"] / L, "vbar": ref["v"] / V,
+            "q_v": lin["q_v"] * V, "q_h": lin["q_h"] * L, "q_rhs": lin["q_rhs"],
+            "wu": wu, "ubar": ref["u"] / A if wu > 0.0 else np.zeros((n, 3)),
+        }
+
+    def assemble(self, c: dict) -> tuple:
+        """``(P, q, A, b, cones)`` of Clarabel for the coefficients ``c``."""
+        eq, ineq, soc = _Rows(), _Rows(), _Rows()
+        self._equalities(eq, c["x0"], c["h"], c)
+        self._inequalities(ineq, c)
+        dims = self._cones(soc, c)
+        rows, cols, vals, b = [], [], [], []
+        offset = 0
+        for blk in (eq, ineq, soc):
+            rows += [r + offset for r in blk.rows]
+            cols += blk.cols
+            vals += blk.vals
+            b += blk.b
+            offset += blk.count
+        A = sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows),
+                                                      np.concatenate(cols))),
+                              shape=(offset, self.n_var))
+        cones = [clarabel.ZeroConeT(eq.count), clarabel.NonnegativeConeT(ineq.count)]
+        cones += [clarabel.SecondOrderConeT(d) for d in dims]
+        P, q = self._objective(c)
+        return P, q, A, np.concatenate(b), cones
+
     def solve(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin) -> dict:
         """Solve the subproblem about a reference trajectory.
 
@@ -248,7 +414,7 @@ class DescentSOCP:
         g_mps2 : array_like, shape (3,)
             Gravity in the pad frame (uniform).
         ref : dict
-            Reference trajectory ``{"r", "v"}`` (SI, shape (n, 3)).
+            Reference trajectory ``{"r", "v", "m"}`` and ``"u"`` (SI, shape (n, 3)).
         lin : dict
             Drag and lift linearisation and pointing data (SI), from
             :func:`rlvstab.guidance.convex.scvx.linearise`.
@@ -256,60 +422,26 @@ class DescentSOCP:
         Returns
         -------
         dict
-            ``status`` (cvxpy status string) and, when solved, the SI arrays ``t, r, v, m,
-            u, sigma, nu`` and the solver time.
+            ``status`` (:data:`OPTIMAL`, :data:`OPTIMAL_INACCURATE` or the solver's
+            status) and, when solved, the SI arrays ``t, r, v, m, u, sigma, nu``, the
+            solver time and its interior-point iterations.
         """
-        spec, n, L, V, A = self.spec, self.n, self.L, self.V, self.A
-        T = L / V
-        dt_s = t_flight_s / (n - 1)
-        t = np.linspace(0.0, t_flight_s, n)
-        al = spec.alpha_spm
-        t_hi = spec.thrust_plan_fraction * spec.thrust_max_n
-        m_low = np.maximum(m0_kg - al * t_hi * t, spec.dry_mass_kg)
-        m_high = np.maximum(m0_kg - al * spec.thrust_min_n * t, spec.dry_mass_kg)
-        zref = np.log(ref["m"])
-        p = self.p
-        p["r0"].value = np.asarray(r0_m, float) / L
-        p["v0"].value = np.asarray(v0_mps, float) / V
-        p["zinit"].value = math.log(m0_kg)
-        p["dt"].value = dt_s / T
-        p["g_dt"].value = np.asarray(g_mps2, float) / A * (dt_s / T)
-        p["alpha_dt"].value = al * A * dt_s
-        p["zref"].value = zref
-        p["zmin"].value = np.log(m_low)
-        p["zmax"].value = np.log(m_high)
-        p["mu1"].value = spec.thrust_min_n * np.exp(-zref) / A
-        p["mu2"].value = spec.thrust_plan_fraction * spec.thrust_max_n * np.exp(-zref) / A
-        h = dt_s / T
-        p["dcst_dt"].value = lin["d_const"] / A * h
-        p["dz_dt"].value = lin["d_z"] / A * h
-        p["dh_dt"].value = lin["d_h"] * L / A * h
-        for k in range(n):
-            self.dv_dt[k].value = lin["d_v"][k] * V / A * h
-            self.lu_dt[k].value = lin["l_u"][k] * h if "l_u" in lin else np.zeros((3, 3))
-        p["axis"].value = lin["axis"]
-        p["cos_k"].value = lin["cos_k"]
-        p["rbar"].value = ref["r"] / L
-        p["vbar"].value = ref["v"] / V
-        p["q_lin_v"].value = lin["q_v"] * V
-        p["q_lin_h"].value = lin["q_h"] * L
-        p["q_rhs"].value = lin["q_rhs"]
-        # trust region on the thrust acceleration: where the aerodynamics depend on the
-        # thrust direction (lift) their linearisation holds near the reference only
-        wu = float(lin.get("trust_u", 0.0))
-        p["wu"].value = wu
-        p["wu_ubar"].value = wu * ref["u"] / A if wu > 0.0 else np.zeros((n, 3))
+        c = self.coefficients(r0_m=r0_m, v0_mps=v0_mps, m0_kg=m0_kg,
+                              t_flight_s=t_flight_s, g_mps2=g_mps2, ref=ref, lin=lin)
+        P, q, A, b, cones = self.assemble(c)
         try:
-            with warnings.catch_warnings():  # an inaccurate solve is reported by status
-                warnings.simplefilter("ignore", UserWarning)
-                self.problem.solve(solver=cp.CLARABEL, warm_start=True)
-        except cp.error.SolverError as exc:
+            sol = clarabel.DefaultSolver(P, q, A, b, cones, self.settings).solve()
+        except Exception as exc:  # noqa: BLE001 - a failed solve is a status, not a crash
             return {"status": f"solver error: {exc}"}
-        status = self.problem.status
-        out = {"status": status, "solve_time_s": self.problem.solver_stats.solve_time}
-        if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        name = str(sol.status).rsplit(".", 1)[-1]
+        status = {"Solved": OPTIMAL, "AlmostSolved": OPTIMAL_INACCURATE}.get(name, name)
+        out = {"status": status, "solve_time_s": float(sol.solve_time),
+               "solver_iterations": int(sol.iterations)}
+        if status not in (OPTIMAL, OPTIMAL_INACCURATE):
             return out
-        out.update(t=t, r=self.r.value * L, v=self.v.value * V, m=np.exp(self.z.value),
-                   u=self.u.value * A, sigma=self.s.value * A, nu=self.nu.value * V,
-                   z=self.z.value)
+        x = np.asarray(sol.x)
+        L, V, A_ = self.L, self.V, self.A
+        z = x[self.iz] + c["z_centre"]
+        out.update(t=c["t"], r=x[self.ir] * L, v=x[self.iv] * V, m=np.exp(z),
+                   u=x[self.iu] * A_, sigma=x[self.i_s] * A_, nu=x[self.inu] * V, z=z)
         return out

@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rlvstab.guidance.convex.aero import aero_acceleration_nodes, direction_jacobians
+from rlvstab.guidance.convex.aero import (aero_acceleration_nodes, air_nodes,
+                                         direction_jacobians)
 from rlvstab.guidance.convex.problem import DescentSOCP
 
 __all__ = ["DescentPlan", "linearise", "dynamics_defect", "plan_descent", "plan_free_time",
@@ -92,34 +93,30 @@ def _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind, cd_nodes=None):
     ``C_D`` is ``cd_of_mach`` (base first) or, when given, ``cd_nodes[k]`` (the table's
     value at the reference's ``alpha_eff``).
     """
-    n = len(m)
+    r, v, m = (np.asarray(x, dtype=float) for x in (r, v, m))
     va = v - wind
-    d = np.zeros((n, 3))
-    d_v = np.zeros((n, 3, 3))
-    d_h = np.zeros((n, 3))
-    q = np.zeros(n)
-    q_v = np.zeros((n, 3))
-    q_h = np.zeros(n)
-    dlnrho = np.zeros(n)
-    for k in range(n):
-        h = float(r[k, 2])
-        rho, a_snd = atmosphere(h)
-        rho_hi, _ = atmosphere(h + _DH_M)
-        rho_lo, _ = atmosphere(h - _DH_M)
-        drho = (rho_hi - rho_lo) / (2.0 * _DH_M)
-        sp = float(np.linalg.norm(va[k]))
-        q[k] = 0.5 * rho * sp * sp
-        q_v[k] = rho * va[k]
-        q_h[k] = 0.5 * sp * sp * drho
-        if rho > 0.0:
-            dlnrho[k] = drho / rho
-        if rho <= 0.0 or sp == 0.0:
-            continue
-        cd = cd_of_mach(sp / a_snd) if cd_nodes is None else cd_nodes[k]
-        kk = 0.5 * rho * spec.s_ref_m2 * cd / m[k]
-        d[k] = -kk * sp * va[k]
-        d_v[k] = -kk * (sp * np.eye(3) + np.outer(va[k], va[k]) / sp)
-        d_h[k] = d[k] * dlnrho[k]
+    h = r[:, 2]
+    rho, a_snd = air_nodes(r, atmosphere)
+    rho_hi = np.array([atmosphere(float(x) + _DH_M)[0] for x in h])
+    rho_lo = np.array([atmosphere(float(x) - _DH_M)[0] for x in h])
+    drho = (rho_hi - rho_lo) / (2.0 * _DH_M)
+    sp = np.linalg.norm(va, axis=1)
+    q = 0.5 * rho * sp * sp
+    q_v = rho[:, None] * va
+    q_h = 0.5 * sp * sp * drho
+    dlnrho = np.divide(drho, rho, out=np.zeros_like(rho), where=rho > 0.0)
+    live = (rho > 0.0) & (sp > 0.0)
+    if cd_nodes is None:
+        cd = np.array([cd_of_mach(float(x)) if ok else 0.0
+                       for x, ok in zip(sp / a_snd, live)])
+    else:
+        cd = np.asarray(cd_nodes, dtype=float)
+    kk = np.where(live, 0.5 * rho * spec.s_ref_m2 * cd / m, 0.0)
+    d = -(kk * sp)[:, None] * va
+    sp_safe = np.where(live, sp, 1.0)
+    d_v = -kk[:, None, None] * (sp[:, None, None] * np.eye(3)
+                                + np.einsum("ki,kj->kij", va, va) / sp_safe[:, None, None])
+    d_h = d * dlnrho[:, None]
     return d, d_v, d_h, q, q_v, q_h, dlnrho
 
 
@@ -203,12 +200,14 @@ def dynamics_defect(plan_r, plan_v, plan_u, plan_m, t_flight_s, g_mps2, spec, at
 
     The trapezoidal velocity update with the true aerodynamic acceleration at the nodes,
     ``v[k+1] - v[k] - dt/2 (u[k] + u[k+1] + 2 g + D[k] + D[k+1])``: how far a plan built
-    on the linearised model is from obeying the nonlinear one.  ``D`` is the base-first
+    on the linearised model is from obeying the nonlinear one.  ``t_flight_s`` is the time
+    of flight (uniform nodes) or the array of node times.  ``D`` is the base-first
     drag (``cd_of_mach``) or, with ``coefficients``, Eq. (13)'s drag and lift with the body
     axis along the thrust (:func:`rlvstab.guidance.convex.aero.aero_acceleration_nodes`).
     """
     n = len(plan_m)
-    dt = t_flight_s / (n - 1)
+    t = np.asarray(t_flight_s, dtype=float)
+    dt = (np.diff(t) if t.ndim else np.full(n - 1, float(t) / (n - 1)))[:, None]
     wind = np.asarray(wind_mps, dtype=float)
     if coefficients is not None and spec.s_ref_m2 > 0.0:
         d = aero_acceleration_nodes(plan_r, plan_v, plan_u, plan_m, spec.s_ref_m2,
@@ -220,12 +219,14 @@ def dynamics_defect(plan_r, plan_v, plan_u, plan_m, t_flight_s, g_mps2, spec, at
     return float(np.max(np.abs(res)))
 
 
-def initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, spec) -> dict:
-    """A straight-line first reference: position and velocity linear to zero.
+def initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, spec, fractions=None) -> dict:
+    """A straight-line first reference: position and velocity linear to zero in time.
 
-    The mass falls linearly by the propellant of a mid-range thrust burn.
+    The mass falls linearly by the propellant of a mid-range thrust burn.  ``fractions``:
+    the node times as fractions of the time of flight (default uniform).
     """
-    s = np.linspace(0.0, 1.0, n)[:, None]
+    s = (np.linspace(0.0, 1.0, n) if fractions is None
+         else np.asarray(fractions, dtype=float))[:, None]
     r = (1.0 - s) * np.asarray(r0_m, float)
     v = (1.0 - s) * np.asarray(v0_mps, float)
     burn = 0.5 * (spec.thrust_min_n + spec.thrust_max_n) * spec.alpha_spm * t_flight_s
@@ -289,7 +290,7 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
         if len(first.t_s):
             ref = resample_plan(first, first.t_s)
     if ref is None:
-        ref = initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, socp.spec)
+        ref = initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, socp.spec, socp.grid)
     converged, it = False, it0
     vc = math.inf
     for it in range(it0 + 1, it0 + max_iter + 1):
@@ -300,7 +301,7 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
             status = str(out["status"])
             break
         times.append(float(out.get("solve_time_s") or 0.0))
-        vc = dynamics_defect(out["r"], out["v"], out["u"], out["m"], t_flight_s, g_mps2,
+        vc = dynamics_defect(out["r"], out["v"], out["u"], out["m"], out["t"], g_mps2,
                              socp.spec, atmosphere, cd_of_mach, wind_mps, coefficients)
         d_prop = abs(float(out["m"][-1] - ref["m"][-1])) / m0_kg
         sol = out
@@ -330,9 +331,9 @@ def resample_plan(plan: DescentPlan, t_s) -> dict:
             "m": np.interp(t_s, plan.t_s, plan.m_kg)}
 
 
-def _scaled_ref(plan: DescentPlan, n: int) -> dict:
-    """A converged plan resampled to ``n`` nodes, as the reference of another solve."""
-    return resample_plan(plan, np.linspace(0.0, plan.t_s[-1], n))
+def _scaled_ref(plan: DescentPlan, fractions) -> dict:
+    """A converged plan resampled on the node fractions of another solve (a reference)."""
+    return resample_plan(plan, plan.t_s[-1] * np.asarray(fractions, dtype=float))
 
 
 def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, cd_of_mach,
@@ -353,7 +354,7 @@ def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, c
     best: list = [None]
 
     def fuel(tf: float) -> float:
-        ref = _scaled_ref(best[0], socp.n) if best[0] is not None else None
+        ref = _scaled_ref(best[0], socp.grid) if best[0] is not None else None
         p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
                          wind_mps=wind_mps, ref=ref, max_iter=max_iter,
                          coefficients=coefficients)
