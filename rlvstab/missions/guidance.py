@@ -235,6 +235,11 @@ class MissionGuidance:
             law = RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery)
         self.law = law
 
+    @property
+    def stop_reason(self) -> str | None:
+        """Why the recovery law ends the flight (e.g. ``'guidance infeasible'``), or None."""
+        return getattr(self.law, "stop_reason", None)
+
     def _post_separation_attitude(self, t):
         m = self.m
         t0 = m.separation_s + m.flip_delay_s

@@ -173,6 +173,9 @@ def fly_mission(setup, guidance, attitude, x0, t0: float, *, stop_at_impact: boo
                 if phase != prev_phase:
                     events.setdefault(PHASES[phase] + "_start", t)
                     prev_phase = phase
+                if getattr(guidance, "stop_reason", None) is not None:
+                    outcome = guidance.stop_reason    # e.g. "guidance infeasible"
+                    break
                 wne, wind_e = update_wind(setup, t, se, wind_e)
             t_next_guid += t_guid_period
         if se[6] <= 0.0 and thrust > 0.0:

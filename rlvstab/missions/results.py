@@ -175,7 +175,8 @@ def indicators(vehicle, mission, record, cols, *, attitude="perfect", wind="none
 
 
 def outcome(record) -> str:
-    """How a flight ended: 'touchdown', 'impact', 'timeout' or 'propellant depleted'."""
+    """How a flight ended: 'touchdown', 'impact', 'timeout', 'propellant depleted' or the
+    recovery law's reason to end it ('guidance infeasible')."""
     return record.outcome if not record.depleted else "propellant depleted"
 
 

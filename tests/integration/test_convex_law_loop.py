@@ -1,69 +1,143 @@
-"""The convex recovery law in the one mission loop (issue 12 groundwork).
+"""The convex recovery law in the one mission loop (issue 12).
 
-Through the recovery the perfect-attitude stage stays inside the planner's cone about
--v_air while the dynamic pressure is above 2 kPa (alpha_eff >= 180 deg - kappa), and the
-law owns the touchdown time.  With the lift in the planner and the follower's inversion of
-the aerodynamic response to the thrust direction, the default DRL (pad 8 km uprange) lands
-within |v_z| <= 2 m/s, |v_xy| <= 1 m/s, |r_xy| <= 1 m (docs/convex-guidance.md).
+Perfect attitude, the default DRL with the pad 8 km uprange, kappa 20 deg.  One memo is
+shared by the module, so the time-of-flight search from the nominal re-ignition state
+runs once; every other flight starts from that plan.  Acceptance of issue 12:
+
+- the DRL lands (|v_z| <= 2 m/s, |v_xy| <= 1 m/s, |r_xy| <= 1 m, propellant left) with
+  no wind, under severe Dryden gusts, and with the base-first drag of the truth model
+  scaled by 0.9 and 1.1 (not the guidance's);
+- base first on the flight's own columns: alpha_eff >= 160 deg while Q > 2 kPa, never more
+  than 30 deg off base-first above 30 m/s of airspeed;
+- an infeasible start (ignition far too low) ends the flight with the outcome "guidance
+  infeasible" and no landing, without an exception.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
 
 from rlvstab.config.loader import load_vehicle
 from rlvstab.missions import load_mission, simulate_mission
-from rlvstab.missions.convex_law import ConvexLaw
+from rlvstab.missions.convex_law import INFEASIBLE, ConvexLaw
 from rlvstab.missions.flight import fly
 from rlvstab.missions.guidance import MissionGuidance
-from rlvstab.missions.results import derive_columns
+from rlvstab.missions.results import build_result
 from rlvstab.missions.runner import build_setup, initial_state, recovery_pad
+from rlvstab.studies.store import Store
+
+pytestmark = pytest.mark.slow
 
 
-@pytest.mark.slow
-def test_convex_law_flies_base_first_and_owns_its_touchdown_time(monkeypatch):
-    vehicle = load_vehicle()
+def _drl(**recovery):
     mission = load_mission("drl")
-    mission = mission.replace(pad=dataclasses.replace(mission.pad, offset_downrange_m=-8000.0))
-    pad, theta_end, _ = recovery_pad(vehicle, mission)
-    setup = build_setup(vehicle, mission, pad=pad)
-    laws = []
-
-    def with_convex(self, setup_, burn_recovery, burn_boostback, flip_end_theta, t_start,
-                    law=None, _orig=MissionGuidance.__init__):
-        law = ConvexLaw(setup_, setup_.mission.recovery) if burn_recovery else law
-        laws.append(law)
-        _orig(self, setup_, burn_recovery, burn_boostback, flip_end_theta, t_start, law=law)
-
-    monkeypatch.setattr(MissionGuidance, "__init__", with_convex)
-    record = fly(setup, initial_state(vehicle, setup), 0.0, flip_end_theta=theta_end,
-                 t_stop=mission.recovery.t_final_s)
-    law = next(x for x in laws if isinstance(x, ConvexLaw))
-    assert law.status == "following" and law.t_final_s is not None
-    cols = derive_columns(vehicle, setup, record)
-    t = record.t
-    rec = t >= record.events["recovery_start"]
-    q = cols["q_pa"]
-    alpha_eff = np.degrees(cols["alpha_eff_rad"])
-    kappa = math.degrees(law.spec.pointing_half_angle_rad)
-    assert (rec & (q > 2e3)).sum() > 100
-    assert alpha_eff[rec & (q > 2e3)].min() >= 180.0 - kappa - 0.5
+    rec = dataclasses.replace(mission.recovery, guidance="convex", **recovery)
+    return mission.replace(recovery=rec,
+                           pad=dataclasses.replace(mission.pad, offset_downrange_m=-8000.0))
 
 
-@pytest.mark.slow
-def test_convex_law_lands_the_drl_with_the_lift_modelled():
+@pytest.fixture(scope="module")
+def flights():
+    """``fly(wind, seed, drag_factor) -> (MissionResult, ConvexLaw)``, one shared memo."""
     vehicle = load_vehicle()
-    mission = load_mission("drl")
-    mission = mission.replace(
-        recovery=dataclasses.replace(mission.recovery, guidance="convex"),
-        pad=dataclasses.replace(mission.pad, offset_downrange_m=-8000.0))
-    res = simulate_mission(vehicle, mission)
-    assert res.meta.get("outcome") == "touchdown"
+    mission = _drl()
+    store = Store()
+
+    def run(wind="none", seed=None, drag_factor=1.0):
+        plan = recovery_pad(vehicle, mission, store)
+        if drag_factor == 1.0:
+            laws = []
+            orig = ConvexLaw.__init__
+
+            def spy(self, *a, **k):
+                orig(self, *a, **k)
+                laws.append(self)
+
+            ConvexLaw.__init__ = spy
+            try:
+                res = simulate_mission(vehicle, mission, wind=wind, seed=seed, store=store)
+            finally:
+                ConvexLaw.__init__ = orig
+            return res, laws[-1]
+        # the truth's drag coefficient scaled, the guidance's table untouched
+        setup = build_setup(vehicle, mission, pad=plan.pad)
+        setup.memo, setup.nominal_reignition = store, plan.ballistic["reignition"]
+        table = setup.stage_coefficients
+        guidance_setup = dataclasses.replace(setup)
+        setup.stage_coefficients = lambda a, mach: (
+            lambda c: (drag_factor * c[0],) + tuple(c[1:]))(table(a, mach))
+        law = ConvexLaw(guidance_setup, mission.recovery,
+                        spec_overrides=mission.recovery.convex.spec_overrides(),
+                        n_nodes=mission.recovery.convex.n_nodes)
+        orig_init = MissionGuidance.__init__
+
+        def with_law(self, setup_, burn_recovery, *a):
+            orig_init(self, setup_, burn_recovery, *a, law=law if burn_recovery else None)
+
+        MissionGuidance.__init__ = with_law
+        try:
+            record = fly(setup, initial_state(vehicle, setup), 0.0,
+                         flip_end_theta=plan.flip_end_theta_rad)
+        finally:
+            MissionGuidance.__init__ = orig_init
+        res = build_result(vehicle, mission, setup, record, attitude="perfect", wind="none",
+                           seed=None, pad=plan.pad, ballistic=plan.ballistic,
+                           flip_end_theta_rad=plan.flip_end_theta_rad)
+        return res, law
+
+    return run
+
+
+def _assert_lands_base_first(res, law):
+    assert res.meta["outcome"] == "touchdown", law.summary()
     rec = res.indicators["recovery"]
     assert abs(rec["touchdown_vz_mps"]) <= 2.0
     assert rec["touchdown_vxy_mps"] <= 1.0
     assert rec["touchdown_rxy_m"] <= 1.0
+    assert res.indicators["landed"] and rec["propellant_margin_pct"] > 0.0
+    tr = res.trajectory
+    recovery = tr.time_s >= res.indicators["events"]["reignition_s"]
+    off = 180.0 - np.degrees(tr["alpha_eff_rad"])
+    loaded = recovery & (tr["q_pa"] > 2e3)
+    assert loaded.sum() > 100
+    assert off[loaded].max() <= 20.0
+    assert off[recovery & (tr["speed_air_mps"] > 30.0)].max() <= 30.0
+
+
+def test_drl_lands_base_first_and_the_law_owns_its_touchdown_time(flights):
+    res, law = flights()
+    _assert_lands_base_first(res, law)
+    s = law.summary()
+    assert s["status"] == "following" and s["failed_replans"] == 0
+    # the loop flew to the law's touchdown time, not the mission file's t_f
+    assert abs(res.indicators["events"]["touchdown_s"] - law.t_final_s) < 1.0
+    assert law.t_final_s != pytest.approx(law.setup.mission.recovery.t_final_s, abs=1.0)
+
+
+@pytest.mark.parametrize("drag_factor", [0.9, 1.1])
+def test_drl_lands_with_the_truth_drag_scaled(flights, drag_factor):
+    res, law = flights(drag_factor=drag_factor)
+    _assert_lands_base_first(res, law)
+
+
+def test_drl_lands_base_first_in_severe_gusts(flights):
+    res, law = flights(wind="severe", seed=2)
+    _assert_lands_base_first(res, law)
+    # a start away from the nominal one re-plans from the memoised nominal plan
+    assert law.summary()["start"]["from_nominal"]
+
+
+def test_an_infeasible_start_ends_the_flight_without_a_landing():
+    mission = _drl(ignition_altitude_m=400.0)
+    c = mission.recovery.convex
+    mission = mission.replace(recovery=dataclasses.replace(
+        mission.recovery, convex=dataclasses.replace(c, n_nodes=15, t_flight_min_s=4.0,
+                                                     t_flight_max_s=12.0)))
+    res = simulate_mission(load_vehicle(), mission)
+    assert res.meta["outcome"] == INFEASIBLE
+    assert res.indicators["landed"] is False
+    assert res.indicators["events"]["reignition_s"] is not None
+    assert res.indicators["events"]["touchdown_s"] is None

@@ -73,11 +73,46 @@ def first_plan():
     return socp, plan, (r0, v0, m0)
 
 
+def _check_plan(plan, spec):
+    """The plan obeys its constraints to solver tolerance: thrust bounds (what the plan
+    may use: ``thrust_plan_fraction`` of the maximum), |u| <= sigma, the cone about -v
+    above the pointing speed, the glide slope, the tilt at the end, the terminal state."""
+    thrust = plan.m_kg * plan.sigma_mps2
+    assert np.all(np.linalg.norm(plan.u_mps2, axis=1) <= plan.sigma_mps2 * (1 + 1e-5) + 1e-6)
+    assert np.all(thrust >= spec.thrust_min_n * (1 - 2e-3))
+    assert np.all(thrust <= spec.thrust_plan_fraction * spec.thrust_max_n * (1 + 2e-3))
+    sp = np.linalg.norm(plan.v_mps, axis=1)
+    on = sp > spec.pointing_speed_mps
+    on[len(on) - spec.terminal_tilt_nodes:] = False
+    off = [angle_off_axis(u, -v) for u, v in zip(plan.u_mps2[on], plan.v_mps[on])]
+    # the cone is about the reference's -v: at convergence within a fraction of a degree
+    assert max(off, default=0.0) <= spec.pointing_half_angle_rad + math.radians(1.0)
+    assert np.all(plan.r_m[:, 2] >= math.tan(spec.glide_slope_rad)
+                  * np.hypot(plan.r_m[:, 0], plan.r_m[:, 1]) - 1e-3)
+    tail = plan.u_mps2[-spec.terminal_tilt_nodes:]
+    assert np.all(tail[:, 2] >= math.cos(spec.tilt_max_rad) * np.linalg.norm(tail, axis=1)
+                  - 1e-6)
+    assert np.allclose(plan.r_m[-1], 0.0, atol=1e-3)
+    assert np.allclose(plan.v_mps[-1], [0.0, 0.0, -spec.touchdown_speed_mps], atol=1e-4)
+
+
 @pytest.mark.parametrize("drag_factor", [0.9, 1.0, 1.1])
 def test_lands_base_first_with_drag_error(first_plan, drag_factor):
     socp, plan, (r0, v0, m0) = first_plan
     gd = ConvexDescentGuidance(socp, plan, 0.0, _air, lambda M: CD)
+    plans = []
+    replan = gd._replan
+
+    def recording(*args):
+        replan(*args)
+        if gd.active.plan is not (plans[-1] if plans else plan):
+            plans.append(gd.active.plan)
+
+    gd._replan = recording
     r, v, m, worst, max_step = _fly(gd, r0.copy(), v0.copy(), m0, drag_factor)
+    assert len(plans) == gd.replans > 0
+    for p in [plan] + plans:
+        _check_plan(p, socp.spec)
     assert abs(v[2]) <= 2.0 and np.hypot(v[0], v[1]) <= 1.0 and np.hypot(r[0], r[1]) <= 1.0
     assert m > socp.spec.dry_mass_kg
     assert worst <= math.degrees(socp.spec.pointing_half_angle_rad) + 1e-6
@@ -85,6 +120,35 @@ def test_lands_base_first_with_drag_error(first_plan, drag_factor):
     # no thrust step at re-plans: a guidance step changes thrust by at most the plan's own
     # node-to-node change (bang-bang arcs are planned, not introduced by re-planning)
     assert max_step <= 0.5 * socp.spec.thrust_max_n
+
+
+def test_replanning_is_deterministic(first_plan):
+    """The same plan, state and time give a bit-identical re-plan."""
+    socp, plan, (r0, v0, m0) = first_plan
+    r, v = r0 + np.array([30.0, -5.0, -1500.0]), v0 + np.array([-4.0, 1.0, 50.0])
+    out = []
+    for _ in range(2):
+        gd = ConvexDescentGuidance(socp, plan, 0.0, _air, lambda M: CD)
+        gd.command(gd.settings.replan_period_s, r, v, m0 - 300.0, G)
+        assert gd.replans == 1
+        out.append(gd.active.plan)
+    a, b = out
+    for name in ("t_s", "r_m", "v_mps", "u_mps2", "m_kg", "sigma_mps2"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+def test_a_failed_solve_keeps_the_last_plan_and_is_counted(first_plan, monkeypatch):
+    socp, plan, (r0, v0, m0) = first_plan
+    gd = ConvexDescentGuidance(socp, plan, 0.0, _air, lambda M: CD)
+    monkeypatch.setattr(socp, "solve", lambda **kw: {"status": "solver error: forced"})
+    t = gd.settings.replan_period_s
+    a, thrust = gd.command(t, r0 + 1000.0 * np.array([0.0, 0.0, -1.0]), v0, m0, G)
+    assert gd.failed_replans == 1 and gd.replans == 0
+    assert gd.active.plan is plan and gd.t_final_s == plan.t_s[-1]
+    assert len(gd.log) == len(gd.settings.t_go_factors)     # every time to go was tried
+    assert np.all(np.isfinite(a)) and socp.spec.thrust_min_n <= thrust
+    # the next re-plan is due a period later, not at the next step
+    assert gd.t_next_plan_s > t
 
 
 def test_cone_projection_is_the_closest_point_on_the_cone():

@@ -47,6 +47,10 @@ class FollowerSettings:
         Time over which the command moves from the old plan's to the new one's, s.
     k_pos_per_s2, k_vel_per_s : float
         PD gains of the correction towards the plan's state, 1/s^2 and 1/s.
+    cone_margin_rad : float
+        The follower keeps the command this far inside the plan's cone about ``-v_air``:
+        the direction is held over a guidance period while gusts turn the air velocity
+        (the wind it sees is the one held at the last update).
     gain_period_s : float
         Period at which the follower's inversion of the aerodynamic response is
         refreshed, s.
@@ -56,6 +60,9 @@ class FollowerSettings:
     accept_defect_mps : float
         A re-plan that has not met the SCvx convergence test is still taken when it
         obeys the nonlinear drag to this velocity defect per node, m/s.
+    fallback_defect_mps : float
+        When no time to go gives a plan within ``accept_defect_mps``, the one of least
+        defect is taken if below this, m/s (:func:`replan`).
     t_go_factors : tuple of float
         Times to go tried, as factors of the current one, until a re-plan is found (the
         touchdown time is free: with more drag than planned the stage arrives later,
@@ -69,9 +76,11 @@ class FollowerSettings:
     blend_s: float = 1.0
     k_pos_per_s2: float = 0.25
     k_vel_per_s: float = 1.0
+    cone_margin_rad: float = math.radians(3.0)
     gain_period_s: float = 0.3
     max_iter: int = 4
     accept_defect_mps: float = 0.5
+    fallback_defect_mps: float = 3.0
     t_go_factors: tuple = (1.0, 1.08, 0.93, 1.17, 0.86)
 
 
@@ -197,7 +206,8 @@ class ConvexDescentGuidance:
         sp = float(np.linalg.norm(v_air))
         if sp > spec.pointing_speed_mps:
             # the plan obeys the cone; its PD correction must too (base first)
-            a = project_into_cone(a, -v_air, spec.pointing_half_angle_rad)
+            a = project_into_cone(a, -v_air, spec.pointing_half_angle_rad
+                                  - self.settings.cone_margin_rad)
         a_n = float(np.linalg.norm(a))
         if a_n == 0.0:  # projected to the apex: minimum thrust along the cone axis
             a = -v_air / (sp or 1.0) * 1e-9
@@ -230,10 +240,15 @@ def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coeffici
     """A plan from ``(r, v, m_kg)`` warm-started from ``ref``, trying the times to go
     ``t_go * settings.t_go_factors`` in turn; ``None`` when none is accepted.
 
-    A plan is accepted when converged, or when it obeys the nonlinear aerodynamics to
-    ``settings.accept_defect_mps``.  ``log`` (a list) receives one ``(iterations,
-    solver seconds, accepted)`` entry per time to go tried.
+    A plan is taken at once when converged, or when it obeys the nonlinear aerodynamics
+    to ``settings.accept_defect_mps``; when no time to go gives one, the plan of least
+    defect is taken if that is below ``settings.fallback_defect_mps`` (at high dynamic
+    pressure the lift's linearisation holds within a few degrees of the reference only,
+    and a few iterations leave a defect of 1-3 m/s that the follower's feedback absorbs
+    and the next re-plans remove).  ``log`` (a list) receives one ``(iterations, solver
+    seconds, accepted)`` entry per time to go tried.
     """
+    best = None
     for factor in settings.t_go_factors:
         plan = plan_descent(socp, r, v, m_kg, t_go * factor, g_mps2, atmosphere, cd_of_mach,
                             ref=ref, max_iter=settings.max_iter, coefficients=coefficients)
@@ -243,4 +258,8 @@ def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coeffici
             log.append((plan.iterations, float(sum(plan.solve_times_s)), bool(ok)))
         if ok:
             return plan
+        if len(plan.t_s) and (best is None or plan.max_virtual_mps < best.max_virtual_mps):
+            best = plan
+    if best is not None and best.max_virtual_mps < settings.fallback_defect_mps:
+        return best
     return None
