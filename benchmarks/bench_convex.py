@@ -99,12 +99,41 @@ def _flights(vehicle, name: str, offset_m, reps: int) -> None:
           f"{s.get('replan_solver_s', 0.0):.2f} |")
 
 
+def _campaign(runs: int, workers: int, offset_m: float) -> None:
+    """A severe-wind DRL campaign with the convex law, through the campaign driver."""
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from rlvstab.campaign import Campaign, run_campaign
+    from rlvstab.campaign.run import CampaignInputs
+    tmp = Path(tempfile.mkdtemp(prefix="bench-convex-mc-"))
+    try:
+        mission = _mission("drl", "convex", offset_m)
+        inputs = CampaignInputs(load_vehicle(), mission)
+        t0 = time.perf_counter()
+        res = run_campaign(Campaign(mission="drl", wind="severe", runs=runs, seed=1), None,
+                           tmp / "mc", workers=workers, progress=False, inputs=inputs,
+                           memo=Store())
+        wall = time.perf_counter() - t0
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    print(f"campaign: {runs} severe-wind DRL runs on {workers} workers in {wall:.1f} s "
+          f"(first plan and nominal flight included), run_one {res.run_time_s:.2f} s, "
+          f"landed {res.summary['landed']}/{runs}, failed {res.failed}; 1000 runs ~ "
+          f"{1000 * res.run_time_s / workers / 60:.1f} min")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pad-offset-m", type=float, default=-8000.0,
                     help="DRL pad moved along the ground track, m (negative: uprange)")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--skip-search", action="store_true")
+    ap.add_argument("--skip-flights", action="store_true")
+    ap.add_argument("--campaign", type=int, default=0, metavar="N",
+                    help="also time an N-run severe-wind campaign on --workers workers")
+    ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     os.environ.setdefault("RLVSTAB_CACHE", "off")
     vehicle = load_vehicle()
@@ -113,6 +142,10 @@ def main() -> None:
           f"{os.cpu_count()} CPUs, python {platform.python_version()}, load {load:.1f}")
     if not args.skip_search:
         _first_plan_cost(vehicle, _mission("drl", "convex", args.pad_offset_m))
+    if args.campaign:
+        _campaign(args.campaign, args.workers, args.pad_offset_m)
+    if args.skip_flights:
+        return
     print("| mission | pad offset (m) | outcome | touchdown v_z / v_xy / r_xy | cold (s) | "
           "warm (s) | ctv-drag warm (s) | ratio | re-plans | SCvx iterations | "
           "re-plan solver (s) |")

@@ -118,7 +118,7 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
                  retry_failed: bool = False,
                  lock_timeout_s: float | None = 0.0,
                  design_schedule: Callable | None = None,
-                 inputs=None) -> CampaignResult:
+                 inputs=None, memo=None) -> CampaignResult:
     """Run (or resume) a campaign, streaming each finished run to ``out_dir/runs.jsonl``.
 
     Parameters
@@ -153,6 +153,10 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
         With ``run_one=None`` and a closed-loop campaign: ``(vehicle, mission) ->
         GainSchedule``, the nominal gain schedule's design (a study, e.g. from
         :mod:`rlvstab.studies.schedules`), called once, only if runs are pending.
+    memo : object, optional
+        Memo of the mission physics' planning (``get(kind, key_parts, compute)``, e.g.
+        :class:`rlvstab.studies.store.Store`): the convex law's first plan, computed once
+        in this process and given to every worker (:meth:`MissionRun.prepare`).
     inputs : CampaignInputs, optional
         With ``run_one=None``: the vehicle and mission already loaded and validated by
         :func:`rlvstab.campaign.run.load_inputs` (default: loaded here).
@@ -195,7 +199,7 @@ def run_campaign(campaign: Campaign, run_one=None, out_dir="montecarlo", workers
         from rlvstab.campaign.run import MissionRun
         fn = MissionRun.prepare(campaign, design_schedule=design_schedule,
                                 vehicle=getattr(inputs, "vehicle", None),
-                                mission=getattr(inputs, "mission", None))
+                                mission=getattr(inputs, "mission", None), memo=memo)
     if pending:
         if scheduler is not None:
             backend = DaskBackend(scheduler, scheduler_timeout_s)

@@ -151,6 +151,10 @@ class MissionRun:
         Closed loop: the gain schedule designed on the nominal vehicle.
     model : mapping
         Fingerprint of the physics inputs (``model`` of each record).
+    memo : object, optional
+        Memo of the planning the runs share (``get(kind, key_parts, compute)``): the
+        convex law's first plan from the nominal re-ignition state, filled by
+        :meth:`prepare` with one nominal flight and pickled to the workers with the rest.
     """
 
     vehicle: Any
@@ -159,11 +163,12 @@ class MissionRun:
     plan: Any
     schedule: Any = None
     model: Mapping = dataclasses.field(default_factory=dict)
+    memo: Any = None
 
     @classmethod
     def prepare(cls, campaign=None, *, vehicle=None, mission=None,
                 attitude: str | None = None, schedule=None,
-                design_schedule=None) -> "MissionRun":
+                design_schedule=None, memo=None) -> "MissionRun":
         """Load the inputs and plan the nominal mission (pad, flip-over, schedule) once.
 
         Parameters
@@ -183,6 +188,9 @@ class MissionRun:
         design_schedule : callable, optional
             ``design_schedule(vehicle, mission) -> GainSchedule``, called for a closed loop
             given no ``schedule``.
+        memo : object, optional
+            Planning memo of the runs (see the class); with a convex recovery law under
+            perfect attitude the nominal mission is flown once here to fill it.
 
         Raises
         ------
@@ -213,9 +221,13 @@ class MissionRun:
         plan = _nominal_plan(vehicle, mission, attitude, schedule)
         model = {"vehicle_input_hash": vehicle.input_hash,
                  "mission_hash": _file_hash(mission.source, mission.ascent.source)[:16]}
-        return cls(vehicle=vehicle,
-                   mission=mission.replace(flip_end_theta_rad=plan.flip_end_theta_rad),
-                   attitude=attitude, plan=plan, schedule=schedule, model=model)
+        run = cls(vehicle=vehicle,
+                  mission=mission.replace(flip_end_theta_rad=plan.flip_end_theta_rad),
+                  attitude=attitude, plan=plan, schedule=schedule, model=model, memo=memo)
+        if memo is not None and attitude == "perfect" and \
+                getattr(mission.recovery, "guidance", None) == "convex":
+            run.fly(None, "none", 0)      # the first plan, once, before the workers start
+        return run
 
     def fly(self, dispersions: Mapping[str, float] | None, wind: str, seed: int):
         """Fly the mission with these dispersions; return the ``MissionResult``."""
@@ -225,7 +237,8 @@ class MissionRun:
             return simulate_closed_loop(vehicle=vehicle, mission=self.mission, wind=wind,
                                         seed=seed, schedule=self.schedule, pad=self.plan.pad)
         from rlvstab.missions.runner import simulate_mission
-        return simulate_mission(vehicle, self.mission, wind=wind, seed=seed, plan=self.plan)
+        return simulate_mission(vehicle, self.mission, wind=wind, seed=seed, plan=self.plan,
+                                store=self.memo)
 
     def __call__(self, inputs: Mapping) -> dict:
         """One campaign run (``run_one`` contract)."""

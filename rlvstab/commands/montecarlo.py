@@ -121,6 +121,7 @@ def run(args) -> int:
     from rlvstab.campaign.backends import Terminated
     from rlvstab.campaign.run import load_inputs
     from rlvstab.missions.laws import guidance_of
+    from rlvstab.studies.store import Store
 
     _check_flags(args)
     campaign, out = _campaign(args)
@@ -131,7 +132,8 @@ def run(args) -> int:
                               progress=not args.quiet,
                               scheduler_timeout_s=args.scheduler_timeout,
                               retry_failed=args.retry_failed,
-                              design_schedule=_nominal_schedule, inputs=inputs)
+                              design_schedule=_nominal_schedule, inputs=inputs,
+                              memo=Store())
     except Terminated:
         print("rlvstab montecarlo: terminated (SIGTERM); continue with --resume",
               file=sys.stderr)

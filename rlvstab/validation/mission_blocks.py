@@ -204,11 +204,12 @@ def montecarlo_block(ctx, runs=1000, out_dir=None) -> Block:
     from pathlib import Path
 
     from rlvstab.campaign import Campaign, run_campaign
+    from rlvstab.studies.store import Store
     out = Path(out_dir or os.environ.get("RLVSTAB_VALIDATION_MC", "reports/validation-montecarlo"))
     camp = Campaign(mission="drl", attitude="perfect", wind="severe", runs=runs, seed=1,
                     guidance=getattr(ctx, "guidance", None))
     res = run_campaign(camp, None, out, resume=(out / "campaign.json").exists(),
-                       progress=True, lock_timeout_s=None)
+                       progress=True, lock_timeout_s=None, memo=Store())
     s = res.summary
     pos = s.get("touchdown_position", {})
     spd = (s.get("touchdown_velocity") or {}).get("speed_mps") or {}

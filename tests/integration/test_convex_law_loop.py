@@ -22,12 +22,9 @@ import pytest
 
 from rlvstab.config.loader import load_vehicle
 from rlvstab.missions import load_mission, simulate_mission
-from rlvstab.missions.convex_law import INFEASIBLE, ConvexLaw
-from rlvstab.missions.flight import fly
-from rlvstab.missions.guidance import MissionGuidance
-from rlvstab.missions.results import build_result
-from rlvstab.missions.runner import build_setup, initial_state, recovery_pad
+from rlvstab.missions.convex_law import INFEASIBLE
 from rlvstab.studies.store import Store
+from fixtures.convex_flights import convex_flight, scaled_drag_flight
 
 pytestmark = pytest.mark.slow
 
@@ -47,46 +44,9 @@ def flights():
     store = Store()
 
     def run(wind="none", seed=None, drag_factor=1.0):
-        plan = recovery_pad(vehicle, mission, store)
         if drag_factor == 1.0:
-            laws = []
-            orig = ConvexLaw.__init__
-
-            def spy(self, *a, **k):
-                orig(self, *a, **k)
-                laws.append(self)
-
-            ConvexLaw.__init__ = spy
-            try:
-                res = simulate_mission(vehicle, mission, wind=wind, seed=seed, store=store)
-            finally:
-                ConvexLaw.__init__ = orig
-            return res, laws[-1]
-        # the truth's drag coefficient scaled, the guidance's table untouched
-        setup = build_setup(vehicle, mission, pad=plan.pad)
-        setup.memo, setup.nominal_reignition = store, plan.ballistic["reignition"]
-        table = setup.stage_coefficients
-        guidance_setup = dataclasses.replace(setup)
-        setup.stage_coefficients = lambda a, mach: (
-            lambda c: (drag_factor * c[0],) + tuple(c[1:]))(table(a, mach))
-        law = ConvexLaw(guidance_setup, mission.recovery,
-                        spec_overrides=mission.recovery.convex.spec_overrides(),
-                        n_nodes=mission.recovery.convex.n_nodes)
-        orig_init = MissionGuidance.__init__
-
-        def with_law(self, setup_, burn_recovery, *a):
-            orig_init(self, setup_, burn_recovery, *a, law=law if burn_recovery else None)
-
-        MissionGuidance.__init__ = with_law
-        try:
-            record = fly(setup, initial_state(vehicle, setup), 0.0,
-                         flip_end_theta=plan.flip_end_theta_rad)
-        finally:
-            MissionGuidance.__init__ = orig_init
-        res = build_result(vehicle, mission, setup, record, attitude="perfect", wind="none",
-                           seed=None, pad=plan.pad, ballistic=plan.ballistic,
-                           flip_end_theta_rad=plan.flip_end_theta_rad)
-        return res, law
+            return convex_flight(vehicle, mission, store, wind, seed)
+        return scaled_drag_flight(vehicle, mission, store, drag_factor)
 
     return run
 
