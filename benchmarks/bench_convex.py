@@ -60,8 +60,9 @@ def _first_plan_cost(vehicle, mission) -> None:
 
 
 def _fly(vehicle, mission, store, laws):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = simulate_mission(vehicle, mission, store=store)
+    _fly.cpu = time.process_time() - c0
     return time.perf_counter() - t0, res, (laws[-1] if laws else None)
 
 
@@ -78,23 +79,27 @@ def _flights(vehicle, name: str, offset_m, reps: int) -> None:
         store = Store()
         conv = _mission(name, "convex", offset_m)
         cold, res, law = _fly(vehicle, conv, store, laws)
-        warm = []
+        warm, warm_cpu = [], []
         for _ in range(reps):
             w, res, law = _fly(vehicle, conv, store, laws)
             warm.append(w)
+            warm_cpu.append(_fly.cpu)
         ctv = _mission(name, "ctv-drag", offset_m)
         _fly(vehicle, ctv, store, laws)
-        ctv_w = statistics.median(_fly(vehicle, ctv, store, laws)[0] for _ in range(reps))
+        ctv_runs = [(_fly(vehicle, ctv, store, laws)[0], _fly.cpu) for _ in range(reps)]
+        ctv_w = statistics.median(x for x, _ in ctv_runs)
+        ctv_cpu = statistics.median(c for _, c in ctv_runs)
     finally:
         ConvexLaw.__init__ = orig
     rec = res.indicators["recovery"]
     s = law.summary()
-    w = statistics.median(warm)
+    w, cpu = statistics.median(warm), statistics.median(warm_cpu)
     print(f"| {name} | {offset_m if offset_m is not None else 'file'} | "
           f"{res.meta['outcome']} | {rec['touchdown_vz_mps'] or float('nan'):.2f} / "
           f"{rec['touchdown_vxy_mps'] or float('nan'):.3f} / "
-          f"{rec['touchdown_rxy_m'] or float('nan'):.3f} | {cold:.2f} | {w:.2f} | "
-          f"{ctv_w:.3f} | {w / ctv_w:.1f} | {s.get('replans')} ({s.get('failed_replans')} "
+          f"{rec['touchdown_rxy_m'] or float('nan'):.3f} | {cold:.2f} | {w:.2f} ({cpu:.2f}) | "
+          f"{ctv_w:.3f} ({ctv_cpu:.3f}) | {w / ctv_w:.1f} ({cpu / ctv_cpu:.1f}) | "
+          f"{s.get('replans')} ({s.get('failed_replans')} "
           f"failed) | {sum(s.get('replan_iterations', []))} | "
           f"{s.get('replan_solver_s', 0.0):.2f} |")
 
@@ -147,8 +152,8 @@ def main() -> None:
     if args.skip_flights:
         return
     print("| mission | pad offset (m) | outcome | touchdown v_z / v_xy / r_xy | cold (s) | "
-          "warm (s) | ctv-drag warm (s) | ratio | re-plans | SCvx iterations | "
-          "re-plan solver (s) |")
+          "warm wall (CPU) (s) | ctv-drag warm wall (CPU) (s) | ratio | re-plans | "
+          "SCvx iterations | re-plan solver (s) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     _flights(vehicle, "drl", args.pad_offset_m, args.reps)
     _flights(vehicle, "rtls", None, args.reps)

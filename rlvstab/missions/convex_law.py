@@ -96,7 +96,7 @@ class ConvexLaw:
         self.setup = setup
         self.n_nodes = int(n_nodes)
         self.grid = touchdown_grid(self.n_nodes, fine_fraction, fine_share)
-        self.socp: DescentSOCP | None = None        # built at re-ignition
+        self._socp: DescentSOCP | None = None       # built on first use (re-ignition)
         coefficients = setup.stage_coefficients
         self.cd_of_mach = lambda mach: coefficients(math.pi, mach)[0]
         self.coefficients = coefficients if lift else None
@@ -113,9 +113,16 @@ class ConvexLaw:
         self.start = {}
 
     # ---- the first plan ---------------------------------------------------------------
+    @property
+    def socp(self) -> DescentSOCP:
+        """The convex subproblem (built on first use: a law of a ballistic run costs
+        nothing)."""
+        if self._socp is None:
+            self._socp = DescentSOCP(self.spec, n_nodes=self.n_nodes,
+                                     node_fractions=self.grid)
+        return self._socp
+
     def _problem(self) -> DescentSOCP:
-        if self.socp is None:
-            self.socp = DescentSOCP(self.spec, n_nodes=self.n_nodes, node_fractions=self.grid)
         return self.socp
 
     def _nominal_start(self):

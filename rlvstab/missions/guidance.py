@@ -236,6 +236,11 @@ class MissionGuidance:
         self.law = law
 
     @property
+    def law_t_final_s(self) -> float | None:
+        """The touchdown time the recovery law chose (convex), or None (the mission's)."""
+        return getattr(self.law, "t_final_s", None)
+
+    @property
     def stop_reason(self) -> str | None:
         """Why the recovery law ends the flight (e.g. ``'guidance infeasible'``), or None."""
         return getattr(self.law, "stop_reason", None)

@@ -153,7 +153,10 @@ def fly_mission(setup, guidance, attitude, x0, t0: float, *, stop_at_impact: boo
     outcome = "timeout"
     depleted = False
     prev_phase = None
-    n_max = int((t_end - t0) / min(dt_nom, rec.terminal_step_s)) + 100
+    # a law that owns its touchdown time (convex) may move the time-out by up to one
+    # more overrun: t_end follows its t_f + overrun, at most t_final_s + 2 overrun
+    t_end_max = t_end + (m.overrun_s if t_stop is None else 0.0)
+    n_max = int((t_end_max - t0) / min(dt_nom, rec.terminal_step_s)) + 100
     for _ in range(n_max):
         if t >= t_end - 1e-9:
             break
@@ -176,6 +179,9 @@ def fly_mission(setup, guidance, attitude, x0, t0: float, *, stop_at_impact: boo
                 if getattr(guidance, "stop_reason", None) is not None:
                     outcome = guidance.stop_reason    # e.g. "guidance infeasible"
                     break
+                t_law = getattr(guidance, "law_t_final_s", None)
+                if t_law is not None and t_stop is None:
+                    t_end = min(max(t_end, t_law + m.overrun_s), t_end_max)
                 wne, wind_e = update_wind(setup, t, se, wind_e)
             t_next_guid += t_guid_period
         if se[6] <= 0.0 and thrust > 0.0:
