@@ -19,15 +19,22 @@ import dataclasses
 import os
 import platform
 import statistics
+import sys
 import time
+from pathlib import Path
 
+import clarabel
 import numpy as np
 
-from rlvstab.config.loader import load_vehicle
-from rlvstab.missions import load_mission, simulate_mission
-from rlvstab.missions.convex_law import ConvexLaw
-from rlvstab.missions.runner import build_setup, recovery_pad
-from rlvstab.studies.store import Store
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "fixtures"))
+from convex_flights import convex_flight  # noqa: E402
+
+from rlvstab.config.loader import load_vehicle  # noqa: E402
+from rlvstab.guidance.convex import linearise  # noqa: E402
+from rlvstab.missions import load_mission  # noqa: E402
+from rlvstab.missions.convex_law import ConvexLaw  # noqa: E402
+from rlvstab.missions.runner import build_setup, recovery_pad  # noqa: E402
+from rlvstab.studies.store import Store  # noqa: E402
 
 
 def _mission(name: str, law: str, offset_m: float | None):
@@ -57,40 +64,46 @@ def _first_plan_cost(vehicle, mission) -> None:
     print(f"  per subproblem at that t_f: Clarabel {st.mean():.1f} mean / "
           f"{np.median(st):.1f} median / {st.max():.1f} max ms; whole SCvx iteration "
           f"{1e3 * plan.wall_time_s / plan.iterations:.1f} ms")
+    # CPU time of one subproblem about the converged plan, by part (20 repetitions)
+    ref = {"r": plan.r_m, "v": plan.v_mps, "u": plan.u_mps2, "m": plan.m_kg}
+    socp, reps = law.socp, 20
+    parts = {
+        "linearisation": lambda: linearise(ref, law.spec, law.atmosphere, law.cd_of_mach,
+                                           coefficients=law.coefficients)}
+    lin = parts["linearisation"]()
+    kw = dict(r0_m=r, v0_mps=v, m0_kg=m, t_flight_s=plan.t_s[-1], g_mps2=g, ref=ref, lin=lin)
+    parts["assembly"] = lambda: socp.assemble(socp.coefficients(**kw))
+    data = parts["assembly"]()
+    parts["Clarabel"] = lambda: clarabel.DefaultSolver(*data, socp.settings).solve()
+    cpu = {}
+    for name, fn in parts.items():
+        c0 = time.process_time()
+        for _ in range(reps):
+            fn()
+        cpu[name] = 1e3 * (time.process_time() - c0) / reps
+    print("  CPU per subproblem: " + ", ".join(f"{k} {x:.1f} ms" for k, x in cpu.items())
+          + f"; total {sum(cpu.values()):.1f} ms")
 
 
-def _fly(vehicle, mission, store, laws):
+def _fly(vehicle, mission, store):
+    """``(wall s, CPU s, MissionResult, law)`` of one flight."""
     t0, c0 = time.perf_counter(), time.process_time()
-    res = simulate_mission(vehicle, mission, store=store)
-    _fly.cpu = time.process_time() - c0
-    return time.perf_counter() - t0, res, (laws[-1] if laws else None)
+    res, law = convex_flight(vehicle, mission, store)
+    return time.perf_counter() - t0, time.process_time() - c0, res, law
 
 
 def _flights(vehicle, name: str, offset_m, reps: int) -> None:
-    laws: list = []
-    orig = ConvexLaw.__init__
-
-    def spy(self, *a, **k):
-        orig(self, *a, **k)
-        laws.append(self)
-
-    ConvexLaw.__init__ = spy
-    try:
-        store = Store()
-        conv = _mission(name, "convex", offset_m)
-        cold, res, law = _fly(vehicle, conv, store, laws)
-        warm, warm_cpu = [], []
-        for _ in range(reps):
-            w, res, law = _fly(vehicle, conv, store, laws)
-            warm.append(w)
-            warm_cpu.append(_fly.cpu)
-        ctv = _mission(name, "ctv-drag", offset_m)
-        _fly(vehicle, ctv, store, laws)
-        ctv_runs = [(_fly(vehicle, ctv, store, laws)[0], _fly.cpu) for _ in range(reps)]
-        ctv_w = statistics.median(x for x, _ in ctv_runs)
-        ctv_cpu = statistics.median(c for _, c in ctv_runs)
-    finally:
-        ConvexLaw.__init__ = orig
+    store = Store()
+    conv = _mission(name, "convex", offset_m)
+    cold, _, res, law = _fly(vehicle, conv, store)
+    runs = [_fly(vehicle, conv, store) for _ in range(reps)]
+    _, _, res, law = runs[-1]
+    ctv = _mission(name, "ctv-drag", offset_m)
+    _fly(vehicle, ctv, store)
+    ctv_runs = [_fly(vehicle, ctv, store) for _ in range(reps)]
+    ctv_w = statistics.median(x[0] for x in ctv_runs)
+    ctv_cpu = statistics.median(x[1] for x in ctv_runs)
+    warm, warm_cpu = [x[0] for x in runs], [x[1] for x in runs]
     rec = res.indicators["recovery"]
     s = law.summary()
     w, cpu = statistics.median(warm), statistics.median(warm_cpu)
