@@ -68,7 +68,8 @@ from rlvstab.missions.closed_loop_quality import flight_quality
 from rlvstab.missions.config import MissionConfig, load_mission, pad_at_impact_site
 from rlvstab.missions.guidance import MissionGuidance
 from rlvstab.missions.loop import fly_mission
-from rlvstab.missions.runner import apply_pad_offset, build_setup, make_wind, recovery_pad
+from rlvstab.missions.runner import (apply_pad_offset, build_setup, make_wind, recovery_pad,
+                                     reignition_state)
 from rlvstab.missions.setup import wind_history_ecef
 from rlvstab.vehicle.angles import aero_angles_array
 from rlvstab.vehicle.mass import mass_model
@@ -135,7 +136,8 @@ def _closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sig
     lat, lon = apply_pad_offset(lat, lon, vehicle.site.azimuth_rad, mission.pad)
     return (Pad("fixed", lat, lon, 0.0),
             {"latitude_rad": lat, "longitude_rad": lon, "impact_s": rec.events["impact"],
-             "flip_end_theta_rad": theta_end, "mode": "closed-loop"})
+             "flip_end_theta_rad": theta_end, "mode": "closed-loop",
+             "reignition": reignition_state(setup, rec)})
 
 
 def _allocation_config(vehicle, allocation):
@@ -330,6 +332,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                           value=pad_mode)
     wind_model = make_wind(wind, seed, mission.dt_s) if isinstance(wind, str) else wind
     setup = build_setup(vehicle, mission, wind=wind_model, pad=pad)
+    # planning inputs of a law that plans at re-ignition (the convex law's first plan)
+    setup.memo, setup.nominal_reignition = store, (bal or {}).get("reignition")
     t_setup = _time.perf_counter() - wall0
     rec, ctl = _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc,
                                 sigma_d_s, k_phi_s, control_rate_hz,
