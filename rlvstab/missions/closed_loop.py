@@ -69,7 +69,7 @@ from rlvstab.missions.config import MissionConfig, load_mission, pad_at_impact_s
 from rlvstab.missions.guidance import MissionGuidance
 from rlvstab.missions.loop import fly_mission
 from rlvstab.missions.runner import (apply_pad_offset, build_setup, make_wind, recovery_pad,
-                                     reignition_state)
+                                     reignition_state_ecef)
 from rlvstab.missions.setup import wind_history_ecef
 from rlvstab.vehicle.angles import aero_angles_array
 from rlvstab.vehicle.mass import mass_model
@@ -137,7 +137,7 @@ def _closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sig
     return (Pad("fixed", lat, lon, 0.0),
             {"latitude_rad": lat, "longitude_rad": lon, "impact_s": rec.events["impact"],
              "flip_end_theta_rad": theta_end, "mode": "closed-loop",
-             "reignition": reignition_state(setup, rec)})
+             "reignition": reignition_state_ecef(setup, rec)})
 
 
 def _allocation_config(vehicle, allocation):

@@ -25,7 +25,7 @@ from rlvstab.missions.setup import FlightSetup
 
 __all__ = ["build_setup", "initial_state", "ballistic_impact", "apply_pad_offset",
            "simulate_mission", "RecoveryPlan", "plan_recovery", "recovery_pad",
-           "make_wind", "WIND_LEVELS", "reignition_state"]
+           "make_wind", "WIND_LEVELS", "reignition_state_ecef"]
 
 #: Wind options of ``rlvstab simulate --wind``.
 WIND_LEVELS = ("none", "light", "moderate", "severe")
@@ -196,10 +196,10 @@ def ballistic_impact(vehicle, mission: MissionConfig, wind=None,
     lat, lon = apply_pad_offset(lat, lon, vehicle.site.azimuth_rad, mission.pad)
     return {"latitude_rad": lat, "longitude_rad": lon, "flip_end_theta_rad": theta_end,
             "impact_s": rec.events["impact"], "record": rec,
-            "reignition": reignition_state(setup, rec)}
+            "reignition": reignition_state_ecef(setup, rec)}
 
 
-def reignition_state(setup, record):
+def reignition_state_ecef(setup, record):
     """``(t, x, y, z, vx, vy, vz, m_prop)`` of the first sample after separation at or
     below the ignition altitude, descending: the nominal re-ignition state."""
     from rlvstab.dynamics.translational import altitude_fast
