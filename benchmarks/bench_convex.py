@@ -41,7 +41,8 @@ def _mission(name: str, law: str, offset_m: float | None):
     m = load_mission(name)
     m = m.replace(recovery=dataclasses.replace(m.recovery, guidance=law))
     if offset_m is not None:
-        m = m.replace(pad=dataclasses.replace(m.pad, offset_downrange_m=offset_m))
+        m = m.replace(pad=dataclasses.replace(m.pad, mode="ballistic",
+                                              offset_downrange_m=offset_m))
     return m
 
 

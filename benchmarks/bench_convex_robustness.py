@@ -74,7 +74,7 @@ def main() -> int:
     if offset is None and args.mission == "drl":
         offset = -8000.0
     if offset is not None:
-        mission = mission.replace(pad=dataclasses.replace(mission.pad,
+        mission = mission.replace(pad=dataclasses.replace(mission.pad, mode="ballistic",
                                                           offset_downrange_m=offset))
     print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} {platform.node()} "
           f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}; {args.mission}, pad offset "

@@ -32,8 +32,10 @@ pytestmark = pytest.mark.slow
 def _drl(**recovery):
     mission = load_mission("drl")
     rec = dataclasses.replace(mission.recovery, guidance="convex", **recovery)
-    return mission.replace(recovery=rec,
-                           pad=dataclasses.replace(mission.pad, offset_downrange_m=-8000.0))
+    # the pad the speed and robustness measurements used: the impact site moved 8 km
+    # uprange along the launch azimuth (docs/convex-guidance.md)
+    return mission.replace(recovery=rec, pad=dataclasses.replace(
+        mission.pad, mode="ballistic", offset_downrange_m=-8000.0))
 
 
 @pytest.fixture(scope="module")
