@@ -129,10 +129,12 @@ def test_a_capped_convex_flight_stays_within_its_ceiling(q_cap):
 @pytest.mark.slow
 def test_the_45_kpa_ceiling_costs_little_propellant(q_cap):
     """Near the paper's DRL level, with the pad 8 km uprange, the ceiling lands and costs
-    at most half a percentage point of the initial propellant (docs/validation.md)."""
+    under one percentage point of the initial propellant (docs/validation.md: 0.5 with the
+    follower before its 3 deg cone margin about -v_air and the sparser re-plans; 0.71
+    after)."""
     rows = _cap_rows(q_cap)
     assert rows["45"]["landed"] == "yes"
-    assert abs(float(rows["45"]["extra propellant vs no ceiling, % points"])) <= 0.5
+    assert abs(float(rows["45"]["extra propellant vs no ceiling, % points"])) <= 1.0
     free, capped = (float(rows[c]["recovery propellant %"]) for c in ("none", "45"))
     assert capped - free == pytest.approx(
         float(rows["45"]["extra propellant vs no ceiling, % points"]), abs=0.011)
