@@ -283,13 +283,17 @@ def trim_plot_cases(an, c_n) -> list:
     return cases
 
 
-def q_alpha_sweep(columns: dict, events: dict, wind_mps: ArrayLike) -> QAlphaSweep:
+def q_alpha_sweep(columns: dict, events: dict, wind_mps: ArrayLike,
+                  vehicle=None) -> QAlphaSweep:
     """Q-alpha histories under the wind grid (Fig. 14) on trajectory columns, launch and
     recovery split at the separation (the launch phase ends there; else the apogee, else the
-    end of the trajectory)."""
+    end of the trajectory); the peaks leave out the transients of
+    :func:`transient_samples` (manoeuvres and, with the ``vehicle``, actuator saturation),
+    as the design point does."""
     from rlvstab.analysis.trim import q_alpha_wind_sweep
 
     split = events.get("separation", events.get("apogee", float(columns["t_s"][-1])))
     return q_alpha_wind_sweep(columns["t_s"], columns["q_pa"], columns["alpha_rad"],
                               columns["speed_air_mps"], wind_mps, split,
-                              columns.get("beta_rad", 0.0))
+                              columns.get("beta_rad", 0.0),
+                              exclude=transient_samples(columns, vehicle))

@@ -207,8 +207,8 @@ def _time(args, cols, events, vehicle) -> tuple[float, str]:
     at = args.at or "max-qalpha"
     t = time_at(at, cols, events, vehicle)
     what = {"reignition": "re-ignition (first thrust of the recovery burn)",
-            "max-qalpha": "maximum recovery Q-alpha (median-smoothed, away from transients "
-                          "and actuator saturation)"}[at]
+            "max-qalpha": "maximum recovery Q-alpha (median-smoothed, away from transients, "
+                          "manoeuvres and actuator saturation)"}[at]
     print(f"t = {t:.1f} s: {what} found on the trajectory (the paper: 288 s re-ignition, "
           "335 s max Q-alpha)")
     return t, "--at"
@@ -247,7 +247,7 @@ def run(args) -> int:
         save_figure(trim_figure(trim_plot_cases(an, c_n)), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
         qpath = q_alpha_path(args.plot)
-        sweep = q_alpha_sweep(cols, events, winds)
+        sweep = q_alpha_sweep(cols, events, winds, vehicle)
         save_figure(q_alpha_sweep_figure(sweep, phases=res.trajectory.phases,
                                          mark_t_s=float(t)), qpath)
         print(f"wrote {qpath}", file=sys.stderr)

@@ -216,7 +216,8 @@ def stage_wind_sweep(ctx: PipelineContext) -> WindSweep:
     from rlvstab.analysis.trim_study import q_alpha_sweep
     from rlvstab.studies.trim import default_winds_mps
     tr = _base_flight(ctx).trajectory
-    sweep = q_alpha_sweep(trajectory_columns(tr), dict(tr.events), default_winds_mps())
+    sweep = q_alpha_sweep(trajectory_columns(tr), dict(tr.events), default_winds_mps(),
+                          ctx.vehicle)
     return WindSweep(sweep, tuple(tr.phases))
 
 

@@ -420,3 +420,19 @@ def test_transient_samples_are_manoeuvres_and_saturation_with_the_vehicle_limits
                                                         False, True, False]
     # without the vehicle only the manoeuvres count (no limit to compare with)
     assert transient_samples(cols, None, s).tolist() == [False, True, True] + [False] * 5
+
+
+def test_wind_sweep_peaks_leave_out_transients():
+    """Fig. 14 peaks: a transient (excluded) sample cannot be the recovery peak; the
+    histories keep it."""
+    t = np.linspace(0.0, 400.0, 401)
+    q = 40e3 * np.exp(-((t - 330) / 25) ** 2)
+    q[350] = 200e3                                           # a burst at 350 s
+    alpha = np.where(t < 200, D(2.0), D(170.0))
+    v = np.full_like(t, 300.0)
+    raw = trim.q_alpha_wind_sweep(t, q, alpha, v, [0.0], split_time_s=200.0)
+    assert raw.recovery_peak_t_s[0] == pytest.approx(350.0)
+    ex = trim.q_alpha_wind_sweep(t, q, alpha, v, [0.0], split_time_s=200.0,
+                                 exclude=np.isclose(t, 350.0))
+    assert ex.recovery_peak_t_s[0] == pytest.approx(330.0)
+    assert ex.q_alpha_pa_rad[0, 350] == raw.q_alpha_pa_rad[0, 350]

@@ -52,7 +52,7 @@ class QAlphaSweep:
 
 
 def q_alpha_wind_sweep(t_s, q_pa, alpha_rad, airspeed_mps, wind_mps, split_time_s: float,
-                       beta_rad=0.0) -> QAlphaSweep:
+                       beta_rad=0.0, exclude=None) -> QAlphaSweep:
     """Q alpha along a trajectory for each constant normal wind (Fig. 14, Eq. 57).
 
     alpha is perturbed by Eq. (57) at every time; ``alpha_eff = arccos(cos(alpha) cos(beta))``
@@ -68,6 +68,9 @@ def q_alpha_wind_sweep(t_s, q_pa, alpha_rad, airspeed_mps, wind_mps, split_time_
         Launch peak searched at ``t < split``, recovery peak at ``t >= split``.
     beta_rad : array_like
         Sideslip column (default 0).
+    exclude : array_like of bool, optional
+        Samples left out of the peak searches (transients: a peak there is not a design
+        point); the histories keep every sample.
 
     Returns
     -------
@@ -82,7 +85,8 @@ def q_alpha_wind_sweep(t_s, q_pa, alpha_rad, airspeed_mps, wind_mps, split_time_
     aeff = alpha_eff_from_angles(a, beta_rad)
     qa = q_alpha(np.asarray(q_pa, float)[None, :], aeff)
     peaks = []
-    for sel in (t < split_time_s, t >= split_time_s):
+    keep = np.ones(t.size, bool) if exclude is None else ~np.asarray(exclude, bool)
+    for sel in (keep & (t < split_time_s), keep & (t >= split_time_s)):
         if not np.any(sel):
             peaks.append((np.full(w.size, np.nan), np.full(w.size, np.nan)))
             continue

@@ -50,7 +50,8 @@ def wind_sweep_section(wind_sweep) -> Section | None:
     rows = [[float(w[k]), *_peak(sw.launch_peak_pa_rad[k], sw.launch_peak_t_s[k]),
              *_peak(sw.recovery_peak_pa_rad[k], sw.recovery_peak_t_s[k])]
             for k in np.argsort(w)]
-    sec.table("Q·α peaks per wind speed.",
+    sec.table("Q·α peaks per wind speed (the peaks leave out manoeuvres and actuator "
+              "saturation, as the design point of the trim analysis does).",
               ["v_w (m/s)", "Launch peak (kPa·deg)", "at t (s)", "Recovery peak (kPa·deg)",
                "at t (s)"], rows, key="wind-peaks")
     return sec
