@@ -151,10 +151,22 @@ def test_at_reignition_is_the_first_thrust_and_base_first(capsys):
     assert abs(alpha0) > 160.0                          # base-first
 
 
-def test_key_points_at_335_s_are_results_not_search_limits(doc335):
-    """Acceptance: ``rlvstab trim --t 335`` answers on the closed-loop DRL with key points
-    inside the search ranges (a value at the search limit is written null, limited)."""
-    kp = doc335["key_points"]
+@pytest.fixture(scope="module")
+def doc_qa(tmp_path_factory):
+    """``rlvstab trim --at max-qalpha`` as JSON."""
+    p = tmp_path_factory.mktemp("trim") / "qa.json"
+    assert cli.main(["trim", "--at", "max-qalpha", "--json", str(p)]) == 0
+    return json.loads(p.read_text())
+
+
+@pytest.mark.parametrize("which", ["doc335", "doc_qa"])
+def test_key_points_are_results_not_search_limits(which, request):
+    """Acceptance: ``rlvstab trim --t 335`` and ``--at max-qalpha`` answer on the
+    closed-loop DRL with key points inside the search ranges (a value at the search limit
+    would be written null, limited), the engine on and the stage base-first."""
+    doc = request.getfixturevalue(which)
+    assert doc["condition"]["thrust_n"] > 0 and abs(doc["condition"]["alpha0_deg"]) > 150.0
+    kp = doc["key_points"]
     for k in ("max_wind_fins_only_mps", "max_wind_fixed_fin_tvc_mps", "max_wind_both_mps"):
         assert not kp["limited"][k], k
         assert kp[k] is not None and 0.0 < kp[k] < kp["wind_search_max_mps"], k
