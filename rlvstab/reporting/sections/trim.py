@@ -9,7 +9,7 @@ import math
 
 from rlvstab.analysis.trim import key_point_text
 from rlvstab.reporting.model import Cell, Section
-from rlvstab.reporting.sections.common import add_figure, num, start
+from rlvstab.reporting.sections.common import add_figure, fmt, num, start
 from rlvstab.validation import paper
 
 __all__ = ["TRIM_KEYS", "trim_section", "kp_text", "kp_cell"]
@@ -128,10 +128,10 @@ def _difference_text(case) -> str:
     ratio = need / abs(m["aero_m3"]) if m["aero_m3"] else math.inf
     off = 180.0 - abs(c["alpha0_deg"])
     text = (f"At the {case.label} rlvstab's stage flies {off:.1f}° off base-first "
-            f"(α_0 = {c['alpha0_deg']:.1f}°) at Q = {c['q_pa'] / 1e3:.1f} kPa, Mach "
-            f"{c['mach']:.2f}, with x_CP − x_CG = {c['x_cp_m'] - c['x_cg_m']:.2f} m and "
-            f"C_N = {m['c_n']:.3f}: the aerodynamic term of Eq. (56) is "
-            f"{m['aero_m3']:.2f} m³ against a fin term of {m['fin_m3']:.1f} m³, so the "
+            f"(α_0 = {fmt(c['alpha0_deg'], 1)}°) at Q = {c['q_pa'] / 1e3:.1f} kPa, Mach "
+            f"{c['mach']:.2f}, with x_CP − x_CG = {fmt(c['x_cp_m'] - c['x_cg_m'], 2)} m and "
+            f"C_N = {fmt(m['c_n'], 3)}: the aerodynamic term of Eq. (56) is "
+            f"{fmt(m['aero_m3'], 2)} m³ against a fin term of {m['fin_m3']:.1f} m³, so the "
             f"fins alone trim with {kp_text(kp, 'fin_only_no_wind_deg')}° (paper: 22°, "
             f"which with these fins needs an aerodynamic term of about {need:.1f} m³, "
             f"{ratio:.1f} times rlvstab's: a larger angle off base-first, where C_N grows, "
@@ -143,7 +143,7 @@ def _difference_text(case) -> str:
     more = "more" if (w3 is None or w3 > paper.TRIM_335S["max_wind_fins_only_mps"]) \
         else "less"
     return text + (f"  The thrust is {c['thrust_n'] / 1e3:.1f} kN, so the TVC term is "
-                   f"{m['tvc_m3']:.2f} m³ per unit sine and 15° of TVC balance "
+                   f"{fmt(m['tvc_m3'], 2)} m³ per unit sine and 15° of TVC balance "
                    f"{m['tvc_m3'] * math.sin(math.radians(15.0)):.2f} m³: this sets (4), "
                    "the wind held with the fins fixed at (2) and the TVC free.  The fins "
                    f"alone hold {more} wind than the paper's 16 m/s because the aerodynamic "
