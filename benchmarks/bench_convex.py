@@ -7,7 +7,10 @@
 2. Full missions under perfect attitude with ``[recovery] guidance = "convex"``: cold (a
    fresh memo: the search runs) and warm (the same memo, median of ``--reps`` runs: the
    first plan is a memo hit), the re-plans and their SCvx iterations, and the warm
-   ``ctv-drag`` flight of the same mission in the same process (the ratio).
+   ``ctv-drag`` flight of the same mission in the same process (the ratio); the
+   flyability of the commands (:func:`flyability`: largest body-axis turn and thrust
+   step per 0.1 s sample, samples over the rate bounds, commands the follower's rate
+   limits clipped).
 
 Run: ``python benchmarks/bench_convex.py [--pad-offset-m -8000] [--reps 3]``.
 """
@@ -35,6 +38,41 @@ from rlvstab.missions import load_mission  # noqa: E402
 from rlvstab.missions.convex_law import ConvexLaw  # noqa: E402
 from rlvstab.missions.runner import build_setup, recovery_pad  # noqa: E402
 from rlvstab.studies.store import Store  # noqa: E402
+
+
+def flyability(res, mission, law=None) -> dict:
+    """Flyability of a flight's recovery commands from its trajectory (perfect attitude:
+    the body axis is the commanded thrust direction), per sample step from the sample
+    before re-ignition (the body axis then) to touchdown.
+
+    ``max_turn_deg`` (largest turn of the body axis, from theta/psi as unit vectors),
+    ``max_dthrust_kn`` (largest thrust change, ignition and cut-off excepted),
+    ``turn_over`` / ``thrust_over`` (steps above the mission's bounds times the interval,
+    + 1e-6 relative), and from the law the commands its rate limits clipped."""
+    tr = res.trajectory
+    from rlvstab.missions.setup import PHASES
+    rec = np.nonzero(tr["phase"] >= PHASES.index("recovery"))[0]
+    if not len(rec):
+        return {}
+    i = np.arange(rec[0] - 1, len(tr.time_s) - 1)
+    dt = np.diff(tr.time_s)[i]
+    th, ps = tr["theta_rad"], tr["psi_rad"]
+    x = np.column_stack([np.cos(th) * np.cos(ps), np.cos(th) * np.sin(ps), np.sin(th)])
+    turn = np.arccos(np.clip(np.einsum("ki,ki->k", x[i + 1], x[i]), -1.0, 1.0))
+    thrust = tr["thrust_n"]
+    on = (thrust[i] > 0.0) & (thrust[i + 1] > 0.0)
+    dthr = np.abs(thrust[i + 1] - thrust[i])
+    c = mission.recovery.convex
+    out = {"max_turn_deg": float(np.degrees(turn.max())),
+           "max_dthrust_kn": float(dthr[on].max() / 1e3) if on.any() else 0.0,
+           "turn_over": int(np.sum(turn > c.turn_rate_rad_s * dt * (1 + 1e-6))),
+           "thrust_over": int(np.sum(on & (dthr > c.thrust_rate_nps * dt * (1 + 1e-6)))),
+           "steps": int(len(i))}
+    if law is not None:
+        s = law.summary()
+        out.update({k: s.get(k) for k in ("commands", "turn_limited", "thrust_limited",
+                                          "cone_clipped")})
+    return out
 
 
 def _mission(name: str, law: str, offset_m: float | None):
@@ -108,6 +146,7 @@ def _flights(vehicle, name: str, offset_m, reps: int) -> None:
     rec = res.indicators["recovery"]
     s = law.summary()
     w, cpu = statistics.median(warm), statistics.median(warm_cpu)
+    fl = flyability(res, conv, law)
     print(f"| {name} | {offset_m if offset_m is not None else 'file'} | "
           f"{res.meta['outcome']} | {rec['touchdown_vz_mps'] or float('nan'):.2f} / "
           f"{rec['touchdown_vxy_mps'] or float('nan'):.3f} / "
@@ -115,7 +154,11 @@ def _flights(vehicle, name: str, offset_m, reps: int) -> None:
           f"{ctv_w:.3f} ({ctv_cpu:.3f}) | {w / ctv_w:.1f} ({cpu / ctv_cpu:.1f}) | "
           f"{s.get('replans')} ({s.get('failed_replans')} "
           f"failed) | {sum(s.get('replan_iterations', []))} | "
-          f"{s.get('replan_solver_s', 0.0):.2f} |")
+          f"{s.get('replan_solver_s', 0.0):.2f} | {rec['propellant_burnt_pct']:.2f} | "
+          f"{fl.get('max_turn_deg', float('nan')):.2f} / "
+          f"{fl.get('max_dthrust_kn', float('nan')):.1f} | {fl.get('turn_over')} / "
+          f"{fl.get('thrust_over')} of {fl.get('steps')} | {fl.get('turn_limited')} / "
+          f"{fl.get('thrust_limited')} of {fl.get('commands')} |")
 
 
 def _campaign(runs: int, workers: int, offset_m: float) -> None:
@@ -167,8 +210,10 @@ def main() -> None:
         return
     print("| mission | pad offset (m) | outcome | touchdown v_z / v_xy / r_xy | cold (s) | "
           "warm wall (CPU) (s) | ctv-drag warm wall (CPU) (s) | ratio | re-plans | "
-          "SCvx iterations | re-plan solver (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "SCvx iterations | re-plan solver (s) | recovery propellant (%) | max axis "
+          "turn (deg) / thrust step (kN) per sample | samples over the bounds (turn / "
+          "thrust) | commands rate-limited (turn / thrust) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     _flights(vehicle, "drl", args.pad_offset_m, args.reps)
     _flights(vehicle, "rtls", None, args.reps)
     print(f"load at the end {os.getloadavg()[0]:.1f}")

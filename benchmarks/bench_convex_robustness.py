@@ -7,7 +7,8 @@ Dryden gusts for seeds 1-N (the mission's wind settings, as ``simulate --wind se
 from the nominal re-ignition state).  Per flight: outcome, touchdown |v_z| / |v_xy| /
 |r_xy|, landed by the acceptance (|v_z| <= 2 m/s, |v_xy| <= 1 m/s, |r_xy| <= 1 m), the
 worst angle off base-first while Q > 2 kPa and above 30 m/s of airspeed, recovery
-propellant, re-plans (failed) and SCvx iterations, wall time.
+propellant, re-plans (failed) and SCvx iterations, the flyability of the commands
+(``bench_convex.flyability``), wall time.
 
 Run: ``python benchmarks/bench_convex_robustness.py [--mission drl] [--pad-offset-m -8000]
 [--seeds 20]``.
@@ -28,12 +29,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "fixtures"))
 from convex_flights import convex_flight, scaled_drag_flight  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_convex import flyability  # noqa: E402
+
 from rlvstab.config.loader import load_vehicle  # noqa: E402
 from rlvstab.missions import load_mission  # noqa: E402
 from rlvstab.studies.store import Store  # noqa: E402
 
 
-def _row(label, res, law, wall) -> bool:
+def _row(label, res, law, wall, mission) -> bool:
     rec = res.indicators["recovery"]
     tr = res.trajectory
     t_rec = res.indicators["events"]["reignition_s"]
@@ -50,11 +54,17 @@ def _row(label, res, law, wall) -> bool:
     worst_v = off[fast].max() if fast.any() else float("nan")
     base_first = bool(worst_q <= 20.0 and worst_v <= 30.0)
     s = law.summary() if law is not None else {}
+    fl = flyability(res, mission, law)
     print(f"| {label} | {res.meta['outcome']} | {vz:.2f} / {vxy:.3f} / {rxy:.3f} | "
           f"{'yes' if ok else 'NO'} | {worst_q:.1f} / {worst_v:.1f} | "
           f"{'yes' if base_first else 'NO'} | {rec['propellant_burnt_pct']:.2f} | "
           f"{s.get('replans')} ({s.get('failed_replans')}) | "
-          f"{sum(s.get('replan_iterations', []))} | {wall:.2f} |", flush=True)
+          f"{sum(s.get('replan_iterations', []))} | "
+          f"{fl.get('max_turn_deg', float('nan')):.2f} / "
+          f"{fl.get('max_dthrust_kn', float('nan')):.1f} | {fl.get('turn_over')} / "
+          f"{fl.get('thrust_over')} | {fl.get('turn_limited')} / "
+          f"{fl.get('thrust_limited')} / {fl.get('cone_clipped')} of "
+          f"{fl.get('commands')} | {wall:.2f} |", flush=True)
     return ok and base_first
 
 
@@ -81,8 +91,10 @@ def main() -> int:
           f"{offset} m, kappa {np.degrees(mission.recovery.convex.cone_rad):.0f} deg")
     print("| flight | outcome | touchdown v_z / v_xy / r_xy (m/s, m/s, m) | landed | worst "
           "off base-first, Q > 2 kPa / v_air > 30 m/s (deg) | base first | recovery "
-          "propellant (%) | re-plans (failed) | SCvx iterations | wall (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "propellant (%) | re-plans (failed) | SCvx iterations | max axis turn (deg) / "
+          "thrust step (kN) per sample | samples over the bounds (turn / thrust) | "
+          "commands clipped (turn / thrust / cone) | wall (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     store = Store()
     good = 0
     total = 0
@@ -91,12 +103,12 @@ def main() -> int:
     for label, wind, seed in cases:
         t0 = time.perf_counter()
         res, law = convex_flight(vehicle, mission, store, wind, seed)
-        good += _row(label, res, law, time.perf_counter() - t0)
+        good += _row(label, res, law, time.perf_counter() - t0, mission)
         total += 1
     for factor in (0.9, 1.1):
         t0 = time.perf_counter()
         res, law = scaled_drag_flight(vehicle, mission, store, factor)
-        good += _row(f"truth C_D x{factor:g}", res, law, time.perf_counter() - t0)
+        good += _row(f"truth C_D x{factor:g}", res, law, time.perf_counter() - t0, mission)
         total += 1
     print(f"{good}/{total} flights land base first; load at the end "
           f"{os.getloadavg()[0]:.1f}")

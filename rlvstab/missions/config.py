@@ -76,6 +76,11 @@ class ConvexSettings:
         Bounds of the time-of-flight search at re-ignition, s.
     lift : bool
         Plan with the stage's lift and off-axis drag (``False``: base-first drag only).
+    turn_rate_rad_s : float
+        Largest turn rate of the thrust direction, rad/s: the plans' bound between nodes
+        and the follower's command's (what the attitude loop can follow).
+    thrust_rate_nps : float
+        Largest rate of change of the thrust, N/s (plans and command).
     """
 
     cone_rad: float = 20.0 * DEG
@@ -91,6 +96,8 @@ class ConvexSettings:
     t_flight_min_s: float = 40.0
     t_flight_max_s: float = 120.0
     lift: bool = True
+    turn_rate_rad_s: float = 10.0 * DEG
+    thrust_rate_nps: float = 400.0e3
 
     def spec_overrides(self) -> dict:
         """The :class:`~rlvstab.guidance.convex.DescentSpec` fields these settings set."""
@@ -100,7 +107,9 @@ class ConvexSettings:
                     q_max_pa=self.q_max_pa, thrust_plan_fraction=self.thrust_plan_fraction,
                     approach_time_s=self.approach_time_s,
                     approach_speed_mps=self.approach_speed_mps,
-                    touchdown_speed_mps=self.touchdown_speed_mps)
+                    touchdown_speed_mps=self.touchdown_speed_mps,
+                    turn_rate_max_radps=self.turn_rate_rad_s,
+                    thrust_rate_max_nps=self.thrust_rate_nps)
 
     @property
     def t_bounds_s(self) -> tuple:
@@ -111,7 +120,8 @@ class ConvexSettings:
 #: Mission-file key (in ``[recovery.convex]``) of a ``DescentSpec`` field of another name.
 CONVEX_KEYS = MappingProxyType({
     "pointing_half_angle_rad": "cone_deg", "glide_slope_rad": "glide_slope_deg",
-    "tilt_max_rad": "tilt_max_deg", "q_max_pa": "q_max_kpa"})
+    "tilt_max_rad": "tilt_max_deg", "q_max_pa": "q_max_kpa",
+    "turn_rate_max_radps": "turn_rate_deg_s", "thrust_rate_max_nps": "thrust_rate_kn_s"})
 
 
 @dataclass(frozen=True)
@@ -261,7 +271,11 @@ MISSION_SPEC = MappingProxyType({
               **_POS),
         Field("t_flight_max_s", hi=1000.0, unit="s", default=ConvexSettings.t_flight_max_s,
               **_POS),
-        Field("lift", kind="bool", default=ConvexSettings.lift)),
+        Field("lift", kind="bool", default=ConvexSettings.lift),
+        Field("turn_rate_deg_s", hi=180.0, unit="deg/s",
+              default=ConvexSettings.turn_rate_rad_s, **_POS),
+        Field("thrust_rate_kn_s", hi=1e5, unit="kN/s",
+              default=ConvexSettings.thrust_rate_nps / 1e3, **_POS)),
     "pad": (Field("mode", kind="choice", choices=("ballistic", "reachable", "fixed")),
             Field("latitude_deg", lo=-90.0, hi=90.0, unit="deg", default=None),
             Field("longitude_deg", lo=-180.0, hi=360.0, unit="deg", default=None),
@@ -451,6 +465,7 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
                         f"[0, {c['approach_speed_mps']:g}] m/s", c["touchdown_speed_mps"])
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
+    c["thrust_rate_nps"] = 1e3 * c.pop("thrust_rate_kn_s")
     rec["convex"] = ConvexSettings(**c)
     return rec
 

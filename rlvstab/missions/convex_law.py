@@ -47,6 +47,9 @@ __all__ = ["ConvexLaw", "INFEASIBLE"]
 TOUCHDOWN_SPEED_MPS = 1.0
 #: Outcome of a flight whose guidance found no descent from its re-ignition state.
 INFEASIBLE = "guidance infeasible"
+#: The first plan's first node is along the body axis at ignition within the turn-rate
+#: bound over this time (one guidance period), s.
+IGNITION_HOLD_S = 0.1
 #: Heights at which the atmosphere is sampled for the memo key, m.
 _KEY_HEIGHTS_M = tuple(float(h) for h in range(0, 40001, 1000))
 #: The first plan's re-plan from a start other than the nominal one: more SCvx iterations
@@ -139,10 +142,21 @@ class ConvexLaw:
         return (C @ (r_e - np.asarray(st.r_pad_e, dtype=float)),
                 C @ np.asarray(nom[4:7], dtype=float), float(nom[7]) + st.m_dry_kg, C @ g_e)
 
+    def _ignition_start(self, v) -> dict:
+        """The first plan's first node along the body axis at ignition: base first,
+        ``-v`` (the flip-over ends base first at the re-ignition altitude: the DRL stage
+        is 0.6 deg off -v_air there), within one guidance period of the turn-rate bound;
+        its thrust is free (the engine ignites)."""
+        v = np.asarray(v, dtype=float)
+        return {"direction": -v / np.linalg.norm(v),
+                "angle_rad": min(self.spec.turn_rate_max_radps * IGNITION_HOLD_S, 0.5),
+                "thrust_n": None}
+
     def _search(self, r, v, m, g):
         plan, _ = plan_free_time(self._problem(), r, v, m, g, self.atmosphere,
                                  self.cd_of_mach, t_bounds_s=self.t_bounds_s, n_scan=5,
-                                 n_refine=4, coefficients=self.coefficients)
+                                 n_refine=4, coefficients=self.coefficients,
+                                 start=self._ignition_start(v))
         return plan
 
     def _memo_plan(self, r, v, m, g):
@@ -153,7 +167,8 @@ class ConvexLaw:
             return self._search(r, v, m, g)
         table = getattr(self.setup.stage_coefficients, "__self__", None)
         air = tuple(self.atmosphere(h) for h in _KEY_HEIGHTS_M)
-        key = (self.spec, self.grid, self.t_bounds_s, self.lift, table, air, r, v, m, g)
+        key = (self.spec, self.grid, self.t_bounds_s, self.lift, table, air, r, v, m, g,
+               ("start along -v", IGNITION_HOLD_S))
         return self.memo.get("convex-first-plan", key, lambda: self._search(r, v, m, g))
 
     def _first(self, r, v, m, g):
@@ -171,7 +186,7 @@ class ConvexLaw:
             ref["r"][0], ref["v"][0], ref["m"][0] = r, v, m
             plan = replan(self._problem(), ref, r, v, m, float(ref_plan.t_s[-1]), g,
                           self.atmosphere, self.cd_of_mach, self.coefficients,
-                          _START_SETTINGS)
+                          _START_SETTINGS, start=self._ignition_start(v))
             if plan is not None:
                 return plan
         self.start["searched"] = True
@@ -223,6 +238,8 @@ class ConvexLaw:
             f = self.follower
             out.update(replans=f.replans, failed_replans=f.failed_replans,
                        replan_iterations=list(f.iterations),
-                       replan_solver_s=float(sum(s for _, s, _ in f.log)))
+                       replan_solver_s=float(sum(s for _, s, _ in f.log)),
+                       commands=f.commands, turn_limited=f.turn_limited,
+                       thrust_limited=f.thrust_limited, cone_clipped=f.cone_clipped)
         return out
 

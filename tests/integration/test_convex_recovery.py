@@ -11,6 +11,12 @@ stays within 20 deg of base-first (alpha_eff >= 160 deg) through the recovery an
 no wind) land within |v_z| <= 2 m/s, |v_xy| <= 1 m/s, |r_xy| <= 1 m with propellant left;
 the DRL recovery burns at most 6.5 % of the initial propellant (the paper's CTV: 4.98 %),
 the RTLS boostback and recovery at most 9.9 % (paper 9.60 %).
+
+The commands are flyable: under perfect attitude the body axis is the commanded thrust
+direction, and from one 10 Hz sample to the next it turns at most the mission's
+``[recovery.convex] turn_rate_deg_s`` times the interval through the recovery (ignition
+included: the first command is along the body axis), the thrust changing at most
+``thrust_rate_kn_s`` times it (ignition and the engine cut-off excepted).
 """
 
 from __future__ import annotations
@@ -89,3 +95,42 @@ def test_recovery_propellant_within_the_budget(flown):
     assert burnt_pct == pytest.approx(ind["recovery"]["propellant_burnt_pct"], rel=1e-9)
     assert burnt_pct <= BUDGET_PCT[name]
     assert ind["recovery"]["propellant_margin_pct"] > 0.0 and ind["landed"]
+
+
+def _burning_recovery_steps(tr):
+    """Indices ``i`` of the sample steps ``i -> i + 1`` from the sample before the first
+    recovery sample (the body axis before ignition) to touchdown, and the intervals."""
+    rec = np.nonzero(_recovery(tr))[0]
+    i = np.arange(rec[0] - 1, len(tr.time_s) - 1)
+    return i, np.diff(tr.time_s)[i]
+
+
+def _body_axis(tr):
+    """Body x axis in the launch frame from theta/psi (unit vectors: no Euler
+    differences, which are degenerate at theta = 90 deg)."""
+    th, ps = tr["theta_rad"], tr["psi_rad"]
+    return np.column_stack([np.cos(th) * np.cos(ps), np.cos(th) * np.sin(ps), np.sin(th)])
+
+
+def test_body_axis_turns_within_the_rate_bound(flown):
+    name, tr, _ = flown
+    rate = load_mission(name).recovery.convex.turn_rate_rad_s
+    x = _body_axis(tr)
+    i, dt = _burning_recovery_steps(tr)
+    turn = np.arccos(np.clip(np.einsum("ki,ki->k", x[i + 1], x[i]), -1.0, 1.0))
+    worst = int(np.argmax(turn / dt))
+    assert turn[worst] <= rate * dt[worst] * (1 + 1e-6) + 1e-9, (
+        tr.time_s[i[worst]], np.degrees(turn[worst]))
+
+
+def test_thrust_changes_within_the_rate_bound(flown):
+    name, tr, _ = flown
+    rate = load_mission(name).recovery.convex.thrust_rate_nps
+    thrust = tr["thrust_n"]
+    i, dt = _burning_recovery_steps(tr)
+    on = (thrust[i] > 0.0) & (thrust[i + 1] > 0.0)      # not ignition, not the cut-off
+    assert on.sum() > 100
+    step = np.abs(thrust[i + 1] - thrust[i])[on]
+    worst = int(np.argmax(step / dt[on]))
+    assert step[worst] <= rate * dt[on][worst] * (1 + 1e-6), (
+        tr.time_s[i[on]][worst], step[worst])

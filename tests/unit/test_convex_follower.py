@@ -3,8 +3,9 @@
 The follower re-plans towards a free touchdown time and tracks the plan; the truth drag
 differs from the planner's by +-10 %.  A point-mass flight with the commanded thrust
 along the commanded direction (perfect attitude) must land softly on the pad with the
-thrust within the cone about -v while the dynamic pressure is above 2 kPa, and the thrust
-command must not step at re-plans.
+thrust within the cone about -v while the dynamic pressure is above 2 kPa, and the command
+must be flyable: its direction turns at most ``turn_rate_max_radps`` and its thrust changes
+at most ``thrust_rate_max_nps`` (every re-plan starting at the command in force).
 """
 
 from __future__ import annotations
@@ -31,10 +32,12 @@ def _spec():
                        s_ref_m2=S_REF)
 
 
-def _fly(guidance, r, v, m, drag_factor, dt=0.1):
-    """RK4 point mass; returns touchdown state, worst cone angle at Q > 2 kPa, max step."""
+def _fly(guidance, r, v, m, drag_factor, dt=0.1, steps=None):
+    """RK4 point mass; returns touchdown state, worst cone angle at Q > 2 kPa, max step.
+
+    ``steps`` (a list) receives ``(turn_rad, |thrust change|_n)`` between commands."""
     al = guidance.socp.spec.alpha_spm
-    t, worst, prev, max_step = 0.0, 0.0, None, 0.0
+    t, worst, prev, max_step, d_prev = 0.0, 0.0, None, 0.0, None
     while t < guidance.t_final_s + 20.0:
         a, thrust = guidance.command(t, r, v, m, G)
         d = a / np.linalg.norm(a)
@@ -43,7 +46,9 @@ def _fly(guidance, r, v, m, drag_factor, dt=0.1):
             worst = max(worst, math.degrees(angle_off_axis(d, -v)))
         if prev is not None:
             max_step = max(max_step, abs(thrust - prev))
-        prev = thrust
+            if steps is not None:
+                steps.append((angle_off_axis(d, d_prev), abs(thrust - prev)))
+        prev, d_prev = thrust, d
 
         def f(r_, v_, m_):
             rho = _air(r_[2])[0]
@@ -103,13 +108,18 @@ def test_lands_base_first_with_drag_error(first_plan, drag_factor):
     plans = []
     replan = gd._replan
 
+    starts = []
+
     def recording(*args):
+        before = gd.command_in_force
         replan(*args)
         if gd.active.plan is not (plans[-1] if plans else plan):
             plans.append(gd.active.plan)
+            starts.append((before, gd.active.plan))
 
     gd._replan = recording
-    r, v, m, worst, max_step = _fly(gd, r0.copy(), v0.copy(), m0, drag_factor)
+    steps = []
+    r, v, m, worst, max_step = _fly(gd, r0.copy(), v0.copy(), m0, drag_factor, steps=steps)
     assert len(plans) == gd.replans > 0
     for p in [plan] + plans:
         _check_plan(p, socp.spec)
@@ -117,9 +127,21 @@ def test_lands_base_first_with_drag_error(first_plan, drag_factor):
     assert m > socp.spec.dry_mass_kg
     assert worst <= math.degrees(socp.spec.pointing_half_angle_rad) + 1e-6
     assert gd.replans > 0
-    # no thrust step at re-plans: a guidance step changes thrust by at most the plan's own
-    # node-to-node change (bang-bang arcs are planned, not introduced by re-planning)
-    assert max_step <= 0.5 * socp.spec.thrust_max_n
+    # flyable commands: between guidance steps (0.1 s) the direction turns at most
+    # turn_rate_max_radps dt and the thrust changes at most thrust_rate_max_nps dt
+    spec = socp.spec
+    turn, dthrust = np.array(steps).T
+    assert turn.max() <= spec.turn_rate_max_radps * 0.1 * (1 + 1e-9)
+    assert dthrust.max() <= spec.thrust_rate_max_nps * 0.1 * (1 + 1e-9)
+    assert max_step == dthrust.max()
+    # a re-plan starts at the command in force (within the bounds over start_hold_s): no
+    # step at a re-plan
+    hold = gd.settings.start_hold_s
+    for (e_c, thrust_c), p in starts:
+        assert angle_off_axis(p.u_mps2[0], e_c) <= spec.turn_rate_max_radps * hold + 1e-6
+        thrust_c = min(thrust_c, spec.thrust_plan_fraction * spec.thrust_max_n)
+        assert abs(p.m_kg[0] * p.sigma_mps2[0] - thrust_c) \
+            <= spec.thrust_rate_max_nps * hold * (1 + 1e-6)
 
 
 def test_replanning_is_deterministic(first_plan):

@@ -117,6 +117,27 @@ def test_plan_satisfies_its_constraints(descent):
                            _exp_air, lambda M: 1.2) < 0.05
 
 
+def test_plan_obeys_its_rate_bounds():
+    """Between nodes the thrust direction turns at most ``turn_rate_max_radps h`` (imposed
+    about the last reference's directions: at convergence the plan's) and the thrust
+    changes at most ``thrust_rate_max_nps h``; with the thrust-rate bound active (here) the
+    relaxation stays lossless to 1 % of the largest thrust."""
+    spec = _spec(q_max_pa=41.5e3, thrust_plan_fraction=1.0, thrust_rate_max_nps=60e3,
+                 turn_rate_max_radps=math.radians(2.5))
+    plan = plan_descent(DescentSOCP(spec, n_nodes=40), [-6000.0, 0.0, 25000.0],
+                        [350.0, 0.0, -1370.0], 11700.0, 100.0, G, _exp_air, lambda M: 1.2)
+    assert plan.converged, plan.status
+    h = np.diff(plan.t_s)
+    u_n = np.linalg.norm(plan.u_mps2, axis=1)
+    e = plan.u_mps2 / u_n[:, None]
+    turn = np.arccos(np.clip(np.einsum("ki,ki->k", e[1:], e[:-1]), -1.0, 1.0))
+    assert np.all(turn <= spec.turn_rate_max_radps * h + math.radians(0.2))
+    rate = np.abs(np.diff(plan.m_kg * plan.sigma_mps2)) / (spec.thrust_rate_max_nps * h)
+    assert rate.max() <= 1.0 + 1e-3
+    assert rate.max() >= 0.99                 # the bound is active in this descent
+    assert np.max(plan.sigma_mps2 - u_n) <= 1e-2 * np.max(plan.sigma_mps2)
+
+
 def test_relaxation_is_lossless(descent):
     """|u| = sigma at the optimum (Açıkmeşe & Ploen 2007): the slack is never loose."""
     _, plan, _ = descent

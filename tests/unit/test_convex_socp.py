@@ -52,9 +52,27 @@ def _cvxpy_solution(socp: DescentSOCP, c: dict) -> dict:
                 + r[:, 2] * (socp.L / socp.V) / spec.approach_time_s)
     cons.append(cp.sum(cp.multiply(c["q_v"], v), axis=1) + cp.multiply(c["q_h"], r[:, 2])
                 <= c["q_rhs"])
+    # turn rate about the reference's directions, with buffers; thrust rate; first node
+    b = cp.Variable((2, n - 1))
+    cons.append(b >= 0)
+    if c["rate_dir"] is not None:
+        d, cr = c["rate_dir"], c["cos_rate"]
+        for k in range(n - 1):
+            cons += [d[k] @ u[k + 1] + b[0, k] >= cr[k] * s[k + 1],
+                     d[k + 1] @ u[k] + b[1, k] >= cr[k] * s[k]]
+    if c["dsig"] is not None:
+        cons.append(cp.abs(cp.multiply(c["m_rel"][1:], s[1:])
+                           - cp.multiply(c["m_rel"][:-1], s[:-1])) <= c["dsig"])
+    if c["start"] is not None:
+        st = c["start"]
+        cons.append(st["direction"] @ u[0] >= st["cos"] * s[0])
+        if st["sigma"] is not None:
+            cons += [s[0] >= st["sigma"][0], s[0] <= st["sigma"][1]]
     trust = cp.sum_squares(r - c["rbar"]) + cp.sum_squares(v - c["vbar"]) \
         + cp.sum_squares(dz) + cp.sum_squares(c["wu"] * u - c["wu"] * c["ubar"])
-    obj = -socp.w_fuel * z[n - 1] + socp.w_vc * cp.sum(cp.abs(nu)) + socp.w_tr * trust
+    smooth = sum(cp.sum_squares(u[k + 1] - u[k]) / h[k] for k in range(n - 1))
+    obj = -socp.w_fuel * z[n - 1] + socp.w_vc * cp.sum(cp.abs(nu)) + socp.w_tr * trust \
+        + socp.w_vc * cp.sum(b) + socp.w_smooth * smooth
     prob = cp.Problem(cp.Minimize(obj), cons)
     prob.solve(solver=cp.CLARABEL)
     assert prob.status == cp.OPTIMAL
@@ -79,7 +97,13 @@ def test_assembled_matrices_give_the_modelling_language_optimum(grid):
 
     lin = linearise(ref, spec, _air, lambda mach: 1.2, coefficients=table)
     assert np.any(lin["l_u"]) and lin["trust_u"] > 0.0
-    kw = dict(r0_m=r0, v0_mps=v0, m0_kg=m0, t_flight_s=tf, g_mps2=G, ref=ref, lin=lin)
+    # the first node starts at a given command (a re-plan's): within 1 deg of a direction
+    # 10 deg off the reference's, its thrust within 20 kN of 300 kN
+    e0 = ref["u"][0] / np.linalg.norm(ref["u"][0])
+    e0 = np.cos(0.17) * e0 + np.sin(0.17) * np.cross(e0, [0.0, 1.0, 0.0])
+    start = {"direction": e0, "angle_rad": math.radians(1.0), "thrust_n": (280e3, 320e3)}
+    kw = dict(r0_m=r0, v0_mps=v0, m0_kg=m0, t_flight_s=tf, g_mps2=G, ref=ref, lin=lin,
+              start=start)
     mine = socp.solve(**kw)
     assert mine["status"] == "optimal"
     other = _cvxpy_solution(socp, socp.coefficients(**kw))
@@ -89,3 +113,8 @@ def test_assembled_matrices_give_the_modelling_language_optimum(grid):
     assert np.allclose(mine["u"] / socp.A, other["u"], rtol=1e-4, atol=1e-4)
     assert np.allclose(mine["z"] - zc, other["z"], atol=1e-6)
     assert np.allclose(mine["sigma"] / socp.A, other["s"], rtol=1e-4, atol=1e-4)
+    # ... and the first node obeys it
+    u0 = mine["u"][0]
+    e_u = e0 / np.linalg.norm(e0)
+    assert math.acos(min(1.0, u0 @ e_u / np.linalg.norm(u0))) <= math.radians(1.0) + 1e-6
+    assert 280e3 * (1 - 1e-6) <= m0 * mine["sigma"][0] <= 320e3 * (1 + 1e-6)

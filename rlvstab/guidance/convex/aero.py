@@ -34,7 +34,7 @@ import numpy as np
 
 
 __all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians",
-           "air_nodes"]
+           "air_nodes", "direction_response"]
 
 #: Smallest ``pi - alpha_eff`` used in the secant ``C_L / sin(alpha_eff)``, rad (the table
 #: is linear between its last two rows, so the ratio is constant below it).
@@ -195,3 +195,47 @@ def direction_jacobians(r, v, u, m, spec, atmosphere, coefficients, wind) -> tup
     sub = np.transpose(acc[:, :3] - acc[:, 3:], (0, 2, 1)) / (2.0 * step[:, None, None])
     jac[live] = sub
     return jac, cd
+
+
+def direction_response(height_m: float, v_air_mps, mass_kg: float, axes, s_ref_m2: float,
+                       atmosphere, coefficients, step: float = 1.0e-4) -> tuple:
+    """Aerodynamic acceleration at one state for body axes ``axes``, and its derivative in
+    the first one (Eq. 13, body axis along the thrust).
+
+    Parameters
+    ----------
+    height_m : float
+        Height of the state (the atmosphere's argument).
+    v_air_mps : array_like, shape (3,)
+        Air-relative velocity.
+    mass_kg : float
+    axes : array_like, shape (k, 3)
+        Body-axis directions (unit vectors).
+    s_ref_m2 : float
+    atmosphere, coefficients : callable
+        As for :func:`aero_acceleration_nodes`.
+    step : float
+        Central-difference step of the direction, rad.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        The accelerations, shape (k, 3), m/s^2, and ``D = d a / d e`` at ``axes[0]``,
+        shape (3, 3) (per unit change of the unit direction; ``D e = 0``); zeros outside
+        the air or at rest.
+    """
+    axes = np.atleast_2d(np.asarray(axes, dtype=float))
+    va = np.asarray(v_air_mps, dtype=float)
+    k = len(axes)
+    sp = float(np.linalg.norm(va))
+    rho, a_snd = atmosphere(float(height_m))
+    if not (rho > 0.0 and sp > 0.0 and s_ref_m2 > 0.0):
+        return np.zeros((k, 3)), np.zeros((3, 3))
+    e0 = axes[0]
+    rows = np.concatenate([axes, e0 + step * np.eye(3), e0 - step * np.eye(3)])
+    n = len(rows)
+    w = np.broadcast_to(va / sp, (n, 3))
+    qs_m = np.full(n, 0.5 * rho * sp * sp * s_ref_m2 / mass_kg)
+    acc = _direction_acceleration(rows, w, qs_m, np.full(n, sp / a_snd), coefficients)
+    jac = (acc[k:k + 3] - acc[k + 3:]).T / (2.0 * step)
+    return acc[:k], jac

@@ -5,11 +5,19 @@ separate: :class:`ConvexDescentGuidance` re-plans from the current state and tru
 towards the touchdown time of the last plan (warm-started from that plan shifted in time,
 so a re-plan needs 1-3 iterations), at a cadence that tightens towards touchdown (every
 ``replan_fraction`` of the time to go, between ``replan_min_period_s`` and
-``replan_period_s``), and between re-plans commands the plan's thrust acceleration
-interpolated in time plus a PD correction towards the plan's state, projected into the
-cone about the air velocity ``-v_air`` (base first).  At a re-plan the command moves from
-the old plan's to the new plan's over ``blend_s``, so the thrust command never steps.  A
-failed or inaccurate re-plan keeps the last plan and is counted.
+``replan_period_s``), and between re-plans commands the plan's thrust (its direction
+turned along the great circle between nodes, its magnitude interpolated) plus a PD
+correction towards the plan's state, inverted through the aerodynamic response of the
+body axis (:meth:`ConvexDescentGuidance._target`) and kept within the cone about the air
+velocity ``-v_air`` (base first).
+
+The commands are flyable (what an attitude loop can follow): the direction turns at most
+``DescentSpec.turn_rate_max_radps`` and the thrust changes at most
+``DescentSpec.thrust_rate_max_nps`` from one guidance update to the next (the same bounds
+the plans obey between their nodes), the first command starts along the body axis at
+ignition, and a re-plan's first node starts at the command in force (so a re-plan causes
+no step; the command still moves from the old plan's reference to the new one's over
+``blend_s``).  A failed or inaccurate re-plan keeps the last plan and is counted.
 
 Interface of a recovery guidance law (the mission loop's strategy): ``command(t_s, r_m,
 v_mps, m_kg, g_mps2, wind_mps)`` in the recovery-pad frame returns the commanded thrust
@@ -23,11 +31,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rlvstab.guidance.cone import project_into_cone
-from rlvstab.guidance.convex.aero import direction_jacobians
+from rlvstab.guidance.convex.aero import direction_response
 from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent, resample_plan
 
-__all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan", "replan"]
+__all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan", "replan", "rotate_towards",
+           "damped_solve"]
 
 
 @dataclass(frozen=True)
@@ -51,9 +59,14 @@ class FollowerSettings:
         The follower keeps the command this far inside the plan's cone about ``-v_air``:
         the direction is held over a guidance period while gusts turn the air velocity
         (the wind it sees is the one held at the last update).
-    gain_period_s : float
-        Period at which the follower's inversion of the aerodynamic response is
-        refreshed, s.
+    inversion_damping : float
+        Damping of the inversion of the aerodynamic response (:func:`damped_solve`), in
+        units of the gain ``I + J`` (dimensionless): singular values below it are
+        inverted with a gain of at most ``1 / (2 inversion_damping)``.
+    start_hold_s : float
+        A re-plan's first node starts at the command in force within the rate bounds
+        over this time (direction within ``turn_rate_max_radps * start_hold_s``, thrust
+        within ``thrust_rate_max_nps * start_hold_s``), s: one guidance period.
     max_iter : int
         Most SCvx iterations of a re-plan (warm-started from the shifted last plan, a
         re-plan converges in 1-3).
@@ -77,7 +90,8 @@ class FollowerSettings:
     k_pos_per_s2: float = 0.25
     k_vel_per_s: float = 1.0
     cone_margin_rad: float = math.radians(3.0)
-    gain_period_s: float = 0.3
+    inversion_damping: float = 0.25
+    start_hold_s: float = 0.1
     max_iter: int = 4
     accept_defect_mps: float = 0.5
     fallback_defect_mps: float = 3.0
@@ -99,9 +113,59 @@ class _Active:
     t0_s: float          # absolute time of the plan's first node
 
 
+def rotate_towards(e_from, e_to, max_angle_rad: float):
+    """Unit vector turned from ``e_from`` towards ``e_to`` by at most ``max_angle_rad``.
+
+    The rotation is about ``e_from x e_to`` (the great circle through both); an exactly
+    reversed target turns about any axis normal to ``e_from``.  Returns ``(e, angle)``:
+    the new direction and the angle turned (rad).
+    """
+    a = np.asarray(e_from, dtype=float)
+    b = np.asarray(e_to, dtype=float)
+    c = float(np.clip(a @ b, -1.0, 1.0))
+    ang = math.acos(c)
+    if ang <= max_angle_rad:
+        return b.copy(), ang
+    perp = b - c * a
+    n = float(np.linalg.norm(perp))
+    if n < 1e-12:  # reversed: any normal
+        perp = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        n = float(np.linalg.norm(perp))
+    perp = perp / n
+    return math.cos(max_angle_rad) * a + math.sin(max_angle_rad) * perp, max_angle_rad
+
+
+def _into_cone(e, axis, half_angle_rad: float):
+    """Unit direction ``e`` turned into the cone of ``half_angle_rad`` about the unit
+    ``axis`` (along the great circle through both; unchanged when inside)."""
+    if float(e @ axis) >= math.cos(half_angle_rad):
+        return e
+    return rotate_towards(axis, e, half_angle_rad)[0]
+
+
+def damped_solve(gain, rhs, damping: float):
+    """``x`` minimising ``|gain x - rhs|^2 + damping^2 |x|^2`` (damped least squares).
+
+    Continuous in ``gain``: where ``gain`` is nearly singular (the aerodynamic response
+    cancelling the thrust's, ``1 + K ~ 0``) the solution shrinks to zero instead of
+    growing without bound; a singular value ``s`` is inverted as ``s / (s^2 + damping^2)``
+    (at most ``1 / (2 damping)``).
+    """
+    u, s, vt = np.linalg.svd(gain, full_matrices=False)
+    return vt.T @ ((s / (s * s + damping * damping)) * (u.T @ rhs))
+
+
 @dataclass
 class ConvexDescentGuidance:
     """Recovery guidance following convex plans (see the module docstring).
+
+    The command is continuous and rate-bounded: its direction turns at most
+    ``spec.turn_rate_max_radps`` and its magnitude changes at most
+    ``spec.thrust_rate_max_nps`` between guidance updates (the bounds the plans obey
+    between their nodes, :class:`~rlvstab.guidance.convex.problem.DescentSpec`), except at
+    the first command (ignition), whose thrust is the plan's and whose direction starts
+    from ``initial_axis``.  The counters ``turn_limited`` and ``thrust_limited`` say how
+    many commands the limits clipped, ``commands`` how many were given.
 
     Parameters
     ----------
@@ -117,6 +181,9 @@ class ConvexDescentGuidance:
     coefficients : callable, optional
         The stage's ``(alpha_eff, mach) -> (C_D, C_L, ...)``: the re-plans model the lift
         (:func:`~rlvstab.guidance.convex.scvx.plan_descent`); ``None``: drag only.
+    initial_axis : array_like, optional
+        Body axis (unit, pad frame) when the first command is given; default ``-v_air``
+        then (base first: the flip-over ends base first at the re-ignition altitude).
     """
 
     socp: object
@@ -126,9 +193,10 @@ class ConvexDescentGuidance:
     cd_of_mach: object
     settings: FollowerSettings = field(default_factory=FollowerSettings)
     coefficients: object = None
+    initial_axis: object = None
 
     def __post_init__(self):
-        self.active = _Active(self.first_plan, float(self.t_start_s))
+        self.active = self._activate(self.first_plan, float(self.t_start_s))
         self.t_final_s = float(self.t_start_s + self.first_plan.t_s[-1])
         self.previous: _Active | None = None
         self.t_switch_s = -math.inf
@@ -136,86 +204,186 @@ class ConvexDescentGuidance:
         self.replans = 0
         self.failed_replans = 0
         self.log: list = []
-        self._gain = None
-        self._t_gain_s = -math.inf
+        self.commands = 0
+        self.turn_limited = 0
+        self.thrust_limited = 0
+        self.cone_clipped = 0
+        self._e_cmd = None if self.initial_axis is None \
+            else np.asarray(self.initial_axis, dtype=float) / np.linalg.norm(self.initial_axis)
+        self._thrust_cmd: float | None = None
+        self._t_cmd = -math.inf
+        self._g = None
 
     @property
     def iterations(self) -> list:
         """SCvx iterations of each re-plan attempt (one per time to go tried)."""
         return [it for it, _, _ in self.log]
 
+    @property
+    def command_in_force(self):
+        """``(direction, thrust_n)`` of the last command (``None`` before the first)."""
+        if self._e_cmd is None or self._thrust_cmd is None:
+            return None
+        return self._e_cmd.copy(), float(self._thrust_cmd)
+
     # ---- following --------------------------------------------------------------------
-    def _track(self, act: _Active, t_s, r, v, m_kg, wind):
+    def _activate(self, plan: DescentPlan, t0_s: float) -> _Active:
+        return _Active(plan, t0_s)
+
+    def _reference(self, act: _Active, t_s):
+        """The plan's ``(u, r, v)`` at ``t_s``: ``r, v`` interpolated linearly in time, the
+        thrust acceleration's direction turned at a constant rate along the great circle
+        between the nodes' (at most the plan's turn-rate bound) and its magnitude
+        interpolated linearly (at most the thrust-rate bound).  Past the plan's end the
+        reference descends on at the touchdown velocity with the thrust holding the
+        weight (``-g``, the gravity of the last command)."""
         p = act.plan
+        late = t_s - act.t0_s - p.t_s[-1]
+        if late > 0.0 and self._g is not None:
+            return -self._g, p.r_m[-1] + late * p.v_mps[-1], p.v_mps[-1].copy()
         tau = min(max(t_s - act.t0_s, 0.0), p.t_s[-1])
         j = int(min(max(np.searchsorted(p.t_s, tau, side="right") - 1, 0), len(p.t_s) - 2))
         f = (tau - p.t_s[j]) / (p.t_s[j + 1] - p.t_s[j])
-        u = p.u_mps2[j] + f * (p.u_mps2[j + 1] - p.u_mps2[j])
-        rp = p.r_m[j] + f * (p.r_m[j + 1] - p.r_m[j])
-        vp = p.v_mps[j] + f * (p.v_mps[j + 1] - p.v_mps[j])
+
+        def lerp(a):
+            return a[j] + f * (a[j + 1] - a[j])
+
+        u0, u1 = p.u_mps2[j], p.u_mps2[j + 1]
+        n0, n1 = float(np.linalg.norm(u0)), float(np.linalg.norm(u1))
+        if n0 > 0.0 and n1 > 0.0:
+            e0, e1 = u0 / n0, u1 / n1
+            ang = math.acos(float(np.clip(e0 @ e1, -1.0, 1.0)))
+            u = (n0 + f * (n1 - n0)) * rotate_towards(e0, e1, f * ang)[0]
+        else:
+            u = lerp(p.u_mps2)
+        return u, lerp(p.r_m), lerp(p.v_mps)
+
+    def _blended_reference(self, t_s):
+        """The active plan's reference, blended from the previous one over ``blend_s``."""
+        u, rp, vp = self._reference(self.active, t_s)
+        if self.previous is not None and t_s < self.t_switch_s + self.settings.blend_s:
+            w = (t_s - self.t_switch_s) / self.settings.blend_s
+            u0, r0, v0 = self._reference(self.previous, t_s)
+            u, rp, vp = w * u + (1 - w) * u0, w * rp + (1 - w) * r0, w * vp + (1 - w) * v0
+        return u, rp, vp
+
+    def _target(self, t_s, r, v, m_kg, wind):
+        """Target ``(direction, thrust_n)``: the plan's acceleration plus a PD correction.
+
+        The wanted thrust-plus-aerodynamic acceleration is the plan's thrust ``u_p`` and
+        the aerodynamic acceleration of the plan's direction ``e_p`` at the actual state,
+        plus the correction ``c = -k_p (r - r_plan) - k_v (v - v_plan)``.  With the body
+        axis along the thrust the aerodynamic acceleration depends on the direction (base
+        first at the engine floor its lateral response to a turn is ``1 + K`` times the
+        thrust's, ``K`` down to -50 at high Q: the lift dominates, and ``1 + K`` passes
+        through zero as the thrust rises), so the command ``(e, T)`` is found by a
+        Gauss-Newton step of that equation from the command in force ``(e_c, T_c)``:
+        ``(I + D / |u_c|) du = a_wanted - a(e_c, T_c)``, ``D = d a_aero / d e`` at the actual
+        state and ``e_c`` (:func:`~rlvstab.guidance.convex.aero.direction_response`),
+        solved by damped least squares (:func:`damped_solve`: bounded and continuous
+        where the response is singular); with the thrust at a bound and ``du`` pushing
+        beyond it, the step uses the direction alone.  ``du`` is split along ``e_c`` (a
+        thrust change) and across it (a turn by ``du_perp / |u_c|``): the direction never
+        comes from a short vector, the thrust's range clips the magnitude only.  Repeated
+        at each guidance update from the (rate-limited) command, the steps converge on the
+        nonlinear solution while the plan moves slowly.
+        """
+        spec = self.socp.spec
+        u, rp, vp = self._blended_reference(t_s)
         s = self.settings
         corr = -s.k_pos_per_s2 * (r - rp) - s.k_vel_per_s * (v - vp)
-        return u + self._invert_aero(t_s, r, v, u, m_kg, corr, wind)
-
-    def _invert_aero(self, t_s, r, v, u, m_kg, corr, wind):
-        """The thrust-acceleration change that yields the acceleration change ``corr``.
-
-        With the body axis along the thrust a change of the thrust direction changes the
-        aerodynamic force too, ``da = (I + J) du`` (``J`` of
-        :func:`~rlvstab.guidance.convex.aero.direction_jacobians` about the air velocity
-        ``v - wind``; base first at the engine floor its lateral gain is ``1 + K``, ``K``
-        down to -100 at high Q: the lateral response inverts); ``du = (I + J)^-1 corr``.
-        ``(I + J)^-1`` is refreshed every ``gain_period_s`` (it follows the dynamic
-        pressure, which changes over seconds).  Without ``coefficients`` (drag only)
-        ``du = corr``.
-        """
-        if self.coefficients is None or not np.any(u):
-            return corr
-        if self._gain is None or t_s >= self._t_gain_s + self.settings.gain_period_s \
-                or t_s < self._t_gain_s:
-            jac, _ = direction_jacobians(r[None], v[None], u[None], np.array([m_kg]),
-                                         self.socp.spec, self.atmosphere, self.coefficients,
-                                         wind)
-            gain = np.eye(3) + jac[0]
-            self._gain = None if np.linalg.cond(gain) > 1e6 else np.linalg.inv(gain)
-            self._t_gain_s = t_s
-            if self._gain is None:
-                return corr
-        return self._gain @ corr
+        u_n = float(np.linalg.norm(u))
+        e_p = u / u_n if u_n > 0.0 else np.array([0.0, 0.0, 1.0])
+        e_c = e_p if self._e_cmd is None else self._e_cmd
+        t_c = m_kg * u_n if self._thrust_cmd is None else self._thrust_cmd
+        t_c = min(max(t_c, spec.thrust_min_n), spec.thrust_max_n)
+        a_c = t_c / m_kg
+        if self.coefficients is None:
+            a_e = np.zeros((2, 3))
+            jac = np.zeros((3, 3))
+        else:
+            a_e, jac = direction_response(r[2], v - wind, m_kg, np.array([e_c, e_p]),
+                                          spec.s_ref_m2, self.atmosphere, self.coefficients)
+        res = u + a_e[1] + corr - (a_c * e_c + a_e[0])
+        gain = np.eye(3) + jac / a_c
+        du = damped_solve(gain, res, s.inversion_damping)
+        along = float(du @ e_c)
+        t_new = t_c + m_kg * along
+        if t_new < spec.thrust_min_n or t_new > spec.thrust_max_n:
+            # the thrust saturates: turn only (the axial column dropped)
+            basis = np.linalg.svd(np.eye(3) - np.outer(e_c, e_c))[0][:, :2]
+            du = basis @ damped_solve(gain @ basis, res, s.inversion_damping)
+            along = 0.0
+            t_new = t_c
+        e_t = e_c + (du - along * e_c) / a_c
+        return e_t / np.linalg.norm(e_t), t_new
 
     def command(self, t_s: float, r_m, v_mps, m_kg: float, g_mps2, wind_mps=(0.0, 0.0, 0.0)):
         """Thrust acceleration (pad frame, m/s^2) and thrust (N) at ``t_s``.
 
-        Re-plans when due (from this state and mass, towards ``t_f``), then follows.
-        ``wind_mps`` is the wind now (pad frame): the pointing cone is about the air
-        velocity ``-(v - wind)``, base first into the flow; the plans assume no wind
-        (gusts have zero mean and decorrelate within seconds).
+        Re-plans when due (from this state and mass, towards ``t_f``), then follows
+        (:meth:`_target`).  ``wind_mps`` is the wind now (pad frame): the direction is
+        kept within ``kappa - cone_margin_rad`` of the air velocity ``-(v - wind)`` (base
+        first into the flow); the plans assume no wind (gusts have zero mean and
+        decorrelate within seconds).  The direction then turns from the command in force
+        by at most ``turn_rate_max_radps`` times the time since it, the thrust changes by
+        at most ``thrust_rate_max_nps`` times it and stays within the engine's range; a
+        rate-limited direction still more than ``kappa`` off the air velocity (a gust
+        turning the flow faster than the limit) is turned onto the cone (counted in
+        ``cone_clipped``).
         """
         r = np.asarray(r_m, dtype=float)
         v = np.asarray(v_mps, dtype=float)
         wind = np.asarray(wind_mps, dtype=float)
+        self._g = np.asarray(g_mps2, dtype=float)
         t_go = self.t_final_s - t_s
         if t_s >= self.t_next_plan_s and t_go > self.settings.replan_min_t_go_s:
             self._replan(t_s, r, v, m_kg, g_mps2, t_go)
-        a = self._track(self.active, t_s, r, v, m_kg, wind)
-        if self.previous is not None and t_s < self.t_switch_s + self.settings.blend_s:
-            w = (t_s - self.t_switch_s) / self.settings.blend_s
-            a = w * a + (1.0 - w) * self._track(self.previous, t_s, r, v, m_kg, wind)
+        e_t, thrust_t = self._target(t_s, r, v, m_kg, wind)
         spec = self.socp.spec
         v_air = v - wind
         sp = float(np.linalg.norm(v_air))
-        if sp > spec.pointing_speed_mps:
-            # the plan obeys the cone; its PD correction must too (base first)
-            a = project_into_cone(a, -v_air, spec.pointing_half_angle_rad
-                                  - self.settings.cone_margin_rad)
-        a_n = float(np.linalg.norm(a))
-        if a_n == 0.0:  # projected to the apex: minimum thrust along the cone axis
-            a = -v_air / (sp or 1.0) * 1e-9
-            a_n = 1e-9
-        thrust = min(max(m_kg * a_n, spec.thrust_min_n), spec.thrust_max_n)
-        return a, thrust
+        axis = -v_air / sp if sp > 0.0 else np.array([0.0, 0.0, 1.0])
+        cone = sp > spec.pointing_speed_mps
+        if cone:  # the plan obeys the cone; its PD correction must too (base first)
+            e_t = _into_cone(e_t, axis, spec.pointing_half_angle_rad
+                             - self.settings.cone_margin_rad)
+        dt = t_s - self._t_cmd if math.isfinite(self._t_cmd) else 0.0
+        if self._e_cmd is None:
+            self._e_cmd = axis.copy()
+        if self._thrust_cmd is None:                       # ignition
+            thrust = thrust_t
+        else:
+            step = spec.thrust_rate_max_nps * max(dt, 0.0)
+            thrust = min(max(thrust_t, self._thrust_cmd - step), self._thrust_cmd + step)
+            self.thrust_limited += int(thrust != thrust_t)
+        thrust = min(max(thrust, spec.thrust_min_n), spec.thrust_max_n)
+        e, turned = rotate_towards(self._e_cmd, e_t, spec.turn_rate_max_radps * max(dt, 0.0))
+        self.turn_limited += int(turned < math.acos(float(np.clip(self._e_cmd @ e_t, -1, 1)))
+                                 - 1e-12)
+        if cone and float(e @ axis) < math.cos(spec.pointing_half_angle_rad):
+            e = _into_cone(e, axis, spec.pointing_half_angle_rad)
+            self.cone_clipped += 1
+        self._e_cmd, self._thrust_cmd, self._t_cmd = e, thrust, float(t_s)
+        self.commands += 1
+        return e * (thrust / m_kg), thrust
 
     # ---- planning ---------------------------------------------------------------------
+    def _start_constraint(self):
+        """The re-plan's first node at the command in force: its direction within
+        ``turn_rate_max_radps * start_hold_s``, its thrust within ``thrust_rate_max_nps *
+        start_hold_s`` (inside the plan's range); ``None`` before the first command."""
+        cmd = self.command_in_force
+        if cmd is None:
+            return None
+        e, thrust = cmd
+        spec, hold = self.socp.spec, self.settings.start_hold_s
+        t_hi = spec.thrust_plan_fraction * spec.thrust_max_n
+        tc = min(max(thrust, spec.thrust_min_n), t_hi)
+        dt = spec.thrust_rate_max_nps * hold
+        return {"direction": e, "angle_rad": min(spec.turn_rate_max_radps * hold, 0.5),
+                "thrust_n": (max(tc - dt, spec.thrust_min_n), min(tc + dt, t_hi))}
+
     def _replan(self, t_s, r, v, m_kg, g_mps2, t_go):
         st = self.settings
         self.t_next_plan_s = t_s + min(st.replan_period_s,
@@ -224,19 +392,20 @@ class ConvexDescentGuidance:
         ref = shift_plan(act.plan, t_s - act.t0_s, self.socp.grid)
         ref["r"][0], ref["v"][0], ref["m"][0] = r, v, m_kg
         plan = replan(self.socp, ref, r, v, m_kg, t_go, g_mps2, self.atmosphere,
-                      self.cd_of_mach, self.coefficients, st, self.log)
+                      self.cd_of_mach, self.coefficients, st, self.log,
+                      start=self._start_constraint())
         if plan is None:
             self.failed_replans += 1
             return
         self.replans += 1
         self.previous = act
-        self.active = _Active(plan, float(t_s))
+        self.active = self._activate(plan, float(t_s))
         self.t_switch_s = float(t_s)
         self.t_final_s = float(t_s + plan.t_s[-1])
 
 
 def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coefficients,
-           settings: FollowerSettings, log: list | None = None):
+           settings: FollowerSettings, log: list | None = None, start=None):
     """A plan from ``(r, v, m_kg)`` warm-started from ``ref``, trying the times to go
     ``t_go * settings.t_go_factors`` in turn; ``None`` when none is accepted.
 
@@ -246,12 +415,14 @@ def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coeffici
     pressure the lift's linearisation holds within a few degrees of the reference only,
     and a few iterations leave a defect of 1-3 m/s that the follower's feedback absorbs
     and the next re-plans remove).  ``log`` (a list) receives one ``(iterations, solver
-    seconds, accepted)`` entry per time to go tried.
+    seconds, accepted)`` entry per time to go tried.  ``start``: where the plan's first
+    node's thrust starts (:func:`~rlvstab.guidance.convex.scvx.plan_descent`).
     """
     best = None
     for factor in settings.t_go_factors:
         plan = plan_descent(socp, r, v, m_kg, t_go * factor, g_mps2, atmosphere, cd_of_mach,
-                            ref=ref, max_iter=settings.max_iter, coefficients=coefficients)
+                            ref=ref, max_iter=settings.max_iter, coefficients=coefficients,
+                            start=start)
         ok = plan.converged or (len(plan.t_s) > 0
                                 and plan.max_virtual_mps < settings.accept_defect_mps)
         if log is not None:

@@ -27,7 +27,21 @@ Control Systems 2022).  Further constraints: the thrust within ``kappa`` of ``-v
 slope over the pad, a tilt limit from the vertical in the last nodes, an optional
 dynamic-pressure ceiling (linearised), a landing-approach limit on the descent rate, a
 thrust margin left to the follower, and the terminal state ``r = 0``, ``v = (0, 0,
--touchdown_speed_mps)`` with a vertical thrust.
+-touchdown_speed_mps)`` with a vertical thrust.  Rate bounds make the plan flyable: the
+thrust direction turns at most ``omega h_k`` between nodes, linear like the pointing
+cone about the reference's unit directions ``d_k``,
+
+    d_k . u_{k+1} + b_k >= cos(omega h_k) sigma_{k+1},
+    d_{k+1} . u_k + b'_k >= cos(omega h_k) sigma_k,
+
+with penalised buffers ``b, b' >= 0`` (virtual buffers, Malyuta et al. 2022: a subproblem
+about a poor reference stays feasible; they vanish at convergence), and the thrust
+changes at most ``Tdot h_k``, ``|m_{k+1} sigma_{k+1} - m_k sigma_k| <= Tdot h_k`` with the
+reference's masses.  A re-plan's first node may be tied to the command in force
+(direction within a small angle, thrust within a range; the pointing cone then does not
+apply at that node).  A quadratic smoothing term ``w_smooth sum |u_{k+1} - u_k|^2 / h_k``
+resolves the thrust direction where the fuel cost leaves it free (at the engine floor a
+plan without it zigzags within the cone from node to node).
 
 The cone programme is assembled directly as Clarabel's sparse matrices (``min x'Px/2 +
 q'x`` subject to ``A x + s = b``, ``s`` in a product of the zero, non-negative and
@@ -99,6 +113,15 @@ class DescentSpec:
         Landing-approach limit on the descent rate, ``-v_z <= approach_speed_mps + z /
         approach_time_s`` (``approach_time_s = inf``: none): the final braking starts
         high enough to be followed, instead of a full-thrust burn in the last seconds.
+    turn_rate_max_radps : float
+        Largest turn rate of the thrust direction, rad/s (what the attitude loop can
+        follow): between nodes the plan's direction turns by at most ``turn_rate_max_radps
+        h`` (linearised about the reference's direction), and the follower's command turns
+        at most this fast (``inf``: no bound).
+    thrust_rate_max_nps : float
+        Largest rate of change of the thrust magnitude, N/s: between nodes ``|sigma[k+1] -
+        sigma[k]| <= thrust_rate_max_nps h / m_ref``, and the follower's command changes
+        at most this fast (``inf``: no bound).
     """
 
     isp_s: float
@@ -116,6 +139,8 @@ class DescentSpec:
     approach_time_s: float = 4.0
     approach_speed_mps: float = 3.0
     touchdown_speed_mps: float = 0.0
+    turn_rate_max_radps: float = math.radians(10.0)
+    thrust_rate_max_nps: float = 400.0e3
 
     def __post_init__(self):
         checks = (
@@ -141,6 +166,10 @@ class DescentSpec:
             ("approach_speed_mps", self.approach_speed_mps >= 0.0, "a speed >= 0"),
             ("touchdown_speed_mps", 0.0 <= self.touchdown_speed_mps
              <= self.approach_speed_mps, "a speed in [0, approach_speed_mps]"),
+            ("turn_rate_max_radps", self.turn_rate_max_radps > 0.0,
+             "a rate > 0 (inf: no bound)"),
+            ("thrust_rate_max_nps", self.thrust_rate_max_nps > 0.0,
+             "a rate > 0 (inf: no bound)"),
         )
         for key, ok, allowed in checks:
             value = getattr(self, key)
@@ -215,15 +244,19 @@ class DescentSOCP:
         Scales of position and velocity.
     w_fuel, w_virtual, w_trust : float
         Weights of the final log-mass (``w_fuel = 100``: one unit per per cent of mass),
-        the virtual-control 1-norm and the trust-region penalty.
+        the virtual-control 1-norm (and the turn-rate buffers') and the trust-region
+        penalty.
     node_fractions : array_like, optional
         Node times as fractions of the time of flight (increasing, 0 to 1; default
         uniform; :func:`touchdown_grid`).
+    w_smooth : float
+        Weight of the smoothing ``sum_k |u_{k+1} - u_k|^2 / h_k`` (scaled units): on the
+        DRL's first plan (N = 40) it costs 1-2 % of the recovery propellant.
     """
 
     def __init__(self, spec: DescentSpec, n_nodes: int = 40, length_m: float = 1000.0,
                  speed_mps: float = 100.0, w_fuel: float = 100.0, w_virtual: float = 1.0e4,
-                 w_trust: float = 1.0, node_fractions=None):
+                 w_trust: float = 1.0, node_fractions=None, w_smooth: float = 1.0):
         if int(n_nodes) < 5:
             raise ConfigError("must be an integer >= 5", key="n_nodes", value=n_nodes)
         self.spec = spec
@@ -231,6 +264,7 @@ class DescentSOCP:
         self.L, self.V = float(length_m), float(speed_mps)
         self.A = self.V * self.V / self.L          # acceleration scale
         self.w_fuel, self.w_vc, self.w_tr = float(w_fuel), float(w_virtual), float(w_trust)
+        self.w_smooth = float(w_smooth)
         grid = np.linspace(0.0, 1.0, n) if node_fractions is None \
             else np.asarray(node_fractions, dtype=float)
         if grid.shape != (n,) or grid[0] != 0.0 or grid[-1] != 1.0 \
@@ -247,7 +281,10 @@ class DescentSOCP:
         self.i_s = 10 * n + k
         self.inu = 11 * n + self.ir[:-1]
         self.it = self.inu + 3 * (n - 1)
-        self.n_var = 11 * n + 6 * (n - 1)
+        # buffers of the linearised turn-rate rows (virtual buffers, Malyuta et al. 2022):
+        # ib[0, k] of d_k . u_{k+1}, ib[1, k] of d_{k+1} . u_k
+        self.ib = (11 * n + 6 * (n - 1) + np.arange(2 * (n - 1))).reshape(2, n - 1)
+        self.n_var = 11 * n + 8 * (n - 1)
         self.settings = clarabel.DefaultSettings()
         self.settings.verbose = False
 
@@ -309,6 +346,35 @@ class DescentSOCP:
             ineq.add(n, [(k[:, None], iv, c["q_v"]), (k, ir[:, 2], c["q_h"])], c["q_rhs"])
         if not math.tan(spec.glide_slope_rad) > 0.0:
             ineq.add(n, [(k, ir[:, 2], -1.0)], 0.0)
+        m = n - 1
+        j = np.arange(m)
+        ib = self.ib
+        ineq.add(2 * m, [(np.arange(2 * m), ib.ravel(), -1.0)], 0.0)
+        if c["rate_dir"] is not None:
+            # turn rate: d_k . u_{k+1} + b0_k >= cos(w h_k) sigma_{k+1}, d_{k+1} . u_k + b1_k
+            # >= cos(w h_k) sigma_k (d: the reference's unit directions, exact once u is
+            # along d; b >= 0 penalised buffers keep a subproblem about a poor reference
+            # feasible and vanish at convergence)
+            d, cr = c["rate_dir"], c["cos_rate"]
+            ineq.add(m, [(j[:, None], iu[1:], -d[:-1]), (j, i_s[1:], cr), (j, ib[0], -1.0)],
+                     0.0)
+            ineq.add(m, [(j[:, None], iu[:-1], -d[1:]), (j, i_s[:-1], cr), (j, ib[1], -1.0)],
+                     0.0)
+        if c["dsig"] is not None:
+            # thrust rate: |m_{k+1} sigma_{k+1} - m_k sigma_k| <= Tdot_max h_k, the masses
+            # the reference's (exact at convergence), rows divided by m_0
+            mr = c["m_rel"]
+            ineq.add(m, [(j, i_s[1:], mr[1:]), (j, i_s[:-1], -mr[:-1])], c["dsig"])
+            ineq.add(m, [(j, i_s[1:], -mr[1:]), (j, i_s[:-1], mr[:-1])], c["dsig"])
+        st = c["start"]
+        if st is not None:
+            # the first node starts at the command in force (or along the body axis)
+            ineq.add(1, [(np.zeros(3, int), iu[0], -st["direction"]),
+                         (0, i_s[0], st["cos"])], 0.0)
+            if st["sigma"] is not None:
+                lo, hi = st["sigma"]
+                ineq.add(1, [(0, i_s[0], 1.0)], hi)
+                ineq.add(1, [(0, i_s[0], -1.0)], -lo)
 
     def _cones(self, soc: _Rows, c) -> list:
         """Second-order cones: ``|u| <= sigma``, the glide slope, the lower thrust bound."""
@@ -333,7 +399,8 @@ class DescentSOCP:
         return dims
 
     def _objective(self, c):
-        """``P`` (diagonal, upper triangle) and ``q``: fuel, |nu| and the trust region."""
+        """``P`` (upper triangle) and ``q``: fuel, |nu|, the buffers, the trust region and
+        the smoothing of the thrust acceleration."""
         n, w_tr = self.n, self.w_tr
         pd = np.zeros(self.n_var)
         q = np.zeros(self.n_var)
@@ -344,13 +411,55 @@ class DescentSOCP:
             q[idx] = -2.0 * w_tr * wt * ref
         q[self.iz[n - 1]] -= self.w_fuel
         q[self.it] = self.w_vc
-        return sparse.diags(pd, format="csc"), q
+        q[self.ib] = self.w_vc
+        P = sparse.diags(pd, format="csc")
+        if self.w_smooth > 0.0:
+            # w_smooth sum_k |u_{k+1} - u_k|^2 / h_k (~ the integral of |du/dt|^2, scaled
+            # units): resolves the thrust direction where the fuel cost does not (at the
+            # engine floor the direction is nearly free and a plan without it zigzags
+            # within the cone from node to node), and rounds the bang-bang arcs
+            w = np.repeat(2.0 * self.w_smooth / c["h"], 3)
+            a, b = self.iu[:-1].ravel(), self.iu[1:].ravel()
+            diag = np.zeros(self.n_var)
+            np.add.at(diag, a, w)
+            np.add.at(diag, b, w)
+            P = P + sparse.diags(diag, format="csc") \
+                + sparse.csc_matrix((-w, (a, b)), shape=P.shape)
+        return sparse.triu(P, format="csc"), q
 
     # ---- one solve --------------------------------------------------------------------
-    def coefficients(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin) -> dict:
-        """Scaled data of the subproblem (node times, bounds, linearisation), SI inputs."""
+    def coefficients(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin,
+                     start=None) -> dict:
+        """Scaled data of the subproblem (node times, bounds, linearisation), SI inputs.
+
+        ``start`` (optional): ``{"direction": unit vector, "angle_rad": float,
+        "thrust_n": (lo, hi) or None}``, the first node's thrust within ``angle_rad`` of
+        ``direction`` (the pointing cone is then not imposed at that node: the command in
+        force obeys the follower's cone about the air velocity) and its magnitude in
+        ``thrust_n``.
+        """
         spec, L, V, A = self.spec, self.L, self.V, self.A
         t = float(t_flight_s) * self.grid
+        h_s = np.diff(t)
+        rate_dir = cos_rate = dsig = None
+        u_ref = ref.get("u")
+        if u_ref is not None and math.isfinite(spec.turn_rate_max_radps):
+            nrm = np.linalg.norm(u_ref, axis=1)
+            if np.all(nrm > 0.0):
+                rate_dir = u_ref / nrm[:, None]
+                cos_rate = np.cos(np.minimum(spec.turn_rate_max_radps * h_s, 0.5 * math.pi))
+        if math.isfinite(spec.thrust_rate_max_nps):
+            dsig = spec.thrust_rate_max_nps * h_s / m0_kg / A
+        cos_k = np.array(lin["cos_k"], dtype=float)
+        st = None
+        if start is not None:
+            d0 = np.asarray(start["direction"], dtype=float)
+            thr = start.get("thrust_n")
+            st = {"direction": d0 / np.linalg.norm(d0),
+                  "cos": math.cos(float(start["angle_rad"])),
+                  "sigma": None if thr is None else
+                  (float(thr[0]) / m0_kg / A, float(thr[1]) / m0_kg / A)}
+            cos_k[0] = -1.0
         al = spec.alpha_spm
         t_hi = spec.thrust_plan_fraction * spec.thrust_max_n
         # the log-mass variable is centred on the initial one, y = z - ln m0 (conditioning)
@@ -372,7 +481,9 @@ class DescentSOCP:
             "dh": lin["d_h"] * L / A,
             "dv": lin["d_v"] * V / A,
             "lu": lin["l_u"] if "l_u" in lin else np.zeros((n, 3, 3)),
-            "axis": lin["axis"], "cos_k": lin["cos_k"],
+            "axis": lin["axis"], "cos_k": cos_k,
+            "rate_dir": rate_dir, "cos_rate": cos_rate, "dsig": dsig, "start": st,
+            "m_rel": np.asarray(ref["m"], dtype=float) / m0_kg,
             "rbar": ref["r"] / L, "vbar": ref["v"] / V,
             "q_v": lin["q_v"] * V, "q_h": lin["q_h"] * L, "q_rhs": lin["q_rhs"],
             "wu": wu, "ubar": ref["u"] / A if wu > 0.0 else np.zeros((n, 3)),
@@ -400,7 +511,7 @@ class DescentSOCP:
         P, q = self._objective(c)
         return P, q, A, np.concatenate(b), cones
 
-    def solve(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin) -> dict:
+    def solve(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin, start=None) -> dict:
         """Solve the subproblem about a reference trajectory.
 
         Parameters
@@ -418,6 +529,8 @@ class DescentSOCP:
         lin : dict
             Drag and lift linearisation and pointing data (SI), from
             :func:`rlvstab.guidance.convex.scvx.linearise`.
+        start : dict, optional
+            Where the first node's thrust starts (:meth:`coefficients`).
 
         Returns
         -------
@@ -427,7 +540,8 @@ class DescentSOCP:
             solver time and its interior-point iterations.
         """
         c = self.coefficients(r0_m=r0_m, v0_mps=v0_mps, m0_kg=m0_kg,
-                              t_flight_s=t_flight_s, g_mps2=g_mps2, ref=ref, lin=lin)
+                              t_flight_s=t_flight_s, g_mps2=g_mps2, ref=ref, lin=lin,
+                              start=start)
         P, q, A, b, cones = self.assemble(c)
         try:
             sol = clarabel.DefaultSolver(P, q, A, b, cones, self.settings).solve()
@@ -443,5 +557,6 @@ class DescentSOCP:
         L, V, A_ = self.L, self.V, self.A
         z = x[self.iz] + c["z_centre"]
         out.update(t=c["t"], r=x[self.ir] * L, v=x[self.iv] * V, m=np.exp(z),
-                   u=x[self.iu] * A_, sigma=x[self.i_s] * A_, nu=x[self.inu] * V, z=z)
+                   u=x[self.iu] * A_, sigma=x[self.i_s] * A_, nu=x[self.inu] * V, z=z,
+                   buffer=x[self.ib] * A_)
         return out

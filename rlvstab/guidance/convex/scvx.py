@@ -238,7 +238,7 @@ def initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, spec, fractions=None) -> d
 def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atmosphere,
                  cd_of_mach, *, wind_mps=(0.0, 0.0, 0.0), ref=None, max_iter: int = 40,
                  tol_defect_mps: float = 0.05, tol_propellant: float = 1e-3,
-                 coefficients=None) -> DescentPlan:
+                 coefficients=None, start=None) -> DescentPlan:
     """Fuel-optimal descent for a fixed time of flight by successive convexification.
 
     Parameters
@@ -273,6 +273,10 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
     coefficients : callable, optional
         The stage's ``(alpha_eff, mach) -> (C_D, C_L, ...)``: model the lift and the drag
         off the axis (:func:`linearise`); ``None``: base-first drag only.
+    start : dict, optional
+        Where the first node's thrust starts: ``{"direction", "angle_rad", "thrust_n"}``
+        (:meth:`~rlvstab.guidance.convex.problem.DescentSOCP.coefficients`), e.g. the
+        command in force at a re-plan, or the body axis at ignition.
 
     Returns
     -------
@@ -285,7 +289,8 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
         # the lift's linearisation needs a thrust direction: start from the drag-only plan
         first = plan_descent(socp, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atmosphere,
                              cd_of_mach, wind_mps=wind_mps, ref=ref, max_iter=max_iter,
-                             tol_defect_mps=tol_defect_mps, tol_propellant=tol_propellant)
+                             tol_defect_mps=tol_defect_mps, tol_propellant=tol_propellant,
+                             start=start)
         it0, times = first.iterations, list(first.solve_times_s)
         if len(first.t_s):
             ref = resample_plan(first, first.t_s)
@@ -296,7 +301,7 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
     for it in range(it0 + 1, it0 + max_iter + 1):
         lin = linearise(ref, socp.spec, atmosphere, cd_of_mach, wind_mps, coefficients)
         out = socp.solve(r0_m=r0_m, v0_mps=v0_mps, m0_kg=m0_kg, t_flight_s=t_flight_s,
-                         g_mps2=g_mps2, ref=ref, lin=lin)
+                         g_mps2=g_mps2, ref=ref, lin=lin, start=start)
         if "r" not in out:
             status = str(out["status"])
             break
@@ -339,10 +344,10 @@ def _scaled_ref(plan: DescentPlan, fractions) -> dict:
 def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, cd_of_mach,
                    *, t_bounds_s=(30.0, 200.0), n_scan: int = 7, n_refine: int = 8,
                    wind_mps=(0.0, 0.0, 0.0), max_iter: int = 40,
-                   coefficients=None) -> tuple:
+                   coefficients=None, start=None) -> tuple:
     """Minimum-propellant time of flight: a scan then a golden-section refinement.
 
-    ``coefficients`` as for :func:`plan_descent`.
+    ``coefficients`` and ``start`` as for :func:`plan_descent`.
 
     Returns
     -------
@@ -357,11 +362,11 @@ def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, c
         ref = _scaled_ref(best[0], socp.grid) if best[0] is not None else None
         p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
                          wind_mps=wind_mps, ref=ref, max_iter=max_iter,
-                         coefficients=coefficients)
+                         coefficients=coefficients, start=start)
         if not p.converged and ref is not None:  # retry from the straight line
             p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
                              wind_mps=wind_mps, max_iter=max_iter,
-                             coefficients=coefficients)
+                             coefficients=coefficients, start=start)
         f = p.propellant_kg if p.converged and p.m_kg[-1] >= socp.spec.dry_mass_kg \
             else math.inf
         tried.append((tf, f))

@@ -1,0 +1,71 @@
+"""The convex law's rate bounds in the mission file (``[recovery.convex]``).
+
+``turn_rate_deg_s`` and ``thrust_rate_kn_s`` are read in SI, validated like the other
+keys (one line naming the file, the dotted key, the value and what is allowed) and reach
+both the plans (:class:`~rlvstab.guidance.convex.DescentSpec`) and the follower, which
+reads them from the same spec.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+from rlvstab.errors import ConfigError
+from rlvstab.missions.config import load_mission
+
+
+def _mission_file(tmp_path, **edits) -> str:
+    """A copy of the DRL mission (and its ascent table, same relative place), edited."""
+    drl = load_mission("drl")
+    shutil.copy(drl.ascent.source, tmp_path / "ascent.csv")
+    text = Path(drl.source).read_text()
+    text = re.sub(r'profile = "[^"]*"', 'profile = "ascent.csv"', text)
+    for old, new in edits.items():
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    (tmp_path / "m.toml").write_text(text)
+    return str(tmp_path / "m.toml")
+
+
+@pytest.mark.parametrize("old, new, key, allowed", [
+    ("turn_rate_deg_s = 10.0", "turn_rate_deg_s = 0", "recovery.convex.turn_rate_deg_s",
+     "a finite number in (0, 180] deg/s"),
+    ("turn_rate_deg_s = 10.0", "turn_rate_deg_s = -5", "recovery.convex.turn_rate_deg_s",
+     "(0, 180] deg/s"),
+    ("turn_rate_deg_s = 10.0", 'turn_rate_deg_s = "fast"',
+     "recovery.convex.turn_rate_deg_s", "a finite number"),
+    ("thrust_rate_kn_s = 400.0", "thrust_rate_kn_s = 0.0",
+     "recovery.convex.thrust_rate_kn_s", "a finite number in (0, 100000] kN/s"),
+    ("thrust_rate_kn_s = 400.0", "thrust_rate_kn_s = inf",
+     "recovery.convex.thrust_rate_kn_s", "is not finite"),
+])
+def test_a_bad_rate_bound_is_one_line_naming_the_key(tmp_path, old, new, key, allowed):
+    path = _mission_file(tmp_path, **{old: new})
+    with pytest.raises(ConfigError) as err:
+        load_mission(path)
+    msg = str(err.value)
+    assert msg.startswith(f"{path}: {key}: ") and allowed in msg and "\n" not in msg
+    assert err.value.key == key
+
+
+def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions.guidance import RECOVERY_LAWS
+    from rlvstab.missions.runner import build_setup
+    m = load_mission(_mission_file(tmp_path, **{
+        'guidance = "ctv-drag"': 'guidance = "convex"',
+        "turn_rate_deg_s = 10.0": "turn_rate_deg_s = 5",
+        "thrust_rate_kn_s = 400.0": "thrust_rate_kn_s = 250"}))
+    c = m.recovery.convex
+    assert (c.turn_rate_rad_s, c.thrust_rate_nps) == (math.radians(5.0), 250e3)
+    drl = load_mission("drl").recovery.convex
+    assert (drl.turn_rate_rad_s, drl.thrust_rate_nps) == (math.radians(10.0), 400e3)
+    law = RECOVERY_LAWS[m.recovery.guidance](build_setup(load_vehicle(), m), m.recovery)
+    assert law.spec.turn_rate_max_radps == math.radians(5.0)
+    assert law.spec.thrust_rate_max_nps == 250e3
+    assert law.socp.spec is law.spec          # the follower reads the bounds from here
