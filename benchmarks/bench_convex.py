@@ -71,7 +71,7 @@ def flyability(res, mission, law=None) -> dict:
     if law is not None:
         s = law.summary()
         out.update({k: s.get(k) for k in ("commands", "turn_limited", "thrust_limited",
-                                          "cone_clipped")})
+                                          "cone_exceeded")})
     return out
 
 

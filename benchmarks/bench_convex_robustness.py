@@ -63,7 +63,7 @@ def _row(label, res, law, wall, mission) -> bool:
           f"{fl.get('max_turn_deg', float('nan')):.2f} / "
           f"{fl.get('max_dthrust_kn', float('nan')):.1f} | {fl.get('turn_over')} / "
           f"{fl.get('thrust_over')} | {fl.get('turn_limited')} / "
-          f"{fl.get('thrust_limited')} / {fl.get('cone_clipped')} of "
+          f"{fl.get('thrust_limited')} / {fl.get('cone_exceeded')} of "
           f"{fl.get('commands')} | {wall:.2f} |", flush=True)
     return ok and base_first
 
@@ -93,7 +93,7 @@ def main() -> int:
           "off base-first, Q > 2 kPa / v_air > 30 m/s (deg) | base first | recovery "
           "propellant (%) | re-plans (failed) | SCvx iterations | max axis turn (deg) / "
           "thrust step (kN) per sample | samples over the bounds (turn / thrust) | "
-          "commands clipped (turn / thrust / cone) | wall (s) |")
+          "commands clipped (turn / thrust) / beyond kappa | wall (s) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     store = Store()
     good = 0

@@ -240,6 +240,6 @@ class ConvexLaw:
                        replan_iterations=list(f.iterations),
                        replan_solver_s=float(sum(s for _, s, _ in f.log)),
                        commands=f.commands, turn_limited=f.turn_limited,
-                       thrust_limited=f.thrust_limited, cone_clipped=f.cone_clipped)
+                       thrust_limited=f.thrust_limited, cone_exceeded=f.cone_exceeded)
         return out
 

@@ -213,3 +213,33 @@ def test_pad_offset_scan_picks_a_pad_every_drag_factor_reaches():
     assert not res[0].reachable and res[1].reachable
     best = choose_pad_offset(res, nominal_factor=0.9)
     assert best is res[1]
+
+
+def test_the_inversion_is_bounded_and_continuous_through_a_singular_response():
+    """The follower's damped least squares: a lateral gain ``1 + K`` passing through zero
+    (the lift cancelling the thrust's lateral response) gives a correction of at most
+    ``|rhs| / (2 damping)``, continuous in ``K`` (the plain inverse diverges)."""
+    from rlvstab.guidance.convex.follower import damped_solve
+    lam, rhs = 0.25, np.array([0.0, 1.0, 0.0])
+    xs = []
+    for k in np.linspace(-1.5, -0.5, 201):          # 1 + K from -0.5 through 0 to 0.5
+        gain = np.diag([1.0, 1.0 + k, 1.0 + k])
+        x = damped_solve(gain, rhs, lam)
+        assert np.linalg.norm(x) <= 1.0 / (2.0 * lam) + 1e-12
+        s = 1.0 + k
+        assert x[1] == pytest.approx(s / (s * s + lam * lam))
+        xs.append(x[1])
+    assert np.max(np.abs(np.diff(xs))) < 0.1         # no jump across the singular point
+
+
+def test_rotate_towards_turns_along_the_great_circle_by_at_most_the_step():
+    from rlvstab.guidance.convex.follower import rotate_towards
+    a = np.array([1.0, 0.0, 0.0])
+    b = np.array([0.0, 1.0, 0.0])
+    e, turned = rotate_towards(a, b, math.radians(10.0))
+    assert turned == pytest.approx(math.radians(10.0))
+    assert np.allclose(e, [math.cos(math.radians(10.0)), math.sin(math.radians(10.0)), 0.0])
+    e, turned = rotate_towards(a, b, math.pi)        # within reach: the target itself
+    assert np.allclose(e, b) and turned == pytest.approx(0.5 * math.pi)
+    e, turned = rotate_towards(a, -a, 0.1)           # reversed: any normal, still 0.1 rad
+    assert np.linalg.norm(e) == pytest.approx(1.0) and e @ a == pytest.approx(math.cos(0.1))

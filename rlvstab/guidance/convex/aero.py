@@ -34,7 +34,7 @@ import numpy as np
 
 
 __all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians",
-           "air_nodes", "direction_response"]
+           "air_nodes", "direction_response", "tangent_basis"]
 
 #: Smallest ``pi - alpha_eff`` used in the secant ``C_L / sin(alpha_eff)``, rad (the table
 #: is linear between its last two rows, so the ratio is constant below it).
@@ -197,6 +197,18 @@ def direction_jacobians(r, v, u, m, spec, atmosphere, coefficients, wind) -> tup
     return jac, cd
 
 
+def tangent_basis(e) -> np.ndarray:
+    """Two unit vectors normal to the unit vector ``e`` and to each other, shape (3, 2)."""
+    x, y, z = (float(c) for c in e)
+    if abs(x) < 0.9:   # e x (1, 0, 0)
+        t1 = (0.0, z, -y)
+    else:              # e x (0, 1, 0)
+        t1 = (-z, 0.0, x)
+    n = math.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
+    a, b, c = t1[0] / n, t1[1] / n, t1[2] / n
+    return np.array([[a, y * c - z * b], [b, z * a - x * c], [c, x * b - y * a]])
+
+
 def direction_response(height_m: float, v_air_mps, mass_kg: float, axes, s_ref_m2: float,
                        atmosphere, coefficients, step: float = 1.0e-4) -> tuple:
     """Aerodynamic acceleration at one state for body axes ``axes``, and its derivative in
@@ -215,13 +227,14 @@ def direction_response(height_m: float, v_air_mps, mass_kg: float, axes, s_ref_m
     atmosphere, coefficients : callable
         As for :func:`aero_acceleration_nodes`.
     step : float
-        Central-difference step of the direction, rad.
+        Forward-difference step of the direction along the two tangents of ``axes[0]``
+        (:func:`tangent_basis`), rad.
 
     Returns
     -------
     (numpy.ndarray, numpy.ndarray)
         The accelerations, shape (k, 3), m/s^2, and ``D = d a / d e`` at ``axes[0]``,
-        shape (3, 3) (per unit change of the unit direction; ``D e = 0``); zeros outside
+        shape (3, 3) (per unit turn of the unit direction, ``D e = 0``); zeros outside
         the air or at rest.
     """
     axes = np.atleast_2d(np.asarray(axes, dtype=float))
@@ -231,11 +244,11 @@ def direction_response(height_m: float, v_air_mps, mass_kg: float, axes, s_ref_m
     rho, a_snd = atmosphere(float(height_m))
     if not (rho > 0.0 and sp > 0.0 and s_ref_m2 > 0.0):
         return np.zeros((k, 3)), np.zeros((3, 3))
-    e0 = axes[0]
-    rows = np.concatenate([axes, e0 + step * np.eye(3), e0 - step * np.eye(3)])
+    tb = tangent_basis(axes[0])
+    rows = np.concatenate([axes, axes[0] + step * tb.T])
     n = len(rows)
     w = np.broadcast_to(va / sp, (n, 3))
     qs_m = np.full(n, 0.5 * rho * sp * sp * s_ref_m2 / mass_kg)
     acc = _direction_acceleration(rows, w, qs_m, np.full(n, sp / a_snd), coefficients)
-    jac = (acc[k:k + 3] - acc[k + 3:]).T / (2.0 * step)
+    jac = ((acc[k:] - acc[0]) / step).T @ tb.T
     return acc[:k], jac

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rlvstab.guidance.convex.aero import direction_response
+from rlvstab.guidance.convex.aero import direction_response, tangent_basis
 from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent, resample_plan
 
 __all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan", "replan", "rotate_towards",
@@ -146,13 +146,14 @@ def _into_cone(e, axis, half_angle_rad: float):
 def damped_solve(gain, rhs, damping: float):
     """``x`` minimising ``|gain x - rhs|^2 + damping^2 |x|^2`` (damped least squares).
 
-    Continuous in ``gain``: where ``gain`` is nearly singular (the aerodynamic response
-    cancelling the thrust's, ``1 + K ~ 0``) the solution shrinks to zero instead of
-    growing without bound; a singular value ``s`` is inverted as ``s / (s^2 + damping^2)``
-    (at most ``1 / (2 damping)``).
+    ``(G^T G + damping^2 I)^-1 G^T rhs``: continuous in ``gain``; where ``gain`` is nearly
+    singular (the aerodynamic response cancelling the thrust's, ``1 + K ~ 0``) the
+    solution shrinks to zero instead of growing without bound (a singular value ``s`` is
+    inverted as ``s / (s^2 + damping^2)``, at most ``1 / (2 damping)``).
     """
-    u, s, vt = np.linalg.svd(gain, full_matrices=False)
-    return vt.T @ ((s / (s * s + damping * damping)) * (u.T @ rhs))
+    gain = np.asarray(gain, dtype=float)
+    normal = gain.T @ gain + damping * damping * np.eye(gain.shape[1])
+    return np.linalg.solve(normal, gain.T @ rhs)
 
 
 @dataclass
@@ -165,7 +166,8 @@ class ConvexDescentGuidance:
     between their nodes, :class:`~rlvstab.guidance.convex.problem.DescentSpec`), except at
     the first command (ignition), whose thrust is the plan's and whose direction starts
     from ``initial_axis``.  The counters ``turn_limited`` and ``thrust_limited`` say how
-    many commands the limits clipped, ``commands`` how many were given.
+    many commands the limits clipped, ``cone_exceeded`` how many were more than ``kappa``
+    off the air velocity, ``commands`` how many were given.
 
     Parameters
     ----------
@@ -207,7 +209,7 @@ class ConvexDescentGuidance:
         self.commands = 0
         self.turn_limited = 0
         self.thrust_limited = 0
-        self.cone_clipped = 0
+        self.cone_exceeded = 0
         self._e_cmd = None if self.initial_axis is None \
             else np.asarray(self.initial_axis, dtype=float) / np.linalg.norm(self.initial_axis)
         self._thrust_cmd: float | None = None
@@ -311,7 +313,7 @@ class ConvexDescentGuidance:
         t_new = t_c + m_kg * along
         if t_new < spec.thrust_min_n or t_new > spec.thrust_max_n:
             # the thrust saturates: turn only (the axial column dropped)
-            basis = np.linalg.svd(np.eye(3) - np.outer(e_c, e_c))[0][:, :2]
+            basis = tangent_basis(e_c)
             du = basis @ damped_solve(gain @ basis, res, s.inversion_damping)
             along = 0.0
             t_new = t_c
@@ -327,10 +329,11 @@ class ConvexDescentGuidance:
         first into the flow); the plans assume no wind (gusts have zero mean and
         decorrelate within seconds).  The direction then turns from the command in force
         by at most ``turn_rate_max_radps`` times the time since it, the thrust changes by
-        at most ``thrust_rate_max_nps`` times it and stays within the engine's range; a
-        rate-limited direction still more than ``kappa`` off the air velocity (a gust
-        turning the flow faster than the limit) is turned onto the cone (counted in
-        ``cone_clipped``).
+        at most ``thrust_rate_max_nps`` times it and stays within the engine's range.  The
+        rate bounds hold always (what the attitude loop can follow); a rate-limited
+        direction more than ``kappa`` off the air velocity (a gust turning the flow faster
+        than the limit) is counted in ``cone_exceeded``, not turned onto the cone (that
+        would step the command: with a 5 deg/s bound, in gusts, by up to 80 deg).
         """
         r = np.asarray(r_m, dtype=float)
         v = np.asarray(v_mps, dtype=float)
@@ -361,9 +364,8 @@ class ConvexDescentGuidance:
         e, turned = rotate_towards(self._e_cmd, e_t, spec.turn_rate_max_radps * max(dt, 0.0))
         self.turn_limited += int(turned < math.acos(float(np.clip(self._e_cmd @ e_t, -1, 1)))
                                  - 1e-12)
-        if cone and float(e @ axis) < math.cos(spec.pointing_half_angle_rad):
-            e = _into_cone(e, axis, spec.pointing_half_angle_rad)
-            self.cone_clipped += 1
+        self.cone_exceeded += int(cone and float(e @ axis)
+                                  < math.cos(spec.pointing_half_angle_rad))
         self._e_cmd, self._thrust_cmd, self._t_cmd = e, thrust, float(t_s)
         self.commands += 1
         return e * (thrust / m_kg), thrust
