@@ -5,8 +5,11 @@ Run: ``python benchmarks/bench_report.py [--repeat 3]``: the time to draw the fi
 (matplotlib -> SVG), to render the HTML (jinja2) and to typeset the PDF (weasyprint), best
 of N, with the machine description.  ``--real``: the default ``rlvstab report`` in a fresh
 process with an empty temporary ``$RLVSTAB_CACHE`` (cold), then twice again with that
-cache (warm), wall times and their ratio in one run (targets: cold <= 45 s, warm <= 5 s).
-Results go to ``benchmarks/RESULTS.md`` by hand.
+cache (warm), wall times and their ratio in one run (targets: cold <= 45 s, warm <= 5 s),
+with the cold run's stage lines.  ``--tree DIR`` (repeatable): the same for the rlvstab
+sources in each folder (``PYTHONPATH=DIR``; e.g. a worktree of an earlier commit), one
+after the other in one run; ``--guidance LAW``: ``rlvstab report --guidance LAW``;
+``--cold-only``: no warm runs.  Results go to ``benchmarks/RESULTS.md`` by hand.
 """
 
 from __future__ import annotations
@@ -69,35 +72,51 @@ def synthetic_report(n_figures: int = 10):
     return Report("Benchmark report", "synthetic", {"figures": n_figures}, [sec]), t_fig
 
 
-def _timed_report(out: str, cache: str) -> tuple:
-    """(wall s, CPU s of the command and its worker processes) of one ``rlvstab report``."""
+def _timed_report(out: str, cache: str, tree: str | None = None, extra=()) -> tuple:
+    """(wall s, CPU s of the command and its worker processes, stage lines) of one
+    ``rlvstab report`` (sources of ``tree`` if given)."""
     import resource
     import subprocess
+    env, cwd = dict(os.environ, RLVSTAB_CACHE=cache), None
+    if tree:  # python -m puts the working folder first on sys.path: run from the tree
+        env["PYTHONPATH"] = cwd = str(Path(tree).resolve())
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "rlvstab", "report", "--out", out], check=True,
-                   env=dict(os.environ, RLVSTAB_CACHE=cache), stderr=subprocess.DEVNULL)
+    proc = subprocess.run([sys.executable, "-m", "rlvstab", "report", "--out", out, *extra],
+                          check=True, env=env, cwd=cwd, stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    stages = [ln for ln in proc.stderr.splitlines() if ln.startswith("[")]
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime), stages
 
 
-def real_report() -> None:
-    """Cold and warm wall times of the default ``rlvstab report``."""
+def real_report(trees=(None,), guidance=None, cold_only=False) -> None:
+    """Cold and warm wall times of the default ``rlvstab report`` (for each source tree)."""
     import tempfile
-    with tempfile.TemporaryDirectory() as tmp:
-        cache, out = os.path.join(tmp, "cache"), os.path.join(tmp, "out")
-        load0 = os.getloadavg()[0]
-        cold, cold_cpu = _timed_report(out, cache)
-        warm, warm_cpu = min(_timed_report(out, cache) for _ in range(2))
-        size = sum(f.stat().st_size for f in Path(cache).rglob("*") if f.is_file())
+    extra = ("--guidance", guidance) if guidance else ()
     print(f"machine: {platform.machine()} {os.cpu_count()} cpus, python "
-          f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
-          f"load average {load0:.1f} -> {os.getloadavg()[0]:.1f}")
-    print(f"  rlvstab report, cold (empty cache): {cold:.1f} s wall, {cold_cpu:.1f} s CPU")
-    print(f"  rlvstab report, warm (best of 2):   {warm:.1f} s wall, {warm_cpu:.1f} s CPU  "
-          f"(cold / warm = {cold / warm:.0f}x wall, {cold_cpu / warm_cpu:.0f}x CPU)")
-    print(f"  cache size after the runs:          {size / 1e6:.1f} MB")
+          f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
+          f"; rlvstab report{' ' + ' '.join(extra) if extra else ''}")
+    for tree in trees:
+        with tempfile.TemporaryDirectory() as tmp:
+            cache, out = os.path.join(tmp, "cache"), os.path.join(tmp, "out")
+            load0 = os.getloadavg()[0]
+            cold, cold_cpu, stages = _timed_report(out, cache, tree, extra)
+            load1 = os.getloadavg()[0]
+            if not cold_only:
+                warm, warm_cpu, _ = min(_timed_report(out, cache, tree, extra)
+                                        for _ in range(2))
+            size = sum(f.stat().st_size for f in Path(cache).rglob("*") if f.is_file())
+        print(f"sources: {tree or 'this checkout'}; load average {load0:.1f} -> {load1:.1f} "
+              "(cold run)")
+        print(f"  rlvstab report, cold (empty cache): {cold:.1f} s wall, {cold_cpu:.1f} s CPU")
+        for line in stages:
+            print(f"    {line}")
+        if not cold_only:
+            print(f"  rlvstab report, warm (best of 2):   {warm:.1f} s wall, {warm_cpu:.1f} s "
+                  f"CPU  (cold / warm = {cold / warm:.0f}x wall, {cold_cpu / warm_cpu:.0f}x "
+                  "CPU)")
+        print(f"  cache size after the runs:          {size / 1e6:.1f} MB")
 
 
 def main():
@@ -106,9 +125,13 @@ def main():
     ap.add_argument("--figures", type=int, default=10)
     ap.add_argument("--real", action="store_true",
                     help="time the real rlvstab report, cold and warm")
+    ap.add_argument("--tree", action="append", default=None,
+                    help="with --real: rlvstab sources to time (repeatable; default: these)")
+    ap.add_argument("--guidance", default=None, help="with --real: rlvstab report --guidance")
+    ap.add_argument("--cold-only", action="store_true", help="with --real: no warm runs")
     a = ap.parse_args()
     if a.real:
-        real_report()
+        real_report(a.tree or (None,), a.guidance, a.cold_only)
         return
     from rlvstab.reporting.pdf import html_to_pdf, pdf_page_count
     from rlvstab.reporting.render import render_html

@@ -7,10 +7,16 @@ This module only stores: it never decides which simulator runs (that is
 the attitude mode, the wind level and seed, the rlvstab version and a fingerprint of its
 source code) to a :class:`~rlvstab.missions.results.MissionResult` (:meth:`DiskCache.load`,
 :meth:`DiskCache.save`) or to any picklable result (:meth:`DiskCache.load_object`,
-:meth:`DiskCache.save_object`: the report's analysis stages and rendered files).  The
-folder is ``$RLVSTAB_CACHE`` or ``~/.cache/rlvstab`` (:func:`cache_dir`); entries are
-written atomically, so an interrupted run leaves either a complete entry or none.
+:meth:`DiskCache.save_object`: the report's analysis stages and rendered files).  Both are
+pickles, so a result read back is the one computed, to the bit.  The folder is
+``$RLVSTAB_CACHE`` or ``~/.cache/rlvstab`` (:func:`cache_dir`); entries are written
+atomically, so an interrupted run leaves either a complete entry or none.
 ``RLVSTAB_CACHE=off`` disables the cache.
+
+Computed once: :meth:`DiskCache.get_or_compute` takes an exclusive lock on the entry
+(``flock`` on a file in its folder) before computing a missing result, so processes
+sharing a cache folder (the report's validation workers and the main process) wait for
+the one computing it and read it instead of computing it again.
 
 Size: the entries together stay under ``$RLVSTAB_CACHE_MAX_MB`` megabytes (default
 :data:`DEFAULT_MAX_MB`; :func:`cache_max_bytes`).  After each write the least recently
@@ -22,8 +28,8 @@ Layer: with :mod:`rlvstab.studies` (it stores mission results for the studies).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
-import json
 import os
 import pickle
 import shutil
@@ -37,6 +43,8 @@ __all__ = ["DEFAULT_MAX_MB", "cache_dir", "cache_max_bytes", "code_fingerprint",
 #: Size limit of the cache folder when ``$RLVSTAB_CACHE_MAX_MB`` is not set, megabytes.
 DEFAULT_MAX_MB = 2000.0
 _OBJECT_FILE = "object.pkl"
+_RESULT_FILE = "result.pkl"
+_LOCK_FILE = ".lock"
 
 
 def cache_dir() -> Path | None:
@@ -130,49 +138,36 @@ class DiskCache:
         A missing or damaged entry gives ``None`` (the caller recomputes it).
         """
         from rlvstab.missions.results import MissionResult
-        from rlvstab.sim.trajectory import Trajectory
-        entry = self.folder / key
-        meta_file, csv_file = entry / "result.json", entry / "trajectory.csv"
-        if not (meta_file.exists() and csv_file.exists()):
-            return None
-        try:
-            doc = json.loads(meta_file.read_text())
-            traj = Trajectory.from_csv(csv_file)
-            result = MissionResult(trajectory=traj, indicators=doc["indicators"],
-                                   pad=doc["pad"], meta=doc["meta"])
-        except (OSError, ValueError, KeyError):
-            return None
-        self._touch(entry)
-        return result
+        obj = self._read(key, _RESULT_FILE)
+        return obj if isinstance(obj, MissionResult) else None
 
     def save(self, key: str, result) -> None:
-        """Store ``result`` under ``key`` (atomically; a read-only folder is ignored)."""
-        from rlvstab.io_utils import write_json
-        entry = self.folder / key
-        try:
-            entry.mkdir(parents=True, exist_ok=True)
-            result.trajectory.to_csv(entry / "trajectory.csv")
-            write_json(entry / "result.json", {"indicators": result.indicators,
-                                               "pad": result.pad, "meta": result.meta})
-        except OSError:
-            return  # a read-only home: run without the cache
-        self.evict(keep=key)
+        """Store ``result`` (a MissionResult, pickled whole: the trajectory's every column,
+        the indicators and metadata as they are) under ``key`` (atomically; a read-only
+        folder is ignored)."""
+        self._write(key, _RESULT_FILE, result)
 
     def load_object(self, key: str):
         """The object stored by :meth:`save_object` under ``key``, or ``None`` (missing,
         damaged, or written by code whose classes have changed)."""
+        return self._read(key, _OBJECT_FILE)
+
+    def save_object(self, key: str, obj) -> None:
+        """Store a picklable ``obj`` under ``key`` (atomically; a read-only folder or an
+        object that cannot be pickled is ignored: the next run computes it again)."""
+        self._write(key, _OBJECT_FILE, obj)
+
+    def _read(self, key: str, name: str):
         entry = self.folder / key
         try:
-            data = (entry / _OBJECT_FILE).read_bytes()
-            obj = pickle.loads(data)  # our own cache folder, written by save_object
+            data = (entry / name).read_bytes()
+            obj = pickle.loads(data)  # our own cache folder, written by _write
         except Exception:  # noqa: BLE001 - any unreadable entry is a miss
             return None
         self._touch(entry)
         return obj
 
-    def save_object(self, key: str, obj) -> None:
-        """Store a picklable ``obj`` under ``key`` (atomically; a read-only folder or an
-        object that cannot be pickled is ignored: the next run computes it again)."""
+    def _write(self, key: str, name: str, obj) -> None:
         from rlvstab.io_utils import atomic_write_bytes
         try:
             data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
@@ -180,10 +175,73 @@ class DiskCache:
             return
         try:
             (self.folder / key).mkdir(parents=True, exist_ok=True)
-            atomic_write_bytes(self.folder / key / _OBJECT_FILE, data)
+            atomic_write_bytes(self.folder / key / name, data)
         except OSError:
-            return
+            return  # a read-only home: run without the cache
         self.evict(keep=key)
+
+    @contextlib.contextmanager
+    def locked(self, key: str):
+        """Hold an exclusive lock on entry ``key`` (``flock`` on ``<key>/.lock``; released
+        when the block ends or the process dies).  Where no lock can be taken (read-only
+        folder, no ``fcntl``) the block runs unlocked."""
+        try:
+            import fcntl
+            (self.folder / key).mkdir(parents=True, exist_ok=True)
+            fh = open(self.folder / key / _LOCK_FILE, "a+b")  # noqa: SIM115 - held below
+        except (ImportError, OSError):
+            yield
+            return
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+            yield
+        finally:
+            fh.close()  # releases the lock
+
+    def has(self, key: str, result: bool = False) -> bool:
+        """Whether entry ``key`` holds a result (``result``: a MissionResult) or object."""
+        return (self.folder / key / (_RESULT_FILE if result else _OBJECT_FILE)).is_file()
+
+    def busy(self, key: str) -> bool:
+        """Whether another process holds the lock of entry ``key`` (computing it now)."""
+        try:
+            import fcntl
+            with open(self.folder / key / _LOCK_FILE, "rb") as fh:
+                try:
+                    fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    return True
+        except (ImportError, OSError):
+            return False
+        return False
+
+    def get_or_compute(self, key: str, compute, *, result: bool = False):
+        """The entry ``key``, or ``compute()`` stored under it: computed once among the
+        processes sharing this folder (the first takes the entry's lock and computes;
+        the others wait for it and read its result).
+
+        Parameters
+        ----------
+        key : str
+            From :meth:`key`.
+        compute : callable
+            ``() -> value`` on a miss.
+        result : bool
+            The value is a MissionResult (:meth:`load`/:meth:`save`) rather than an
+            object (:meth:`load_object`/:meth:`save_object`).
+        """
+        load, save = (self.load, self.save) if result else (self.load_object,
+                                                            self.save_object)
+        hit = load(key)
+        if hit is not None:
+            return hit
+        with self.locked(key):
+            hit = load(key)
+            if hit is not None:
+                return hit
+            value = compute()
+            save(key, value)
+        return value
 
     @staticmethod
     def _touch(entry: Path) -> None:

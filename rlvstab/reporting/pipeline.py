@@ -108,23 +108,34 @@ class Stage:
     target: str
     func: Callable[["PipelineContext"], Any]
     cached: bool = False
+    #: ``start(ctx)``, called once as soon as the inputs are loaded (before the stages
+    #: in between run): starts the stage's work in the background (worker processes);
+    #: ``func`` then collects it.  An exception in ``start`` leaves the work to ``func``.
+    start: Callable[["PipelineContext"], None] | None = None
 
 
 @dataclass
 class PipelineContext:
-    """What the stages share: the options, the vehicle, a memo, the disk cache (None: off),
-    the results so far and the names of the stages read from the disk cache."""
+    """What the stages share: the options, the vehicle, a memo (on the disk cache when
+    there is one), the disk cache (None: off), the results so far, the names of the stages
+    read from the disk cache, the work started in the background (``{stage name:
+    state}``) and the sections built ahead of :func:`assemble` (``{section key:
+    Section}``)."""
 
     options: ReportOptions
     vehicle: Any = None
-    store: Store = field(default_factory=Store)
+    store: Store | None = None
     results: ReportResults = field(default_factory=ReportResults)
     timings: dict = field(default_factory=dict)
     disk: Any = field(default_factory=DiskCache.from_env)
     cache_hits: list = field(default_factory=list)
+    background: dict = field(default_factory=dict)
+    prebuilt: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.results.closed_loop_mission = self.options.mission
+        if self.store is None:
+            self.store = Store(disk=self.disk)
 
     def mission(self, name: str):
         """The MissionConfig of ``name`` loaded by the inputs stage."""
@@ -239,27 +250,83 @@ def stage_montecarlo(ctx: PipelineContext) -> dict:
             "campaign": {"mission": opt.mission, "wind": "severe", "seed": MC_SEED}}
 
 
-def stage_validation(ctx: PipelineContext) -> ValidationTables:
-    """The generated tables of docs/validation.md, but the campaign blocks; each block
-    read from and written to the disk cache on its own (a failed block is not stored)."""
-    from rlvstab.validation import BLOCKS, run_blocks
+def _validation_plan(ctx: PipelineContext) -> tuple:
+    """``(kept block names, {name: disk key}, {name: cached Block})`` of the report's
+    validation blocks."""
+    from rlvstab.validation import BLOCKS
     keep = [n for n in BLOCKS if n not in SKIPPED_VALIDATION_BLOCKS
             and n not in SHOWN_ELSEWHERE_BLOCKS]
-    keys = {n: stage_key(ctx, f"validation block {n}") for n in keep} if ctx.disk else {}
-    blocks = {}
+    try:
+        keys = {n: stage_key(ctx, f"validation block {n}") for n in keep} if ctx.disk else {}
+    except TypeError:  # inputs without a content key (test doubles): not cached
+        keys = {}
+    cached = {}
     for n in keys:
         hit = ctx.disk.load_object(keys[n])
         if hit is not None:
-            blocks[n] = hit
-            ctx.cache_hits.append(f"validation block {n}")
-    todo = [n for n in keep if n not in blocks]
-    if todo:
+            cached[n] = hit
+    return keep, keys, cached
+
+
+def start_validation(ctx: PipelineContext) -> None:
+    """Start the validation blocks that are not cached in worker processes (one per core,
+    the longest blocks first) while the main process runs the other stages; the workers
+    share the report's disk cache, so the flights, schedules and plans the stages and
+    the workers need are each computed once (the closed loop by the main process)."""
+    from rlvstab.validation.runner import block_pool, reloadable_path, submit_blocks
+    keep, keys, cached = _validation_plan(ctx)
+    todo = [n for n in keep if n not in cached]
+    workers = os.cpu_count() or 1
+    path = reloadable_path(ctx.vehicle)
+    if workers < 2 or len(todo) < 2 or path is False:
+        return  # stage_validation runs them
+    folder = None if ctx.disk is None else str(ctx.disk.folder)
+    pool = block_pool(min(workers, len(todo)), folder)
+    try:
+        futures = submit_blocks(pool, todo, path, ctx.options.guidance, folder)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    ctx.background["validation tables"] = {"plan": (keep, keys, cached), "pool": pool,
+                                           "futures": futures}
+
+
+def prebuild_sections(ctx: PipelineContext) -> None:
+    """Build (and draw) the sections that do not show the validation tables into
+    ``ctx.prebuilt`` (the stages they show have all run)."""
+    from rlvstab.reporting.sections import SECTIONS_WITHOUT_VALIDATION, build_sections
+    ctx.prebuilt.update(build_sections(ctx.results, SECTIONS_WITHOUT_VALIDATION))
+
+
+def stage_validation(ctx: PipelineContext) -> ValidationTables:
+    """The generated tables of docs/validation.md, but the campaign blocks; each block
+    read from and written to the disk cache on its own (a failed block is not stored).
+    Started in the background by :func:`start_validation`: while the workers finish, the
+    main process builds the other sections (:func:`prebuild_sections`)."""
+    from rlvstab.validation import BLOCKS, run_blocks
+    bg = ctx.background.pop("validation tables", None)
+    if bg is not None:
+        (keep, keys, blocks), pool = bg["plan"], bg["pool"]
+        blocks = dict(blocks)
+        try:
+            if not all(f.done() for f in bg["futures"].values()):
+                prebuild_sections(ctx)
+            fresh = {n: f.result()[1] for n, f in bg["futures"].items()}
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    else:
+        keep, keys, blocks = _validation_plan(ctx)
+        todo = [n for n in keep if n not in blocks]
         fresh = run_blocks(names=todo, vehicle=ctx.vehicle, workers=os.cpu_count() or 1,
-                           guidance=ctx.options.guidance)
-        for n, block in fresh.items():
-            blocks[n] = block
-            if n in keys and not isinstance(block, BaseException):
-                ctx.disk.save_object(keys[n], block)
+                           guidance=ctx.options.guidance,
+                           disk=ctx.disk) if todo else {}
+    for n in keep:
+        if n in blocks:
+            ctx.cache_hits.append(f"validation block {n}")
+    for n, block in fresh.items():
+        blocks[n] = block
+        if n in keys and not isinstance(block, BaseException):
+            ctx.disk.save_object(keys[n], block)
     return ValidationTables(blocks={n: blocks[n] for n in keep if n in blocks},
                             skipped=tuple(n for n in BLOCKS if n in SKIPPED_VALIDATION_BLOCKS),
                             elsewhere=dict(SHOWN_ELSEWHERE_BLOCKS))
@@ -276,7 +343,8 @@ def build_stages(options: ReportOptions) -> list:
     if options.mc_runs:
         stages.append(Stage(f"monte-carlo ({options.mc_runs} runs)", "montecarlo",
                             stage_montecarlo))
-    stages.append(Stage("validation tables", "validation", stage_validation))
+    stages.append(Stage("validation tables", "validation", stage_validation,
+                        start=start_validation))
     return stages
 
 
@@ -330,6 +398,33 @@ def _run_cached(ctx: PipelineContext, st: Stage):
 
 
 # -------------------------------------------------------------------------- running ----
+def _start_background(ctx: PipelineContext, stages: list) -> None:
+    """Call the ``start`` hook of each of ``stages`` once, when the inputs are loaded."""
+    if not isinstance(ctx.results.inputs, ReportInputs):
+        return
+    started = ctx.background.setdefault("_started", set())
+    for st in stages:
+        if st.start is None or st.name in started:
+            continue
+        started.add(st.name)
+        try:
+            st.start(ctx)
+        except (ConfigError, KeyboardInterrupt):
+            stop_background(ctx)
+            raise
+        except Exception:  # noqa: BLE001 - the stage itself does the work
+            pass
+
+
+def stop_background(ctx: PipelineContext) -> None:
+    """Cancel the work started in the background and not collected (an interrupt, a
+    ConfigError)."""
+    for name in [n for n in ctx.background if n != "_started"]:
+        pool = ctx.background.pop(name).get("pool")
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
+
+
 def _store(results: ReportResults, target: str, value) -> None:
     if target.startswith("missions."):
         results.missions[target.split(".", 1)[1]] = value
@@ -357,7 +452,8 @@ def run_stages(ctx: PipelineContext, stages: list, on_start: Callable | None = N
         ``{stage name: Failure}`` of the stages that failed.
     """
     failures = {}
-    for st in stages:
+    for i, st in enumerate(stages):
+        _start_background(ctx, stages[i:])
         if on_start:
             on_start(st)
         t0 = time.perf_counter()
@@ -366,6 +462,7 @@ def run_stages(ctx: PipelineContext, stages: list, on_start: Callable | None = N
         except (ConfigError, KeyboardInterrupt) as exc:
             if on_end:
                 on_end(st, time.perf_counter() - t0, exc)
+            stop_background(ctx)
             raise
         except Exception as exc:  # noqa: BLE001 - a failed analysis is a report result
             res = failures[st.name] = Failure.from_exception(exc, st.name)
@@ -385,7 +482,7 @@ def assemble(ctx: PipelineContext, generated: str | None = None) -> Report:
     mission = opt.mission.upper()
     inputs = ctx.results.inputs
     return build_report(
-        ctx.results, title=f"{mission} stability report",
+        ctx.results, prebuilt=ctx.prebuilt, title=f"{mission} stability report",
         subtitle=f"Flight mechanics, guidance and attitude-control assessment of '{vname}'",
         metadata={"Vehicle": vname, "Mission": mission,
                   "Attitude loop": f"ω_n = {opt.wn_radps:g} rad/s, ζ = {opt.zeta:g}",

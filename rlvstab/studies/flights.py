@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from rlvstab.missions.results import MissionResult
     from rlvstab.studies.store import Store
 
-__all__ = ["ATTITUDES", "GUIDANCES", "fly", "closed_loop_available", "guidance_of",
+__all__ = ["ATTITUDES", "GUIDANCES", "fly", "flight_key", "closed_loop_available", "guidance_of",
            "resolve_inputs", "with_guidance"]
 
 #: Attitude modes a mission can be flown in.
@@ -62,6 +62,13 @@ def _simulate(vehicle, mission, attitude: str, wind, seed, options: Mapping, sto
                             store=store, **options)
 
 
+def flight_key(disk: DiskCache, vehicle: Vehicle, mission: MissionConfig,
+               attitude: str = "perfect", wind: str = "none", seed: int | None = None,
+               options: Mapping[str, Any] | None = None) -> str:
+    """The disk-cache key of the flight :func:`fly` stores for these (loaded) inputs."""
+    return disk.key("mission", vehicle, mission, attitude, wind, seed, dict(options or {}))
+
+
 def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
         attitude: str = "perfect", wind: Any = "none", seed: int | None = None, *,
         options: Mapping[str, Any] | None = None, store: Store | None = None,
@@ -82,7 +89,8 @@ def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
         In-process memo owned by the caller (keyed on the content of every input).
     disk : DiskCache, optional
         On-disk store read before and written after a simulation (only for a wind given
-        by name: a wind model object is not a stored input).
+        by name: a wind model object is not a stored input); processes sharing it fly
+        each flight once (:meth:`~rlvstab.cache.DiskCache.get_or_compute`).
     guidance : {'convex', 'ctv', 'ctv-drag'}, optional
         Recovery guidance law overriding the mission's (:func:`with_guidance`); it is part
         of the mission's content, hence of the memo and disk keys.
@@ -104,16 +112,12 @@ def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
     opts = dict(options or {})
 
     def compute():
-        key = None
-        if disk is not None and isinstance(wind, str):
-            key = disk.key("mission", vehicle, mission, attitude, wind, seed, opts)
-            hit = disk.load(key)
-            if hit is not None:
-                return hit
-        result = _simulate(vehicle, mission, attitude, wind, seed, opts, store)
-        if key is not None:
-            disk.save(key, result)
-        return result
+        if disk is None or not isinstance(wind, str):
+            return _simulate(vehicle, mission, attitude, wind, seed, opts, store)
+        key = flight_key(disk, vehicle, mission, attitude, wind, seed, opts)
+        return disk.get_or_compute(
+            key, lambda: _simulate(vehicle, mission, attitude, wind, seed, opts, store),
+            result=True)
 
     if store is None or not isinstance(wind, str):
         return compute()

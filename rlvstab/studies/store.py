@@ -5,6 +5,13 @@ it to the studies; two stores never share entries, so a result can never depend 
 computation a process happened to run first.  Keys are content hashes built by
 :func:`content_key` from the inputs themselves (a vehicle's parameters, a mission's
 definition, a schedule's arrays), never from ``id()``.
+
+A store given a :class:`~rlvstab.cache.DiskCache` also keeps the kinds of
+:data:`PERSISTED_KINDS` (recovery plans, gain schedules, the convex law's first plan) on
+disk, keyed on the same content and the code fingerprint: processes sharing the cache
+folder (the report's validation workers) compute each of them once
+(:meth:`~rlvstab.cache.DiskCache.get_or_compute`) and read the others' results, which are
+pickles of the computed ones (bit-identical).
 """
 
 from __future__ import annotations
@@ -18,7 +25,12 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["Store", "content_key"]
+__all__ = ["Store", "content_key", "PERSISTED_KINDS"]
+
+#: Kinds of entries a store with a disk cache keeps on disk (the expensive ones; cheap
+#: entries such as trim limits stay in memory).
+PERSISTED_KINDS = frozenset({"recovery-plan", "closed-loop-pad", "schedule-perfect",
+                             "schedule-iterated", "convex-first-plan"})
 
 
 def _feed(h, obj: Any) -> None:
@@ -78,13 +90,26 @@ class Store:
     ----------
     enabled : bool
         ``False`` gives a store that computes every time (no memo).
+    disk : DiskCache, optional
+        Where the entries of the ``persist`` kinds are also kept (read before computing,
+        written after; computed once among the processes sharing its folder).  It is
+        not pickled with the store: a copy sent to another process is memory-only.
+    persist : iterable of str, optional
+        The kinds kept on ``disk`` (default :data:`PERSISTED_KINDS`).
     """
 
-    def __init__(self, enabled: bool = True):
+    def __init__(self, enabled: bool = True, disk=None, persist=None):
         self.enabled = bool(enabled)
         self._entries: dict[tuple[str, str], Any] = {}
         self.hits = 0
         self.misses = 0
+        self.disk = disk
+        self.persist = PERSISTED_KINDS if persist is None else frozenset(persist)
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["disk"] = None  # the disk cache is the sender's; a copy is memory-only
+        return state
 
     def get(self, kind: str, key_parts: tuple, compute: Callable[[], Any]) -> Any:
         """The result of ``compute()`` for these inputs, computed once per store.
@@ -105,7 +130,11 @@ class Store:
             self.hits += 1
             return self._entries[key]
         self.misses += 1
-        value = compute()
+        if self.disk is not None and kind in self.persist:
+            disk_key = self.disk.key("store", kind, key[1])
+            value = self.disk.get_or_compute(disk_key, lambda: (compute(),))[0]
+        else:
+            value = compute()
         self._entries[key] = value
         return value
 

@@ -20,13 +20,19 @@ class ValidationContext:
     guidance : str, optional
         Recovery guidance law of every flight that does not name its own (``validate
         --guidance``; default: each mission file's).
+    disk : DiskCache, optional
+        Disk cache of the flights (and, through a new store, of the recovery plans,
+        schedules and first plans): the report passes its own, so the blocks read what
+        its stages and the other workers flew.  Default: none (``validate`` flies afresh;
+        the guidance comparison uses ``$RLVSTAB_CACHE``).
     """
 
     def __init__(self, vehicle=None, store: Store | None = None,
-                 guidance: str | None = None):
+                 guidance: str | None = None, disk=None):
         from rlvstab.config.loader import load_vehicle
         self.vehicle = vehicle or load_vehicle()
-        self.store = store if store is not None else Store()
+        self.disk = disk
+        self.store = store if store is not None else Store(disk=disk)
         self.guidance = guidance
 
     def load(self, name: str):
@@ -39,11 +45,17 @@ class ValidationContext:
         """The perfect-attitude flight of mission ``name`` (recovery ``law`` if given,
         else the context's)."""
         m = with_guidance(self.load(name), law)
-        return fly(self.vehicle, m, wind=wind, seed=seed, store=self.store)
+        return fly(self.vehicle, m, wind=wind, seed=seed, store=self.store, disk=self.disk)
+
+    def fly(self, vehicle, mission, **kwargs):
+        """:func:`rlvstab.studies.flights.fly` with this context's memo and disk cache."""
+        return fly(vehicle, mission, store=self.store, disk=self.disk, **kwargs)
 
     def closed_loop(self, name: str = "drl"):
         """The closed-loop flight of mission ``name`` (no wind), or ``None`` without the
-        closed-loop simulator.  Simulated afresh (not read from the disk cache)."""
+        closed-loop simulator.  Read from the context's disk cache if it has one (the
+        report's closed-loop stage stores it there), else simulated afresh."""
         if not closed_loop_available():
             return None
-        return fly(self.vehicle, self.load(name), attitude="closed-loop", store=self.store)
+        return fly(self.vehicle, self.load(name), attitude="closed-loop", store=self.store,
+                   disk=self.disk)

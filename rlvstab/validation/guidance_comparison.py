@@ -69,7 +69,8 @@ def law_flight(ctx, mission: str, law: str, q_max_kpa="file", disk="env"):
         Dynamic-pressure ceiling of the convex plan, kPa (None: none; ``"file"``: the
         mission file's).
     disk : DiskCache or None or ``"env"``
-        Disk cache of the flights (default: the one of ``$RLVSTAB_CACHE``).
+        Disk cache of the flights (default: the context's, else the one of
+        ``$RLVSTAB_CACHE``).
     """
     from rlvstab.cache import DiskCache
     from rlvstab.missions import load_mission
@@ -77,7 +78,7 @@ def law_flight(ctx, mission: str, law: str, q_max_kpa="file", disk="env"):
     if q_max_kpa != "file":
         m = with_q_cap(m, q_max_kpa)
     if disk == "env":
-        disk = DiskCache.from_env()
+        disk = getattr(ctx, "disk", None) or DiskCache.from_env()
     return fly(ctx.vehicle, m, store=ctx.store, disk=disk)
 
 

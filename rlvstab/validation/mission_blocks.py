@@ -21,6 +21,14 @@ __all__ = ["launch_block", "table4_block", "baseline_block", "wind_block", "rtls
            "closed_loop_wind_block", "terminal_block", "montecarlo_block"]
 
 
+def _fly(ctx, vehicle, mission, **kwargs):
+    """A flight through the context's memo and disk cache (a context without them, such
+    as a test double: :func:`fly` alone)."""
+    if hasattr(ctx, "fly"):
+        return ctx.fly(vehicle, mission, **kwargs)
+    return fly(vehicle, mission, **kwargs)
+
+
 def launch_block(ctx) -> Block:
     """Launch facts of Sec. V.A and Table 4 (launch column) against the DRL ascent."""
     res = ctx.mission("drl")
@@ -142,7 +150,7 @@ def rtls_scan_block(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
         for off in offsets_m:
             m = ctx.load("rtls")
             m = m.replace(pad=Pad("ballistic", offset_downrange_m=off))
-            res = fly(v, m)
+            res = _fly(ctx, v, m)
             rec = res.indicators["recovery"]
             rows.append((f"{floor / 1e3:g}", f"{off / 1e3:+g}",
                          f"{res.pad['distance_from_launch_m'] / 1e3:.2f}",
@@ -158,7 +166,8 @@ def closed_loop_wind_block(ctx, seeds=(1, 2, 3)) -> Block:
     rows = []
     for level in ("none", "light", "moderate", "severe"):
         for seed in (seeds if level != "none" else (None,)):
-            res = fly(ctx.vehicle, ctx.load("drl"), attitude="closed-loop", wind=level, seed=seed)
+            res = _fly(ctx, ctx.vehicle, ctx.load("drl"), attitude="closed-loop", wind=level,
+                       seed=seed)
             rec = res.indicators["recovery"]
             ctl = res.indicators.get("control", {})
             tvc = ctl.get("tvc_peak_ascent_deg")
@@ -173,16 +182,31 @@ def closed_loop_wind_block(ctx, seeds=(1, 2, 3)) -> Block:
 
 
 def terminal_block(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> Block:
-    """Touchdown against the cut-off rule and the integration step near touchdown."""
+    """Touchdown against the cut-off rule and the integration step near touchdown.
+
+    The cut-off and the finer step act in the last seconds of the recovery burn, after the
+    pad is placed: every variant flies to the pad and flip-over planned for the mission
+    file (:func:`rlvstab.missions.runner.recovery_pad`, planned once per mission instead
+    of once per variant; the same plan, tested)."""
+    from rlvstab.missions.runner import recovery_pad
+    from rlvstab.studies.store import content_key
     rows = []
     for mission in ("drl", "rtls"):
+        base = ctx.load(mission)
+        plan = None
         for cutoff in cutoffs_s:
             for window, step in ((0.0, None), (3.0, 0.02)):
                 m = ctx.load(mission)
                 rec = dataclasses.replace(m.recovery, cutoff_before_tf_s=cutoff,
                                           terminal_window_s=window,
                                           terminal_step_s=step or m.dt_s)
-                res = fly(ctx.vehicle, m.replace(recovery=rec))
+                m = m.replace(recovery=rec)
+                options = None
+                if content_key(m) != content_key(base):  # the file's own: its usual flight
+                    if plan is None:
+                        plan = recovery_pad(ctx.vehicle, base, getattr(ctx, "store", None))
+                    options = {"plan": plan}
+                res = _fly(ctx, ctx.vehicle, m, options=options)
                 r = res.indicators["recovery"]
                 rows.append((mission.upper(), f"{cutoff:g}",
                              "off" if not window else f"last {window:g} s at {step:g} s",

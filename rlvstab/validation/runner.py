@@ -20,7 +20,8 @@ from rlvstab.validation.mission_blocks import (
 )
 from rlvstab.validation.model import Block
 
-__all__ = ["BLOCKS", "run_blocks"]
+__all__ = ["BLOCKS", "run_blocks", "block_pool", "submit_blocks", "order_blocks",
+           "reloadable_path"]
 
 #: Generated blocks of docs/validation.md, in order; later issues register theirs here.
 BLOCKS: dict[str, Callable[[ValidationContext], Block]] = {
@@ -33,15 +34,111 @@ BLOCKS: dict[str, Callable[[ValidationContext], Block]] = {
 #: Blocks that must run in the main process (they start worker processes themselves).
 _SERIAL_BLOCKS = ("montecarlo",)
 
+#: Order in which worker processes take the blocks: the longest first (CPU seconds on a
+#: 2-core machine, cold, 2026-12-23: guidance 28 of which 13 and 15 in the convex
+#: flights, winds 6.7, rtls_scan 6.5, terminal 4.7), those reading the closed loop (which
+#: the report's main process flies meanwhile) last; blocks not named keep their registry
+#: order.  With a disk cache a block with :data:`_PREFLIGHTS` goes after the long ones:
+#: its flights are tasks of their own, ahead of every block.
+_COST_ORDER = ("guidance", "guidance_q_cap", "closed_loop_winds", "winds", "rtls_scan",
+               "terminal", "baseline", "launch", "table4", "control", "trim")
 
-def _run_one_block(name, vehicle, vehicle_path=None, guidance=None):
+#: Flights flown as tasks of their own ahead of the blocks, with a disk cache only
+#: (block -> [(mission, law)]): the guidance comparison's convex flights, 12 s each, so
+#: that the two workers fly them at once and the block then reads them.
+_PREFLIGHTS = {"guidance": (("drl", "convex"), ("rtls", "convex"))}
+
+#: The memo of a worker process (its blocks share it; content-keyed, so sharing cannot
+#: change a result), created by the pool's initializer.
+_WORKER_STORE = {}
+
+
+def _init_worker(disk_folder):
+    from rlvstab.studies.store import Store
+    _WORKER_STORE.clear()
+    _WORKER_STORE["store"] = Store(disk=_disk(disk_folder))
+
+
+def _disk(folder):
+    if folder is None:
+        return None
+    from rlvstab.cache import DiskCache
+    return DiskCache(folder)
+
+
+def _context(vehicle, vehicle_path, guidance, disk_folder):
+    if vehicle is None and vehicle_path is not None:
+        from rlvstab.config.loader import load_vehicle
+        vehicle = load_vehicle(vehicle_path)
+    return ValidationContext(vehicle, store=_WORKER_STORE.get("store"), guidance=guidance,
+                             disk=_disk(disk_folder))
+
+
+def _run_one_block(name, vehicle, vehicle_path=None, guidance=None, disk_folder=None):
     try:
-        if vehicle is None and vehicle_path is not None:
-            from rlvstab.config.loader import load_vehicle
-            vehicle = load_vehicle(vehicle_path)
-        return name, BLOCKS[name](ValidationContext(vehicle, guidance=guidance))
+        return name, BLOCKS[name](_context(vehicle, vehicle_path, guidance, disk_folder))
     except Exception as exc:  # a failed block is reported, the others still run
         return name, exc
+
+
+def _preflight(mission, law, vehicle_path, guidance, disk_folder):
+    """Fly one flight of :data:`_PREFLIGHTS` into the disk cache, unless it is there or
+    another process is flying it (the report's main process: the mission stage's flight
+    when ``--guidance`` is the same law); a failure is left to the block, which flies it
+    again and reports it."""
+    from rlvstab.missions import load_mission
+    from rlvstab.missions.laws import with_guidance
+    from rlvstab.studies.flights import flight_key
+    from rlvstab.validation.guidance_comparison import law_flight
+    try:
+        ctx = _context(None, vehicle_path, guidance, disk_folder)
+        key = flight_key(ctx.disk, ctx.vehicle, with_guidance(load_mission(mission), law))
+        if not (ctx.disk.has(key, result=True) or ctx.disk.busy(key)):
+            law_flight(ctx, mission, law)
+    except Exception:  # noqa: BLE001 - the block meets the same error and reports it
+        pass
+    return None
+
+
+def order_blocks(names, preflights: bool = False) -> list:
+    """``names`` in the order the workers take them (:data:`_COST_ORDER`; with
+    ``preflights``, the blocks of :data:`_PREFLIGHTS` just before the closed-loop ones)."""
+    rank = {n: i for i, n in enumerate(_COST_ORDER)}
+    if preflights:
+        late = rank.get("control", len(rank)) - 0.5
+        rank.update({n: late for n in _PREFLIGHTS})
+    return sorted(names, key=lambda n: rank.get(n, -1))
+
+
+def submit_blocks(pool, names, vehicle_path=None, guidance=None, disk_folder=None) -> dict:
+    """Submit the blocks ``names`` (and, with a disk cache, their :data:`_PREFLIGHTS`) to
+    a process pool made by :func:`block_pool`: ``{name: Future of (name, Block or
+    Exception)}``, the longest first."""
+    names = order_blocks(names, preflights=disk_folder is not None)
+    if disk_folder is not None:
+        for n in names:
+            for mission, law in _PREFLIGHTS.get(n, ()):
+                pool.submit(_preflight, mission, law, vehicle_path, guidance, disk_folder)
+    return {n: pool.submit(_run_one_block, n, None, vehicle_path, guidance, disk_folder)
+            for n in names}
+
+
+def block_pool(workers: int, disk_folder=None):
+    """A process pool for :func:`submit_blocks` (each worker with one memo, on the disk
+    cache in ``disk_folder`` if given)."""
+    import concurrent.futures as cf
+    return cf.ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
+                                  initargs=(None if disk_folder is None
+                                            else str(disk_folder),))
+
+
+def reloadable_path(vehicle):
+    """The file the worker processes reload ``vehicle`` from (None: the embedded booster),
+    or ``False`` when it cannot be reloaded as it is (modified after loading)."""
+    path = getattr(vehicle, "source", None) if vehicle is not None else None
+    if vehicle is None or (path and _same_vehicle(vehicle, path)):
+        return path
+    return False
 
 
 def _same_vehicle(vehicle, path) -> bool:
@@ -58,7 +155,7 @@ def _same_vehicle(vehicle, path) -> bool:
 def run_blocks(names: Iterable[str] | None = None, vehicle=None,
                progress: Callable[[str], None] | None = None,
                workers: int | None = None,
-               guidance: str | None = None) -> dict[str, Block | Exception]:
+               guidance: str | None = None, disk=None) -> dict[str, Block | Exception]:
     """Compute the named blocks (all by default); returns ``{name: Block or Exception}``.
 
     Parameters
@@ -74,25 +171,28 @@ def run_blocks(names: Iterable[str] | None = None, vehicle=None,
     guidance : str, optional
         Recovery guidance law of the flights that do not name theirs (default: each
         mission file's).
+    disk : DiskCache, optional
+        Disk cache shared by the blocks and their workers (flights, recovery plans,
+        schedules, first plans: each computed once); default: none.
     """
     names = list(names) if names else None
     todo = [n for n in BLOCKS if not names or n in names]
     out = {}
     parallel = [n for n in todo if n not in _SERIAL_BLOCKS]
     # workers reload the vehicle from its file (the loaded object holds read-only views)
-    path = getattr(vehicle, "source", None) if vehicle is not None else None
-    reloadable = vehicle is None or (path and _same_vehicle(vehicle, path))
-    if workers and workers > 1 and len(parallel) > 1 and reloadable:
+    path = reloadable_path(vehicle)
+    folder = None if disk is None else str(disk.folder)
+    if workers and workers > 1 and len(parallel) > 1 and path is not False:
         import concurrent.futures as cf
-        with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futs = [pool.submit(_run_one_block, n, None, path, guidance) for n in parallel]
-            for fut in cf.as_completed(futs):
+        with block_pool(workers, folder) as pool:
+            futs = submit_blocks(pool, parallel, path, guidance, folder)
+            for fut in cf.as_completed(futs.values()):
                 name, block = fut.result()
                 out[name] = block
                 if progress:
                     progress(name)
     else:
-        ctx = ValidationContext(vehicle, guidance=guidance)
+        ctx = ValidationContext(vehicle, guidance=guidance, disk=disk)
         for name in parallel:
             if progress:
                 progress(name)

@@ -50,3 +50,71 @@ def test_size_limit_from_the_environment(monkeypatch):
         monkeypatch.setenv("RLVSTAB_CACHE_MAX_MB", bad)
         with pytest.raises(ConfigError, match="RLVSTAB_CACHE_MAX_MB"):
             cache_max_bytes()
+
+
+def _compute_once_worker(folder, marker, delay_s):
+    """One process asking for the same entry (module level: picklable for spawn)."""
+    import time
+
+    def compute():
+        with open(marker, "a") as fh:
+            fh.write(f"{os.getpid()}\n")
+        time.sleep(delay_s)
+        return {"value": 42.0, "pid": os.getpid()}
+    return DiskCache(folder).get_or_compute("shared-entry", compute)
+
+
+def test_get_or_compute_computes_once_among_processes(tmp_path):
+    """Processes sharing a cache folder: the first computes under the entry's lock, the
+    others wait for it and read its result (the report's workers and main process)."""
+    import concurrent.futures as cf
+    marker = tmp_path / "computed.txt"
+    with cf.ProcessPoolExecutor(max_workers=3) as pool:
+        results = list(pool.map(_compute_once_worker, [tmp_path / "cache"] * 3,
+                                [marker] * 3, [0.5] * 3))
+    assert len(marker.read_text().split()) == 1            # computed by one process
+    assert results[0] == results[1] == results[2]          # the others read its result
+    assert DiskCache(tmp_path / "cache").get_or_compute("shared-entry", dict) == results[0]
+
+
+def test_get_or_compute_without_a_writable_folder_still_computes(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    disk = DiskCache(blocker / "cache")                    # cannot be created
+    assert disk.get_or_compute("k", lambda: 3.5) == 3.5
+    assert disk.load_object("k") is None
+
+
+def test_mission_results_are_stored_whole(tmp_path):
+    """A flight read back is the one computed, to the bit: every column (2-D ones too),
+    the indicators and the metadata with their types."""
+    import numpy as np
+
+    from rlvstab.missions.results import MissionResult
+    from rlvstab.sim.trajectory import Trajectory
+    t = np.linspace(0.0, 1.0, 11)
+    traj = Trajectory(t, {"x_m": np.sin(t) / 3.0, "r_m": np.outer(t, [1.0, 2.0, 3.0]) / 7.0},
+                      {"ignition": 0.3}, [("burn", 0.3, 1.0)], {"mission": "drl"})
+    res = MissionResult(traj, {"landed": True, "events": {"t": (1.0, 2.0)}},
+                        {"latitude_rad": 0.1}, {"outcome": "landed", "seed": None})
+    disk = DiskCache(tmp_path)
+    disk.save("k", res)
+    back = disk.load("k")
+    assert back is not res
+    assert set(back.trajectory.columns) == {"x_m", "r_m"}
+    for k, v in res.trajectory.columns.items():
+        assert back.trajectory.columns[k].tobytes() == v.tobytes()
+    assert back.indicators == res.indicators and back.meta == res.meta
+    assert back.indicators["events"]["t"] == (1.0, 2.0)     # a tuple stays a tuple
+    disk.save("other", {"not": "a flight"})
+    assert disk.load("other") is None                      # not a MissionResult: a miss
+
+
+def test_busy_while_the_entry_is_locked(tmp_path):
+    disk = DiskCache(tmp_path)
+    assert not disk.busy("k") and not disk.has("k")
+    with disk.locked("k"):
+        assert disk.busy("k")                              # being computed
+    assert not disk.busy("k")
+    disk.save_object("k", 1)
+    assert disk.has("k") and not disk.has("k", result=True)

@@ -38,3 +38,29 @@ def test_disk_key_depends_on_every_input(tmp_path):
     assert disk.key(v, m, "closed-loop", "none", None) != k
     assert disk.key(v, m, "perfect", "none", None) == k
     assert disk.fingerprint == code_fingerprint()
+
+
+def test_store_on_a_disk_cache_shares_the_persisted_kinds(tmp_path):
+    """Two memos on one disk cache (two worker processes): a persisted kind (a recovery
+    plan) is computed once and read by the other, a result of None included; other kinds
+    stay in each memo; a memo sent to another process leaves its disk cache behind."""
+    import pickle
+
+    from rlvstab.studies.store import PERSISTED_KINDS
+    disk, calls = DiskCache(tmp_path), []
+
+    def compute(value):
+        def run():
+            calls.append(value)
+            return value
+        return run
+    a, b = Store(disk=disk), Store(disk=disk)
+    assert "recovery-plan" in PERSISTED_KINDS and "trim-limits" not in PERSISTED_KINDS
+    plan = a.get("recovery-plan", ("drl", 1.0), compute({"lat": 0.5}))
+    assert b.get("recovery-plan", ("drl", 1.0), compute({"lat": 9.9})) == plan
+    assert a.get("convex-first-plan", ("drl",), compute(None)) is None   # infeasible
+    assert b.get("convex-first-plan", ("drl",), compute("other")) is None
+    a.get("trim-limits", (1,), compute(1.0))
+    b.get("trim-limits", (1,), compute(2.0))
+    assert calls == [{"lat": 0.5}, None, 1.0, 2.0]
+    assert pickle.loads(pickle.dumps(a)).disk is None and a.disk is disk

@@ -32,7 +32,8 @@ from rlvstab.reporting.sections.trim import trim_section
 from rlvstab.reporting.sections.validation import validation_section
 from rlvstab.reporting.sections.wind_sweep import wind_sweep_section
 
-__all__ = ["SECTION_BUILDERS", "build_report", "is_failure", "software_versions",
+__all__ = ["SECTION_BUILDERS", "SECTIONS_WITHOUT_VALIDATION", "build_report", "build_sections",
+           "is_failure", "software_versions",
            "summary_section", "configuration_section", "trajectories_section",
            "table4_section", "stability_section", "closed_loop_section", "wind_sweep_section",
            "trim_section", "montecarlo_section", "validation_section",
@@ -62,13 +63,32 @@ SECTION_BUILDERS = [
 ]
 
 
+#: Sections that do not show the validation tables (built before they are ready).
+SECTIONS_WITHOUT_VALIDATION = tuple(k for k, _, _ in SECTION_BUILDERS
+                                    if k not in ("guidance_comparison", "validation"))
+
+
+def build_sections(results, keys=None) -> dict:
+    """``{key: Section or None}`` of the builders of :data:`SECTION_BUILDERS` named in
+    ``keys`` (default: all); a builder that raises gives a failed section."""
+    out = {}
+    for key, title_, builder in SECTION_BUILDERS:
+        if keys is not None and key not in keys:
+            continue
+        try:
+            out[key] = builder(results)
+        except Exception as exc:  # noqa: BLE001 - a bad result must not stop the report
+            out[key] = _builder_error(key, title_, exc)
+    return out
+
+
 def _builder_error(key: str, title: str, exc: Exception) -> Section:
     return Section(key, title, "failed",
                    error="report builder error: " + Failure.from_exception(exc).error)
 
 
 def build_report(results, title: str = "Stability report", subtitle: str = "",
-                 metadata=None) -> Report:
+                 metadata=None, prebuilt=None) -> Report:
     """Assemble the report: summary first, then every section whose result is present.
 
     Parameters
@@ -79,6 +99,9 @@ def build_report(results, title: str = "Stability report", subtitle: str = "",
         Title page.
     metadata : mapping, optional
         Title-page key/value lines.
+    prebuilt : mapping, optional
+        ``{key: Section or None}`` already built from these results
+        (:func:`build_sections`), used instead of building them again.
 
     Returns
     -------
@@ -86,14 +109,10 @@ def build_report(results, title: str = "Stability report", subtitle: str = "",
         A builder that raises on malformed data gives a failed section
         ("report builder error: ...") instead of stopping the report.
     """
-    sections = []
-    for key, title_, builder in SECTION_BUILDERS:
-        try:
-            sec = builder(results)
-        except Exception as exc:  # noqa: BLE001 - a bad result must not stop the report
-            sec = _builder_error(key, title_, exc)
-        if sec is not None:
-            sections.append(sec)
+    prebuilt = dict(prebuilt or {})
+    todo = [k for k, _, _ in SECTION_BUILDERS if k not in prebuilt]
+    built = {**prebuilt, **build_sections(results, todo)}
+    sections = [built[k] for k, _, _ in SECTION_BUILDERS if built.get(k) is not None]
     try:
         summary = summary_section(results, sections)
     except Exception as exc:  # noqa: BLE001

@@ -1,0 +1,92 @@
+"""The report's validation blocks started in worker processes as soon as the inputs are
+loaded (Stage.start), collected by their stage, on the report's disk cache."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import pytest
+
+from rlvstab.cache import DiskCache
+from rlvstab.reporting import pipeline
+from rlvstab.validation import runner
+from rlvstab.validation.model import Block
+
+
+def test_start_hooks_run_once_when_the_inputs_are_loaded():
+    from rlvstab.reporting.results import ReportInputs
+    inputs = ReportInputs(vehicle=None, missions={}, parameters={})
+    calls = []
+
+    def rec(name, value=None):
+        def run(ctx):
+            calls.append(name)
+            return value
+        return run
+
+    def failing_start(ctx):
+        calls.append("b-start")
+        raise RuntimeError("no workers here")
+    ctx = pipeline.PipelineContext(pipeline.ReportOptions(), disk=None)
+    stages = [pipeline.Stage("inputs", "inputs", rec("inputs", inputs)),
+              pipeline.Stage("a", "gains", rec("a")),
+              pipeline.Stage("b", "trim", rec("b"), start=failing_start),
+              pipeline.Stage("v", "validation", rec("v"), start=rec("v-start"))]
+    assert pipeline.run_stages(ctx, stages[:1]) == {}
+    assert pipeline.run_stages(ctx, stages[1:]) == {}     # as the report command runs them
+    assert calls == ["inputs", "b-start", "v-start", "a", "b", "v"]
+    pipeline.run_stages(ctx, stages[1:])
+    assert calls.count("v-start") == 1                    # once per context
+
+
+def _fake_block(name):
+    def block(ctx):
+        time.sleep(0.3)
+        return Block(name, name, ["pid", "disk", "memo on disk"],
+                     [(os.getpid(), str(ctx.disk.folder) if ctx.disk else "-",
+                       ctx.store.disk is not None)])
+    return block
+
+
+@pytest.fixture
+def fake_blocks():
+    """Three cheap blocks in place of the real ones (the workers are forked: they see
+    them too)."""
+    saved = dict(runner.BLOCKS)
+    runner.BLOCKS.clear()
+    runner.BLOCKS.update({n: _fake_block(n) for n in ("launch", "winds", "trim")})
+    yield list(runner.BLOCKS)
+    runner.BLOCKS.clear()
+    runner.BLOCKS.update(saved)
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores for the workers")
+def test_validation_blocks_run_in_workers_on_the_report_cache(tmp_path, fake_blocks):
+    disk = DiskCache(tmp_path / "cache")
+    ctx = pipeline.PipelineContext(pipeline.ReportOptions(), disk=disk)
+    ctx.results.inputs = pipeline.stage_inputs(ctx)
+    pipeline.start_validation(ctx)
+    assert "validation tables" in ctx.background
+    tables = pipeline.stage_validation(ctx)
+    assert list(tables.blocks) == fake_blocks and not ctx.background
+    for block in tables.blocks.values():
+        pid, folder, memo_on_disk = block.rows[0]
+        assert pid != os.getpid() and folder == str(disk.folder) and memo_on_disk
+    assert "configuration" in ctx.prebuilt          # drawn while the workers ran
+    again = pipeline.PipelineContext(pipeline.ReportOptions(), disk=disk)
+    again.results.inputs = pipeline.stage_inputs(again)
+    pipeline.start_validation(again)                # every block cached: no workers
+    assert not again.background
+    assert pipeline.stage_validation(again).blocks["winds"].rows == tables.blocks["winds"].rows
+    assert again.cache_hits == [f"validation block {n}" for n in fake_blocks]
+
+
+def test_worker_order_puts_the_long_blocks_first_and_the_closed_loop_ones_last():
+    names = ["launch", "table4", "baseline", "winds", "terminal", "rtls_scan", "control",
+             "trim", "guidance"]
+    order = runner.order_blocks(names)
+    assert order[0] == "guidance" and order[-2:] == ["control", "trim"]
+    # with its flights flown ahead as tasks of their own, the comparison itself is short
+    order = runner.order_blocks(names, preflights=True)
+    assert order[0] == "winds" and order[-3:] == ["guidance", "control", "trim"]
