@@ -25,6 +25,17 @@ validation         the tables of docs/validation.md -> :class:`ValidationTables`
 The closed-loop-dependent stages use the perfect-attitude flight of the mission when the
 closed loop failed.
 
+Two cores: a stage may have a ``start`` hook, called once as soon as the inputs are loaded.
+The validation stage's (:func:`start_validation`) starts its blocks in worker processes
+(one per core, the longest first) while the main process flies the missions and the
+closed loop; when its turn comes, the stage draws the other sections
+(:func:`prebuild_sections`) while the workers finish, then collects the blocks.  The
+workers and the main process share the disk cache: a flight, recovery plan, gain
+schedule or convex first plan is computed by one process, under a lock on its entry, and
+read (unpickled, bit-identical) by the others (:meth:`~rlvstab.cache.DiskCache.
+get_or_compute`).  Cold, 2-core machine: 113.7 s of CPU before, 79.4 s after (the same
+report, to the byte); see benchmarks/RESULTS.md.
+
 Caching (:class:`~rlvstab.cache.DiskCache`, ``$RLVSTAB_CACHE``): the flights are cached by
 :func:`rlvstab.studies.flights.fly`; every other stage marked ``cached`` stores its result
 under :func:`stage_key` (the stage, the vehicle and mission data, the analysis options and
@@ -281,7 +292,7 @@ def start_validation(ctx: PipelineContext) -> None:
     if workers < 2 or len(todo) < 2 or path is False:
         return  # stage_validation runs them
     folder = None if ctx.disk is None else str(ctx.disk.folder)
-    pool = block_pool(min(workers, len(todo)), folder)
+    pool = block_pool(min(workers, len(todo)))
     try:
         futures = submit_blocks(pool, todo, path, ctx.options.guidance, folder)
     except BaseException:
@@ -293,9 +304,14 @@ def start_validation(ctx: PipelineContext) -> None:
 
 def prebuild_sections(ctx: PipelineContext) -> None:
     """Build (and draw) the sections that do not show the validation tables into
-    ``ctx.prebuilt`` (the stages they show have all run)."""
+    ``ctx.prebuilt`` (the stages they show have all run), and import the PDF typesetter
+    (half a second less after the last block)."""
     from rlvstab.reporting.sections import SECTIONS_WITHOUT_VALIDATION, build_sections
     ctx.prebuilt.update(build_sections(ctx.results, SECTIONS_WITHOUT_VALIDATION))
+    try:
+        import weasyprint  # noqa: F401
+    except ImportError:  # an HTML-only installation
+        pass
 
 
 def stage_validation(ctx: PipelineContext) -> ValidationTables:

@@ -48,17 +48,6 @@ _COST_ORDER = ("guidance", "guidance_q_cap", "closed_loop_winds", "winds", "rtls
 #: that the two workers fly them at once and the block then reads them.
 _PREFLIGHTS = {"guidance": (("drl", "convex"), ("rtls", "convex"))}
 
-#: The memo of a worker process (its blocks share it; content-keyed, so sharing cannot
-#: change a result), created by the pool's initializer.
-_WORKER_STORE = {}
-
-
-def _init_worker(disk_folder):
-    from rlvstab.studies.store import Store
-    _WORKER_STORE.clear()
-    _WORKER_STORE["store"] = Store(disk=_disk(disk_folder))
-
-
 def _disk(folder):
     if folder is None:
         return None
@@ -70,8 +59,9 @@ def _context(vehicle, vehicle_path, guidance, disk_folder):
     if vehicle is None and vehicle_path is not None:
         from rlvstab.config.loader import load_vehicle
         vehicle = load_vehicle(vehicle_path)
-    return ValidationContext(vehicle, store=_WORKER_STORE.get("store"), guidance=guidance,
-                             disk=_disk(disk_folder))
+    # a memo of its own on the shared disk cache (flights, plans, schedules: each computed
+    # once among the processes, read by the others)
+    return ValidationContext(vehicle, guidance=guidance, disk=_disk(disk_folder))
 
 
 def _run_one_block(name, vehicle, vehicle_path=None, guidance=None, disk_folder=None):
@@ -123,13 +113,10 @@ def submit_blocks(pool, names, vehicle_path=None, guidance=None, disk_folder=Non
             for n in names}
 
 
-def block_pool(workers: int, disk_folder=None):
-    """A process pool for :func:`submit_blocks` (each worker with one memo, on the disk
-    cache in ``disk_folder`` if given)."""
+def block_pool(workers: int):
+    """A process pool for :func:`submit_blocks`."""
     import concurrent.futures as cf
-    return cf.ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
-                                  initargs=(None if disk_folder is None
-                                            else str(disk_folder),))
+    return cf.ProcessPoolExecutor(max_workers=workers)
 
 
 def reloadable_path(vehicle):
@@ -184,7 +171,7 @@ def run_blocks(names: Iterable[str] | None = None, vehicle=None,
     folder = None if disk is None else str(disk.folder)
     if workers and workers > 1 and len(parallel) > 1 and path is not False:
         import concurrent.futures as cf
-        with block_pool(workers, folder) as pool:
+        with block_pool(workers) as pool:
             futs = submit_blocks(pool, parallel, path, guidance, folder)
             for fut in cf.as_completed(futs.values()):
                 name, block = fut.result()
