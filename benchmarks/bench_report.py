@@ -90,19 +90,26 @@ def _timed_report(out: str, cache: str, tree: str | None = None, extra=()) -> tu
     return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime), stages
 
 
-def real_report(trees=(None,), guidance=None, cold_only=False) -> None:
-    """Cold and warm wall times of the default ``rlvstab report`` (for each source tree)."""
+def real_report(trees=(None,), guidance=None, cold_only=False, keep=None) -> None:
+    """Cold and warm wall times of the default ``rlvstab report`` (for each source tree;
+    ``keep``: a folder the cold run's HTML is copied to, ``<i>-<tree name>.html``, to
+    compare the reports of two trees)."""
+    import shutil
     import tempfile
     extra = ("--guidance", guidance) if guidance else ()
     print(f"machine: {platform.machine()} {os.cpu_count()} cpus, python "
           f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
           f"; rlvstab report{' ' + ' '.join(extra) if extra else ''}")
-    for tree in trees:
+    for i, tree in enumerate(trees):
         with tempfile.TemporaryDirectory() as tmp:
             cache, out = os.path.join(tmp, "cache"), os.path.join(tmp, "out")
             load0 = os.getloadavg()[0]
             cold, cold_cpu, stages = _timed_report(out, cache, tree, extra)
             load1 = os.getloadavg()[0]
+            if keep:
+                Path(keep).mkdir(parents=True, exist_ok=True)
+                for f in Path(out).glob("*.html"):
+                    shutil.copy(f, Path(keep) / f"{i}-{Path(tree or '.').resolve().name}.html")
             if not cold_only:
                 warm, warm_cpu, _ = min(_timed_report(out, cache, tree, extra)
                                         for _ in range(2))
@@ -129,9 +136,11 @@ def main():
                     help="with --real: rlvstab sources to time (repeatable; default: these)")
     ap.add_argument("--guidance", default=None, help="with --real: rlvstab report --guidance")
     ap.add_argument("--cold-only", action="store_true", help="with --real: no warm runs")
+    ap.add_argument("--keep", default=None,
+                    help="with --real: copy each cold run's HTML into this folder")
     a = ap.parse_args()
     if a.real:
-        real_report(a.tree or (None,), a.guidance, a.cold_only)
+        real_report(a.tree or (None,), a.guidance, a.cold_only, a.keep)
         return
     from rlvstab.reporting.pdf import html_to_pdf, pdf_page_count
     from rlvstab.reporting.render import render_html
