@@ -38,7 +38,8 @@ from typing import Any
 
 from rlvstab.errors import ConfigError
 
-__all__ = ["DEFAULT_MAX_MB", "cache_dir", "cache_max_bytes", "code_fingerprint", "DiskCache"]
+__all__ = ["DEFAULT_MAX_MB", "cache_dir", "cache_max_bytes", "code_fingerprint", "DiskCache",
+           "EntryBusy"]
 
 #: Size limit of the cache folder when ``$RLVSTAB_CACHE_MAX_MB`` is not set, megabytes.
 DEFAULT_MAX_MB = 2000.0
@@ -94,6 +95,11 @@ def code_fingerprint() -> str:
     return h.hexdigest()[:16]
 
 
+class EntryBusy(RuntimeError):
+    """Raised by :meth:`DiskCache.get_or_compute` of a cache made with ``wait=False``
+    when another process is computing the entry."""
+
+
 class DiskCache:
     """Mission results stored in ``folder``, one sub-folder per key.
 
@@ -101,6 +107,12 @@ class DiskCache:
     ----------
     folder : path-like
         Where entries live (created on the first write).
+    wait : bool
+        :meth:`get_or_compute` of a missing entry that another process is computing
+        waits for it (default) or, ``False``, raises :class:`EntryBusy` (work that can
+        be left to that process: the report's flights flown ahead of their blocks);
+        only for the outermost entry: what it needs on the way (a recovery plan) is
+        waited for.
 
     Notes
     -----
@@ -108,9 +120,11 @@ class DiskCache:
     long-lived process that edits its sources should create a new store.
     """
 
-    def __init__(self, folder: os.PathLike | str):
+    def __init__(self, folder: os.PathLike | str, wait: bool = True):
         self.folder = Path(folder)
+        self.wait = bool(wait)
         self._fingerprint: str | None = None
+        self._depth = 0  # get_or_compute calls under way (nested entries)
 
     @classmethod
     def from_env(cls) -> DiskCache | None:
@@ -181,10 +195,11 @@ class DiskCache:
         self.evict(keep=key)
 
     @contextlib.contextmanager
-    def locked(self, key: str):
+    def locked(self, key: str, wait: bool = True):
         """Hold an exclusive lock on entry ``key`` (``flock`` on ``<key>/.lock``; released
         when the block ends or the process dies).  Where no lock can be taken (read-only
-        folder, no ``fcntl``) the block runs unlocked."""
+        folder, no ``fcntl``) the block runs unlocked.  ``wait=False``: raise
+        :class:`EntryBusy` instead of waiting for another holder."""
         try:
             import fcntl
             (self.folder / key).mkdir(parents=True, exist_ok=True)
@@ -193,7 +208,11 @@ class DiskCache:
             yield
             return
         try:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+            try:
+                fcntl.flock(fh.fileno(), fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            except BlockingIOError:
+                raise EntryBusy(f"cache entry {key} is being computed by another "
+                                "process") from None
             yield
         finally:
             fh.close()  # releases the lock
@@ -229,17 +248,26 @@ class DiskCache:
         result : bool
             The value is a MissionResult (:meth:`load`/:meth:`save`) rather than an
             object (:meth:`load_object`/:meth:`save_object`).
+
+        Raises
+        ------
+        EntryBusy
+            A cache made with ``wait=False``, the entry being computed elsewhere.
         """
         load, save = (self.load, self.save) if result else (self.load_object,
                                                             self.save_object)
         hit = load(key)
         if hit is not None:
             return hit
-        with self.locked(key):
+        with self.locked(key, wait=self.wait or self._depth > 0):
             hit = load(key)
             if hit is not None:
                 return hit
-            value = compute()
+            self._depth += 1
+            try:
+                value = compute()
+            finally:
+                self._depth -= 1
             save(key, value)
         return value
 

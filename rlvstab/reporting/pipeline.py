@@ -294,7 +294,8 @@ def start_validation(ctx: PipelineContext) -> None:
     folder = None if ctx.disk is None else str(ctx.disk.folder)
     pool = block_pool(min(workers, len(todo)))
     try:
-        futures = submit_blocks(pool, todo, path, ctx.options.guidance, folder)
+        futures = submit_blocks(pool, todo, path, ctx.options.guidance, folder,
+                                vehicle=ctx.vehicle)
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         raise

@@ -23,8 +23,8 @@ from rlvstab.validation.model import Block
 from rlvstab.validation.model import fmt_value as _f
 
 __all__ = ["LAWS", "MISSIONS", "Q_CAPS_KPA", "BASE_FIRST_Q_PA", "law_flight",
-           "comparison_flights", "flight_facts", "recovery_histories", "guidance_block",
-           "q_cap_block", "with_q_cap", "q_cap_of"]
+           "comparison_cases", "comparison_flight", "comparison_flights", "flight_facts",
+           "recovery_histories", "guidance_block", "q_cap_block", "with_q_cap", "q_cap_of"]
 
 #: The laws compared, the paper's first.
 LAWS = ("ctv", "ctv-drag", "convex")
@@ -80,6 +80,19 @@ def law_flight(ctx, mission: str, law: str, q_max_kpa="file", disk="env"):
     if disk == "env":
         disk = getattr(ctx, "disk", None) or DiskCache.from_env()
     return fly(ctx.vehicle, m, store=ctx.store, disk=disk)
+
+
+def comparison_cases(ctx, missions=MISSIONS, laws=LAWS) -> list:
+    """The flights of :func:`guidance_block`: ``[(mission, law)]``, the convex law's
+    (the long ones) first."""
+    return sorted(((m, law) for m in missions for law in laws),
+                  key=lambda c: c[1] != "convex")
+
+
+def comparison_flight(ctx, case):
+    """One flight of :func:`comparison_cases` (:func:`law_flight`)."""
+    mission, law = case
+    return law_flight(ctx, mission, law)
 
 
 def comparison_flights(ctx, missions=MISSIONS, laws=LAWS, disk="env") -> dict:

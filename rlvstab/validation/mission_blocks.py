@@ -18,7 +18,9 @@ from rlvstab.validation.model import fmt_value as _f
 from rlvstab.validation.model import pct_difference as _diff
 
 __all__ = ["launch_block", "table4_block", "baseline_block", "wind_block", "rtls_scan_block",
-           "closed_loop_wind_block", "terminal_block", "montecarlo_block"]
+           "closed_loop_wind_block", "terminal_block", "montecarlo_block", "wind_cases",
+           "wind_flight", "rtls_scan_cases", "rtls_scan_flight", "terminal_cases",
+           "terminal_flight"]
 
 
 def _fly(ctx, vehicle, mission, **kwargs):
@@ -120,42 +122,66 @@ def baseline_block(ctx) -> Block:
                   "|r_xy| m", "burnt %", "margin %", "max Q kPa"], rows)
 
 
+def wind_cases(ctx, seeds=(1, 2, 3)) -> list:
+    """The flights of :func:`wind_block`: ``[(mission, wind level, seed)]``."""
+    return [(mission, level, seed) for mission in ("drl", "rtls")
+            for level in ("none", "light", "moderate", "severe")
+            for seed in (seeds if level != "none" else (None,))]
+
+
+def wind_flight(ctx, case):
+    """One flight of :func:`wind_cases`."""
+    mission, level, seed = case
+    return ctx.mission(mission, wind=level, seed=seed)
+
+
 def wind_block(ctx, seeds=(1, 2, 3)) -> Block:
     """Landing under Dryden gusts (light, moderate, severe), a few seeds each."""
     rows = []
-    for mission in ("drl", "rtls"):
-        for level in ("none", "light", "moderate", "severe"):
-            for seed in (seeds if level != "none" else (None,)):
-                res = ctx.mission(mission, wind=level, seed=seed)
-                rec = res.indicators["recovery"]
-                rows.append((mission.upper(), level, "-" if seed is None else str(seed),
-                             "yes" if res.landed else "no", _f(rec["touchdown_vz_mps"]),
-                             _f(rec["touchdown_vxy_mps"]),
-                             _f(rec["touchdown_rxy_m"], "{:.3f}"),
-                             _f(rec["propellant_margin_pct"])))
+    for case in wind_cases(ctx, seeds):
+        mission, level, seed = case
+        res = wind_flight(ctx, case)
+        rec = res.indicators["recovery"]
+        rows.append((mission.upper(), level, "-" if seed is None else str(seed),
+                     "yes" if res.landed else "no", _f(rec["touchdown_vz_mps"]),
+                     _f(rec["touchdown_vxy_mps"]),
+                     _f(rec["touchdown_rxy_m"], "{:.3f}"),
+                     _f(rec["propellant_margin_pct"])))
     return Block("winds", "Landing with each wind level (perfect attitude)",
                  ["mission", "wind", "seed", "landed", "|v_z| m/s", "|v_xy| m/s", "|r_xy| m",
                   "margin %"], rows)
 
 
+def rtls_scan_cases(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
+                    floors_n=(20e3, 10e3)) -> list:
+    """The flights of :func:`rtls_scan_block`: ``[(throttle floor N, pad offset m)]``."""
+    return [(floor, off) for floor in floors_n for off in offsets_m]
+
+
+def rtls_scan_flight(ctx, case):
+    """One flight of :func:`rtls_scan_cases`: the RTLS with that throttle floor, its
+    pad that far from the ballistic impact site."""
+    from rlvstab.missions.config import Pad
+    floor, off = case
+    v0 = ctx.vehicle
+    v = dataclasses.replace(v0, engine=dataclasses.replace(v0.engine, thrust_min_n=floor),
+                            input_hash=f"{v0.input_hash}-floor{floor:g}")
+    m = ctx.load("rtls").replace(pad=Pad("ballistic", offset_downrange_m=off))
+    return _fly(ctx, v, m)
+
+
 def rtls_scan_block(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
                     floors_n=(20e3, 10e3)) -> Block:
     """RTLS closure against the pad position and the throttle floor (drag-aware CTV)."""
-    from rlvstab.missions.config import Pad
     rows = []
-    v0 = ctx.vehicle
-    for floor in floors_n:
-        v = dataclasses.replace(v0, engine=dataclasses.replace(v0.engine, thrust_min_n=floor),
-                                input_hash=f"{v0.input_hash}-floor{floor:g}")
-        for off in offsets_m:
-            m = ctx.load("rtls")
-            m = m.replace(pad=Pad("ballistic", offset_downrange_m=off))
-            res = _fly(ctx, v, m)
-            rec = res.indicators["recovery"]
-            rows.append((f"{floor / 1e3:g}", f"{off / 1e3:+g}",
-                         f"{res.pad['distance_from_launch_m'] / 1e3:.2f}",
-                         "yes" if res.landed else "no", res.meta["outcome"],
-                         _f(rec["propellant_burnt_pct"]), _f(rec["propellant_margin_pct"])))
+    for case in rtls_scan_cases(ctx, offsets_m, floors_n):
+        floor, off = case
+        res = rtls_scan_flight(ctx, case)
+        rec = res.indicators["recovery"]
+        rows.append((f"{floor / 1e3:g}", f"{off / 1e3:+g}",
+                     f"{res.pad['distance_from_launch_m'] / 1e3:.2f}",
+                     "yes" if res.landed else "no", res.meta["outcome"],
+                     _f(rec["propellant_burnt_pct"]), _f(rec["propellant_margin_pct"])))
     return Block("rtls_scan", "RTLS: pad offset from the natural landing point and throttle "
                  "floor", ["floor kN", "pad offset km", "pad to launch site km", "landed",
                            "outcome", "burnt %", "margin %"], rows)
@@ -181,37 +207,45 @@ def closed_loop_wind_block(ctx, seeds=(1, 2, 3)) -> Block:
                   "margin %", "TVC peak in ascent, deg"], rows)
 
 
-def terminal_block(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> Block:
-    """Touchdown against the cut-off rule and the integration step near touchdown.
+def terminal_cases(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> list:
+    """The flights of :func:`terminal_block`: ``[(mission, cut-off s, finer-step window
+    s, finer step s or None)]``."""
+    return [(mission, cutoff, window, step) for mission in ("drl", "rtls")
+            for cutoff in cutoffs_s for window, step in ((0.0, None), (3.0, 0.02))]
 
-    The cut-off and the finer step act in the last seconds of the recovery burn, after the
-    pad is placed: every variant flies to the pad and flip-over planned for the mission
-    file (:func:`rlvstab.missions.runner.recovery_pad`, planned once per mission instead
-    of once per variant; the same plan, tested)."""
+
+def terminal_flight(ctx, case):
+    """One flight of :func:`terminal_cases`.
+
+    The cut-off and the finer step act in the last seconds of the recovery burn, after
+    the pad is placed: every variant flies to the pad and flip-over planned for the
+    mission file (:func:`rlvstab.missions.runner.recovery_pad`, planned once per mission
+    instead of once per variant; the same plan, tested)."""
     from rlvstab.missions.runner import recovery_pad
     from rlvstab.studies.store import content_key
+    mission, cutoff, window, step = case
+    base = ctx.load(mission)
+    rec = dataclasses.replace(base.recovery, cutoff_before_tf_s=cutoff,
+                              terminal_window_s=window, terminal_step_s=step or base.dt_s)
+    m = base.replace(recovery=rec)
+    options = None
+    if content_key(m) != content_key(base):  # the file's own: its usual flight
+        options = {"plan": recovery_pad(ctx.vehicle, base, getattr(ctx, "store", None))}
+    return _fly(ctx, ctx.vehicle, m, options=options)
+
+
+def terminal_block(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> Block:
+    """Touchdown against the cut-off rule and the integration step near touchdown
+    (:func:`terminal_flight`)."""
     rows = []
-    for mission in ("drl", "rtls"):
-        base = ctx.load(mission)
-        plan = None
-        for cutoff in cutoffs_s:
-            for window, step in ((0.0, None), (3.0, 0.02)):
-                m = ctx.load(mission)
-                rec = dataclasses.replace(m.recovery, cutoff_before_tf_s=cutoff,
-                                          terminal_window_s=window,
-                                          terminal_step_s=step or m.dt_s)
-                m = m.replace(recovery=rec)
-                options = None
-                if content_key(m) != content_key(base):  # the file's own: its usual flight
-                    if plan is None:
-                        plan = recovery_pad(ctx.vehicle, base, getattr(ctx, "store", None))
-                    options = {"plan": plan}
-                res = _fly(ctx, ctx.vehicle, m, options=options)
-                r = res.indicators["recovery"]
-                rows.append((mission.upper(), f"{cutoff:g}",
-                             "off" if not window else f"last {window:g} s at {step:g} s",
-                             "yes" if res.landed else "no", _f(r["touchdown_vz_mps"]),
-                             _f(r["touchdown_vxy_mps"]), _f(r["touchdown_rxy_m"], "{:.3f}")))
+    for case in terminal_cases(ctx, cutoffs_s):
+        mission, cutoff, window, step = case
+        res = terminal_flight(ctx, case)
+        r = res.indicators["recovery"]
+        rows.append((mission.upper(), f"{cutoff:g}",
+                     "off" if not window else f"last {window:g} s at {step:g} s",
+                     "yes" if res.landed else "no", _f(r["touchdown_vz_mps"]),
+                     _f(r["touchdown_vxy_mps"]), _f(r["touchdown_rxy_m"], "{:.3f}")))
     return Block("terminal", "Terminal phase: commands held from t_f - cut-off (guidance at "
                  "10 Hz), optional finer integration step before t_f",
                  ["mission", "cut-off s", "finer step", "landed", "|v_z| m/s", "|v_xy| m/s",

@@ -38,30 +38,42 @@ _SERIAL_BLOCKS = ("montecarlo",)
 #: 2-core machine, cold, 2026-12-23: guidance 28 of which 13 and 15 in the convex
 #: flights, winds 6.7, rtls_scan 6.5, terminal 4.7), those reading the closed loop (which
 #: the report's main process flies meanwhile) last; blocks not named keep their registry
-#: order.  With a disk cache a block with :data:`_PREFLIGHTS` goes after the long ones:
-#: its flights are tasks of their own, ahead of every block.
+#: order.  With a disk cache the flights of the blocks of :data:`FLIGHT_CASES` are tasks
+#: of their own, ahead of every block, and the blocks then read them.
 _COST_ORDER = ("guidance", "guidance_q_cap", "closed_loop_winds", "winds", "rtls_scan",
                "terminal", "baseline", "launch", "table4", "control", "trim")
 
-#: Flights flown as tasks of their own ahead of the blocks, with a disk cache only
-#: (block -> [(mission, law)]): the guidance comparison's convex flights, 12 s each, so
-#: that the two workers fly them at once and the block then reads them.
-_PREFLIGHTS = {"guidance": (("drl", "convex"), ("rtls", "convex"))}
 
-def _disk(folder):
+def _flight_cases():
+    from rlvstab.validation import guidance_comparison as gc
+    from rlvstab.validation import mission_blocks as mb
+    return {"guidance": (gc.comparison_cases, gc.comparison_flight),
+            "rtls_scan": (mb.rtls_scan_cases, mb.rtls_scan_flight),
+            "winds": (mb.wind_cases, mb.wind_flight),
+            "terminal": (mb.terminal_cases, mb.terminal_flight)}
+
+
+#: Blocks whose flights are listed (``cases(ctx) -> [case]``) and flown one by one
+#: (``flight(ctx, case) -> MissionResult``) by the block itself: the report flies them as
+#: tasks of their own ahead of the blocks (two workers share a block's flights), in this
+#: order (the guidance comparison's convex flights, 12-15 s each, first).
+FLIGHT_CASES = ("guidance", "rtls_scan", "winds", "terminal")
+
+
+def _disk(folder, wait=True):
     if folder is None:
         return None
     from rlvstab.cache import DiskCache
-    return DiskCache(folder)
+    return DiskCache(folder, wait=wait)
 
 
-def _context(vehicle, vehicle_path, guidance, disk_folder):
+def _context(vehicle, vehicle_path, guidance, disk_folder, wait=True):
     if vehicle is None and vehicle_path is not None:
         from rlvstab.config.loader import load_vehicle
         vehicle = load_vehicle(vehicle_path)
     # a memo of its own on the shared disk cache (flights, plans, schedules: each computed
     # once among the processes, read by the others)
-    return ValidationContext(vehicle, guidance=guidance, disk=_disk(disk_folder))
+    return ValidationContext(vehicle, guidance=guidance, disk=_disk(disk_folder, wait))
 
 
 def _run_one_block(name, vehicle, vehicle_path=None, guidance=None, disk_folder=None):
@@ -71,20 +83,18 @@ def _run_one_block(name, vehicle, vehicle_path=None, guidance=None, disk_folder=
         return name, exc
 
 
-def _preflight(mission, law, vehicle_path, guidance, disk_folder):
-    """Fly one flight of :data:`_PREFLIGHTS` into the disk cache, unless it is there or
-    another process is flying it (the report's main process: the mission stage's flight
-    when ``--guidance`` is the same law); a failure is left to the block, which flies it
-    again and reports it."""
-    from rlvstab.missions import load_mission
-    from rlvstab.missions.laws import with_guidance
-    from rlvstab.studies.flights import flight_key
-    from rlvstab.validation.guidance_comparison import law_flight
+def _preflight(block, index, vehicle_path, guidance, disk_folder):
+    """Fly flight ``index`` of ``block``'s :data:`FLIGHT_CASES` into the disk cache,
+    unless it is there or another process is flying it or something it needs (the
+    report's main process: its mission stages' flights are the winds block's no-wind
+    ones); a failure is left to the block, which flies it again and reports it."""
+    from rlvstab.cache import EntryBusy
     try:
-        ctx = _context(None, vehicle_path, guidance, disk_folder)
-        key = flight_key(ctx.disk, ctx.vehicle, with_guidance(load_mission(mission), law))
-        if not (ctx.disk.has(key, result=True) or ctx.disk.busy(key)):
-            law_flight(ctx, mission, law)
+        ctx = _context(None, vehicle_path, guidance, disk_folder, wait=False)
+        cases, flight = _flight_cases()[block]
+        flight(ctx, cases(ctx)[index])
+    except EntryBusy:
+        pass
     except Exception:  # noqa: BLE001 - the block meets the same error and reports it
         pass
     return None
@@ -92,23 +102,30 @@ def _preflight(mission, law, vehicle_path, guidance, disk_folder):
 
 def order_blocks(names, preflights: bool = False) -> list:
     """``names`` in the order the workers take them (:data:`_COST_ORDER`; with
-    ``preflights``, the blocks of :data:`_PREFLIGHTS` just before the closed-loop ones)."""
+    ``preflights``, the blocks of :data:`FLIGHT_CASES` just before the closed-loop ones:
+    their flights are flown ahead)."""
     rank = {n: i for i, n in enumerate(_COST_ORDER)}
     if preflights:
         late = rank.get("control", len(rank)) - 0.5
-        rank.update({n: late for n in _PREFLIGHTS})
+        rank.update({n: late for n in FLIGHT_CASES})
     return sorted(names, key=lambda n: rank.get(n, -1))
 
 
-def submit_blocks(pool, names, vehicle_path=None, guidance=None, disk_folder=None) -> dict:
-    """Submit the blocks ``names`` (and, with a disk cache, their :data:`_PREFLIGHTS`) to
-    a process pool made by :func:`block_pool`: ``{name: Future of (name, Block or
-    Exception)}``, the longest first."""
+def submit_blocks(pool, names, vehicle_path=None, guidance=None, disk_folder=None,
+                  vehicle=None) -> dict:
+    """Submit the blocks ``names`` (and, with a disk cache, the flights of their
+    :data:`FLIGHT_CASES` first, one task each) to a process pool made by
+    :func:`block_pool`: ``{name: Future of (name, Block or Exception)}``, the longest
+    first.  ``vehicle``: the loaded vehicle of ``vehicle_path`` (to list the flights;
+    default: loaded here)."""
     names = order_blocks(names, preflights=disk_folder is not None)
     if disk_folder is not None:
-        for n in names:
-            for mission, law in _PREFLIGHTS.get(n, ()):
-                pool.submit(_preflight, mission, law, vehicle_path, guidance, disk_folder)
+        ctx = _context(vehicle, vehicle_path, guidance, None)
+        cases = _flight_cases()
+        for n in FLIGHT_CASES:
+            if n in names:
+                for i in range(len(cases[n][0](ctx))):
+                    pool.submit(_preflight, n, i, vehicle_path, guidance, disk_folder)
     return {n: pool.submit(_run_one_block, n, None, vehicle_path, guidance, disk_folder)
             for n in names}
 

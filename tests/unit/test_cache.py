@@ -118,3 +118,21 @@ def test_busy_while_the_entry_is_locked(tmp_path):
     assert not disk.busy("k")
     disk.save_object("k", 1)
     assert disk.has("k") and not disk.has("k", result=True)
+
+
+def test_a_cache_that_does_not_wait_skips_only_the_outermost_busy_entry(tmp_path):
+    """``wait=False`` (the report's flights flown ahead of their blocks): a flight another
+    process is flying raises EntryBusy at once; what a flight needs on the way is waited
+    for, not skipped."""
+    from rlvstab.cache import EntryBusy
+    holder, ahead = DiskCache(tmp_path), DiskCache(tmp_path, wait=False)
+    with holder.locked("flight"):
+        with pytest.raises(EntryBusy):
+            ahead.get_or_compute("flight", lambda: 1.0)
+    assert not ahead.has("flight")
+
+    def flight():
+        # the nested entry is free here; what matters is that it is asked for waiting
+        return ahead.get_or_compute("plan", lambda: 2.0) + 1.0
+    assert ahead.get_or_compute("flight", flight) == 3.0
+    assert holder.load_object("plan") == 2.0 and ahead._depth == 0

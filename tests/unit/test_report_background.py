@@ -87,6 +87,34 @@ def test_worker_order_puts_the_long_blocks_first_and_the_closed_loop_ones_last()
              "trim", "guidance"]
     order = runner.order_blocks(names)
     assert order[0] == "guidance" and order[-2:] == ["control", "trim"]
-    # with its flights flown ahead as tasks of their own, the comparison itself is short
+    # their flights flown ahead as tasks of their own, the blocks that list them are short
     order = runner.order_blocks(names, preflights=True)
-    assert order[0] == "winds" and order[-3:] == ["guidance", "control", "trim"]
+    assert order[-2:] == ["control", "trim"]
+    assert set(order[-6:-2]) == set(runner.FLIGHT_CASES)
+
+
+def test_listed_flights_are_the_blocks_flights():
+    """What the report flies ahead of a block (its FLIGHT_CASES) is what the block flies:
+    the same flights, by the same function."""
+    from rlvstab.validation import ValidationContext
+    from rlvstab.validation import mission_blocks as mb
+    ctx = ValidationContext()
+    flown = []
+
+    def fake_fly(vehicle, mission, **kwargs):
+        flown.append((mission.name, mission.pad.offset_downrange_m,
+                      vehicle.engine.thrust_min_n))
+        raise RuntimeError("stop")
+    ctx.fly = fake_fly
+    cases = mb.rtls_scan_cases(ctx)
+    assert len(cases) == 8
+    for case in cases:
+        with pytest.raises(RuntimeError, match="stop"):
+            mb.rtls_scan_flight(ctx, case)
+    assert flown == [("rtls", off, floor) for floor, off in cases]
+    with pytest.raises(RuntimeError, match="stop"):
+        mb.rtls_scan_block(ctx)                   # the block: the first of the same list
+    assert flown[-1] == flown[0]
+    assert [c for c in mb.wind_cases(ctx) if c[1] == "none"] == [("drl", "none", None),
+                                                                 ("rtls", "none", None)]
+    assert len(mb.terminal_cases(ctx)) == 16
