@@ -23,7 +23,9 @@ code  name               primary / secondary  active
 2     ``FINS_THRUSTERS``  fins (35 deg) / thr  separation until |mu_f| drops below ``mu_f_low``
 3     ``THRUSTERS``      thrusters / -        until |mu_f| recovers above ``mu_f_recover``
 4     ``FINS_TVC``       fins (35 deg) / TVC  then to t_f while thrust < high-thrust threshold
+                                              and the fins have the authority
 5     ``TVC_FINS``       TVC (3 deg) / fins   then to t_f while thrust >= high-thrust threshold
+                                              or the TVC has it (near touchdown)
 6     ``BOOSTBACK``      TVC (15 deg) / thr   RTLS only (extension of Table 3): from the start
                                               of the fast flip to the end of the boostback burn
 ====  =================  ==================  ==================================================
@@ -36,7 +38,12 @@ TVC is the primary (its gimbal limit), the thrusters take the rest.  Hysteresis:
 the drop of |mu_f| is detected below ``mu_f_low_per_s2`` and its recovery only above
 ``mu_f_recover_per_s2`` (> low), so noise around one threshold cannot chatter between 2/3
 and 4; within the final stage the high-thrust mode is entered at ``thrust >=
-high_thrust_n`` and left at ``thrust < high_thrust_n - thrust_hysteresis_n``.  The time
+high_thrust_n`` or when the fins' moment at their primary limit falls below the TVC's at
+its mode-5 limit, ``|mu_f| fin_primary_max < |mu_c| tvc_primary_high_thrust`` (the dynamic
+pressure vanishing near touchdown at a landing thrust below ``high_thrust_n``: an
+extension of Table 3, whose fins would otherwise saturate from limit to limit in the last
+seconds), and left at ``thrust < high_thrust_n - thrust_hysteresis_n`` with the fins'
+moment back above ``authority_hysteresis`` times the TVC's.  The time
 thresholds are the mission events (MECO and separation), passed in by the caller.
 """
 
@@ -115,6 +122,10 @@ class AllocationConfig:
         Clip the secondary to its limit (default False: Eq. (55) as printed).
     mu_eps : float
         Effectiveness below which an effector is treated as having no authority, 1/s^2.
+    authority_hysteresis : float
+        Mode 5 entered on the TVC's authority is left when the fins' moment at their
+        primary limit exceeds this multiple of the TVC's at its mode-5 limit (>= 1).
+        Default 1.5.
     """
 
     mu_f_low_per_s2: float = 0.05
@@ -128,6 +139,7 @@ class AllocationConfig:
     thruster_max: float = 1.0
     clip_secondary: bool = False
     mu_eps: float = 1e-9
+    authority_hysteresis: float = 1.5
 
     def __post_init__(self):
         key = "control_allocation."
@@ -383,7 +395,7 @@ def allocate_array(m_ctr, mode, mu_c, mu_f, mu_t,
 def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
                 t_meco_s: float, t_separation_s: float,
                 config: AllocationConfig = AllocationConfig(),
-                boostback_s: tuple | None = None) -> Mode:
+                boostback_s: tuple | None = None, mu_c: float = 0.0) -> Mode:
     """Next allocation mode (Table 3) from the previous one (state machine, scalar).
 
     Parameters
@@ -402,6 +414,10 @@ def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
         Thresholds.
     boostback_s : (float, float), optional
         RTLS: start of the fast flip and end of the boostback burn, s; mode 6 in between.
+    mu_c : float
+        TVC effectiveness (Eq. 24) at the current thrust, 1/s^2: the fins hand over to the
+        TVC in the final stage when their moment falls below its (module docstring).
+        0 (default): on the thrust alone, as Table 3.
 
     Returns
     -------
@@ -425,18 +441,25 @@ def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
         if a < config.mu_f_recover_per_s2:
             return Mode.THRUSTERS
         return Mode.TVC_FINS if thrust_n >= config.high_thrust_n else Mode.FINS_TVC
+    # the fins stay primary while they have the authority: near touchdown the dynamic
+    # pressure vanishes and the TVC (at its mode-5 limit) takes over
+    fin_auth = a * config.fin_primary_max_rad
+    tvc_auth = abs(mu_c) * config.tvc_primary_high_thrust_rad
     if prev == Mode.TVC_FINS:
-        if thrust_n < config.high_thrust_n - config.thrust_hysteresis_n:
+        if thrust_n < config.high_thrust_n - config.thrust_hysteresis_n \
+                and fin_auth >= config.authority_hysteresis * tvc_auth:
             return Mode.FINS_TVC
         return Mode.TVC_FINS
-    return Mode.TVC_FINS if thrust_n >= config.high_thrust_n else Mode.FINS_TVC
+    if thrust_n >= config.high_thrust_n or (tvc_auth > 0.0 and fin_auth < tvc_auth):
+        return Mode.TVC_FINS
+    return Mode.FINS_TVC
 
 
 def mode_sequence(t_s, mu_f, thrust_n, t_meco_s: float, t_separation_s: float,
                   config: AllocationConfig = AllocationConfig(),
-                  boostback_s: tuple | None = None) -> np.ndarray:
-    """Modes along a history (runs :func:`select_mode` step by step; ``boostback_s`` as
-    there).
+                  boostback_s: tuple | None = None, mu_c=0.0) -> np.ndarray:
+    """Modes along a history (runs :func:`select_mode` step by step; ``boostback_s`` and
+    ``mu_c``, a scalar or one value per time, as there).
 
     Returns
     -------
@@ -445,11 +468,12 @@ def mode_sequence(t_s, mu_f, thrust_n, t_meco_s: float, t_separation_s: float,
     t = np.asarray(t_s, float)
     mf = np.broadcast_to(np.asarray(mu_f, float), t.shape)
     th = np.broadcast_to(np.asarray(thrust_n, float), t.shape)
+    mc = np.broadcast_to(np.asarray(mu_c, float), t.shape)
     out = np.empty(t.shape, int)
     prev = None
     for i in range(t.size):
         prev = select_mode(prev, float(t[i]), float(mf[i]), float(th[i]), t_meco_s,
-                           t_separation_s, config, boostback_s)
+                           t_separation_s, config, boostback_s, mu_c=float(mc[i]))
         out[i] = int(prev)
     return out
 

@@ -133,11 +133,33 @@ def _closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sig
                           "overrun; cannot place the recovery pad (give a fixed pad)",
                           source=mission.source, key="pad.mode")
     lat, lon, _ = frames.ecef_to_geodetic_scalar(*rec.state[-1, :3])
-    lat, lon = apply_pad_offset(lat, lon, vehicle.site.azimuth_rad, mission.pad)
-    return (Pad("fixed", lat, lon, 0.0),
-            {"latitude_rad": lat, "longitude_rad": lon, "impact_s": rec.events["impact"],
-             "flip_end_theta_rad": theta_end, "mode": "closed-loop",
-             "reignition": reignition_state_ecef(setup, rec)})
+    info = {"latitude_rad": lat, "longitude_rad": lon, "impact_s": rec.events["impact"],
+            "flip_end_theta_rad": theta_end, "mode": "closed-loop",
+            "reignition": reignition_state_ecef(setup, rec)}
+    if pad_at_impact_site(mission):
+        lat, lon = apply_pad_offset(lat, lon, vehicle.site.azimuth_rad, mission.pad)
+    else:  # reachable pad of the convex law, short of this impact site along the track
+        info["reach"] = _reachable_offset(vehicle, mission, rec, Pad("fixed", lat, lon, 0.0))
+        lat, lon = apply_pad_offset(lat, lon, vehicle.site.azimuth_rad, Pad(
+            "ballistic", offset_downrange_m=info["reach"]["offset_downrange_m"],
+            offset_crossrange_m=info["reach"]["offset_crossrange_m"]))
+    return Pad("fixed", lat, lon, 0.0), info
+
+
+def _reachable_offset(vehicle, mission, record, site) -> dict:
+    """Offset of the convex law's ``reachable`` pad from the closed-loop impact ``site``:
+    the mission's ``[pad] short_of_impact_m`` back along the closed-loop ground track, or
+    the scan of :func:`rlvstab.missions.pads.reachable_pad_offset` from the closed-loop
+    re-ignition state (the perfect-attitude flight comes down elsewhere)."""
+    from rlvstab.missions import pads
+    from rlvstab.missions.guidance import RECOVERY_LAWS
+    setup = build_setup(vehicle, mission, pad=site)
+    if math.isfinite(mission.pad.short_of_impact_m):
+        return dict(pads.along_track_offset(setup, record, mission.pad.short_of_impact_m),
+                    source="pad.short_of_impact_m (closed-loop ground track)")
+    law = RECOVERY_LAWS["convex"](setup, mission.recovery)
+    return dict(pads.reachable_pad_offset(setup, record, law, mission.pad),
+                source="scan (closed-loop re-ignition state)")
 
 
 def _allocation_config(vehicle, allocation):
@@ -321,7 +343,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     pad_given = pad
     if pad is None:
         pad = pad_c
-        if pad_at_impact_site(mission) and pad_mode == "closed-loop":
+        if pad_mode == "closed-loop" and (pad_at_impact_site(mission)
+                                          or mission.pad.mode == "reachable"):
             pad, bal = closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc,
                                                  sigma_d_s, k_phi_s, control_rate_hz,
                                                  alpha_limiter, trim_margin,
@@ -372,7 +395,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         traj.columns, traj.time_s, mission.separation_s, alloc.fin_primary_max_rad,
         vehicle.engine.tvc_max_rad)
     pad_info = dict(res.pad)
-    if pad_at_impact_site(mission) and pad_given is None:
+    if (pad_at_impact_site(mission) or mission.pad.mode == "reachable") \
+            and pad_given is None:
         pad_info["placement"] = pad_mode
     return MissionResult(trajectory=traj, indicators=ind, pad=pad_info, meta=meta)
 

@@ -125,6 +125,9 @@ class ClosedLoopAttitude:
         # a recovery law that plans with the stage's aerodynamics (convex) is tracked as it
         # commands: no trim projection, no aero-propulsive inversion on top of its own
         self.track_recovery = recovery_law_name(rec) == "convex"
+        #: Dynamic pressure above which the convex law's unpowered descent is held base
+        #: first into the flow, Pa.
+        self.descent_base_first_q_pa = 300.0
         self.shaper = (None if shaper is None
                        else ReferenceShaper(*shaper, dt_s=1.0 / control_rate))
         self.system = booster_6dof(vehicle, env)
@@ -279,7 +282,8 @@ class ClosedLoopAttitude:
         mu_f_auth = abs(fin_mu_f(fins.x_fin_m, xcg, qd, fins.area_m2, fins.c_fin_max, 0.0,
                                  jn))
         self.mode = mode = int(select_mode(self.mode, t, mu_f_auth, thrust_app, self.meco,
-                                           self.sep, self.alloc, self.boostback_s))
+                                           self.sep, self.alloc, self.boostback_s,
+                                           mu_c=mu_c))
         kp, kd = self.schedule.at(t)
         e_p, e_y = pointing_error(axes_l[0], axes_l[1], axes_l[2], x_ref)
         w_ref = self.filt.rate(x_ref)
@@ -323,6 +327,15 @@ class ClosedLoopAttitude:
                 # pad run: below the ignition altitude the un-propelled stage is held
                 # base-first into the air flow (the guidance's zero-effort model)
                 x_ref = (-u_air[0], -u_air[1], -u_air[2])
+            elif (self.track_recovery and phase < RECOVERY and t > self.sep + 1.0
+                  and qd > self.descent_base_first_q_pa
+                  and (self.boostback_s is None or t >= self.boostback_s[1])
+                  and se[3] * up[0] + se[4] * up[1] + se[5] * up[2] < 0.0):
+                # the convex law's descent before re-ignition (and its pad run above the
+                # ignition altitude): base first into the flow once it has a dynamic
+                # pressure, instead of the flip-over's end pitch (measured on the RTLS:
+                # the flip's pitch was 33 deg off base first at Q = 1-2.5 kPa, 260-268 s)
+                x_ref = (-u_air[0], -u_air[1], -u_air[2])
         bb = self.boostback_s
         if limiter is not None and stage_only and qd > 0.0 and not (
                 self.track_recovery and phase >= RECOVERY) and not (
@@ -342,6 +355,15 @@ class ClosedLoopAttitude:
                 # thrust_gate (the side force would then dominate)
                 thrust_app = (max(self.t_min, thrust * cdel) if cdel >= self.cos_gate
                               else (0.0 if self.engine_off_rejected else self.t_min))
+        if self.track_recovery and phase >= RECOVERY and thrust_app > 0.0:
+            # thrust along the axis flown: the guidance's thrust vector projected on the
+            # body axis, the engine floor when the axis is more than thrust_gate off it
+            # (full thrust along an axis the attitude loop has not yet turned would push
+            # the stage the wrong way: measured, severe gusts seed 4, DRL tumbled at 300 m)
+            bx = axes_l[0]
+            cdel = bx[0] * x_ref[0] + bx[1] * x_ref[1] + bx[2] * x_ref[2]
+            thrust_app = max(self.t_min, thrust_app * cdel) if cdel >= self.cos_gate \
+                else self.t_min
         tilt_cap = self.tilt_cap
         if (tilt_cap is not None and phase >= RECOVERY and thrust_app > 0.0
                 and rec_cfg.t_final_s - t <= tilt_cap[0]):

@@ -8,15 +8,9 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
-
-#: Far below the time of any flight (a perfect-attitude DRL alone takes ~1 s warm, the
-#: report ~20 s): a failure under this bound happened before the work.
-FAST_S = 5.0
-
 
 def _tree(root: Path) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
@@ -32,10 +26,8 @@ def place(tmp_path):
 
 def _run(cwd: Path, *argv: str):
     env = dict(os.environ, RLVSTAB_CACHE=str(cwd / "cache"))
-    t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "rlvstab", *argv], cwd=cwd, env=env,
+    return subprocess.run([sys.executable, "-m", "rlvstab", *argv], cwd=cwd, env=env,
                           capture_output=True, text=True, check=False)
-    return proc, time.perf_counter() - t0
 
 
 CASES = [
@@ -64,27 +56,28 @@ CASES = [
 def test_bad_output_path_fails_fast_one_line_exit_2_nothing_written(place, command, flag,
                                                                     value):
     before = _tree(place)
-    proc, seconds = _run(place, command, flag, value)
+    proc = _run(place, command, flag, value)
     assert proc.returncode == 2, proc.stderr
     err = proc.stderr.strip()
     assert "\n" not in err and "Traceback" not in err, err
     assert err.startswith(f"rlvstab {command}: error: {flag}: '{value}' "), err
     assert "allowed:" in err
     assert proc.stdout == ""                 # nothing printed: no work was done
-    assert _tree(place) == before            # nothing written, not even the cache
-    assert seconds < FAST_S, f"took {seconds:.1f} s: the check ran after the work"
+    # nothing written, not even the cache: no flight was flown before the check (each
+    # flight is stored there; a wall-time bound instead failed on a loaded machine)
+    assert _tree(place) == before
 
 
 def test_the_trim_q_alpha_sweep_beside_the_plot_is_checked_too(place):
     (place / "t-qalpha.png").mkdir()
     before = _tree(place)
-    proc, seconds = _run(place, "trim", "--plot", "t.png")
+    proc = _run(place, "trim", "--plot", "t.png")
     assert proc.returncode == 2 and "--plot: 't-qalpha.png'" in proc.stderr
-    assert _tree(place) == before and seconds < FAST_S
+    assert _tree(place) == before
 
 
 def test_json_into_a_missing_folder_creates_it(place):
     # like every other output (atomic writes create the folder), not refused
-    proc, _ = _run(place, "vehicle", "--json", "new/sub/v.json")
+    proc = _run(place, "vehicle", "--json", "new/sub/v.json")
     assert proc.returncode == 0, proc.stderr
     assert (place / "new" / "sub" / "v.json").is_file()

@@ -104,6 +104,29 @@ def test_mode_sequence_follows_table3_with_hysteresis():
     assert np.all(modes[first_final:] >= Mode.FINS_TVC)
 
 
+def test_fins_hand_over_to_the_tvc_when_the_dynamic_pressure_vanishes():
+    """Near touchdown, at a landing thrust below high_thrust_n, |mu_f| falls towards zero:
+    the TVC becomes primary (mode 5) once the fins' moment at 35 deg is below the TVC's at
+    3 deg, and the fins come back only above authority_hysteresis times it."""
+    cfg = AllocationConfig()
+    t = np.arange(112.0, 300.0, 1.0)
+    mu_c = np.full(t.size, 2.0)                                # 1/s^2 at the landing thrust
+    tvc = 2.0 * cfg.tvc_primary_high_thrust_rad
+    fin = cfg.fin_primary_max_rad
+    mu_f = np.where(t < 200.0, 0.0, -3.0)                    # exo arc: thrusters (mode 3)
+    mu_f[t >= 270] = -0.9 * tvc / fin                        # fins weaker than the TVC
+    mu_f[t >= 280] = -1.2 * tvc / fin                        # inside the hysteresis band
+    mu_f[t >= 290] = -2.0 * tvc / fin                        # authority back
+    thrust = np.full(t.size, 0.5 * cfg.high_thrust_n)       # low thrust throughout
+    modes = al.mode_sequence(t, mu_f, thrust, t_meco_s=110.0, t_separation_s=112.0,
+                             config=cfg, mu_c=mu_c)
+    assert np.all(modes[(t >= 200) & (t < 270)] == Mode.FINS_TVC)
+    assert np.all(modes[(t >= 270) & (t < 290)] == Mode.TVC_FINS)
+    assert np.all(modes[t >= 290] == Mode.FINS_TVC)
+    # without the TVC effectiveness the choice is Table 3's, on the thrust alone
+    assert np.all(al.mode_sequence(t, mu_f, thrust, 110.0, 112.0, cfg)[t >= 200]
+                  == Mode.FINS_TVC)
+
 def test_config_from_toml_mapping():
     from rlvstab.config.allocation import load_allocation
     cfg = load_allocation({"fin_primary_max_deg": 30, "high_thrust_n": 5e5,

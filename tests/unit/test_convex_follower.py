@@ -167,7 +167,9 @@ def test_a_failed_solve_keeps_the_last_plan_and_is_counted(first_plan, monkeypat
     a, thrust = gd.command(t, r0 + 1000.0 * np.array([0.0, 0.0, -1.0]), v0, m0, G)
     assert gd.failed_replans == 1 and gd.replans == 0
     assert gd.active.plan is plan and gd.t_final_s == plan.t_s[-1]
-    assert len(gd.log) == len(gd.settings.t_go_factors)     # every time to go was tried
+    # every time to go was tried, then the first few again with more iterations
+    st = gd.settings
+    assert len(gd.log) == len(st.t_go_factors) + st.retry_factors
     assert np.all(np.isfinite(a)) and socp.spec.thrust_min_n <= thrust
     # the next re-plan is due a period later, not at the next step
     assert gd.t_next_plan_s > t
@@ -243,3 +245,32 @@ def test_rotate_towards_turns_along_the_great_circle_by_at_most_the_step():
     assert np.allclose(e, b) and turned == pytest.approx(0.5 * math.pi)
     e, turned = rotate_towards(a, -a, 0.1)           # reversed: any normal, still 0.1 rad
     assert np.linalg.norm(e) == pytest.approx(1.0) and e @ a == pytest.approx(math.cos(0.1))
+
+
+def test_air_relative_command_keeps_the_angle_to_the_flow():
+    """The planned thrust turned with the flow keeps its angle to the air velocity and its
+    magnitude, and is the plan's own when the flow is the plan's."""
+    from rlvstab.guidance.convex.follower import air_relative_command
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        u, vp, va = rng.normal(size=(3, 3)) * [[5.0], [200.0], [200.0]]
+        out = air_relative_command(u, vp, va, 30.0)
+        assert np.isclose(np.linalg.norm(out), np.linalg.norm(u))
+        cos_plan = u @ vp / np.linalg.norm(u) / np.linalg.norm(vp)
+        cos_out = out @ va / np.linalg.norm(out) / np.linalg.norm(va)
+        assert np.isclose(cos_plan, cos_out)
+        assert np.allclose(air_relative_command(u, vp, 2.0 * vp, 30.0), u)
+    # below the speed threshold the plan's direction is kept
+    assert np.array_equal(air_relative_command(u, [10.0, 0, 0], [0, 10.0, 0], 30.0), u)
+
+
+def test_cap_tilt_keeps_the_vertical_thrust():
+    from rlvstab.guidance.convex.follower import cap_tilt
+    e = np.array([3.0, 4.0, 10.0]) / np.linalg.norm([3.0, 4.0, 10.0])   # 26.6 deg tilt
+    e_new, thrust = cap_tilt(e, 100.0e3, np.radians(15.0))
+    assert np.isclose(np.linalg.norm(e_new), 1.0)
+    assert np.isclose(np.degrees(np.arccos(e_new[2])), 15.0)
+    assert np.isclose(thrust * e_new[2], 100.0e3 * e[2])         # vertical thrust kept
+    assert np.isclose(e_new[0] / e_new[1], e[0] / e[1])          # same horizontal direction
+    same, t_same = cap_tilt(e, 100.0e3, np.radians(40.0))       # inside the cap: unchanged
+    assert np.array_equal(same, e) and t_same == 100.0e3

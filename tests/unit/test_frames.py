@@ -214,8 +214,9 @@ def test_quat_derivative_is_eq9_and_matches_dcm_kinematics():
     dq = f.quat_derivative(q, w)
     dC = (f.quat_to_dcm(q + h * dq) - f.quat_to_dcm(q - h * dq)) / (2 * h)
     np.testing.assert_allclose(dC, -f.skew(w) @ f.quat_to_dcm(q), atol=1e-9)
-    # norm preserved: q . dq = 0
-    assert float(q @ dq) == pytest.approx(0.0, abs=1e-16)
+    # norm preserved: q . dq = 0 (to the round-off of a 4-term sum, a few ulp of |dq|)
+    assert float(q @ dq) == pytest.approx(0.0, abs=8.0 * np.finfo(float).eps
+                                          * float(np.linalg.norm(dq)))
 
 
 def test_scalar_rotations_match_dcm():

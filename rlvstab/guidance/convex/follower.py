@@ -35,7 +35,7 @@ from rlvstab.guidance.convex.aero import direction_response, tangent_basis
 from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent, resample_plan
 
 __all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan", "replan", "rotate_towards",
-           "damped_solve"]
+           "damped_solve", "air_relative_command", "cap_tilt"]
 
 
 @dataclass(frozen=True)
@@ -80,9 +80,44 @@ class FollowerSettings:
         Times to go tried, as factors of the current one, until a re-plan is found (the
         touchdown time is free: with more drag than planned the stage arrives later,
         and base-first thrust cannot make it earlier).
+    retry_max_iter, retry_factors : int
+        When no time to go gives a plan in ``max_iter`` iterations, the first
+        ``retry_factors`` of them are tried again with up to ``retry_max_iter``
+        iterations (a state far from the last plan, e.g. after the attitude loop's lag at
+        high dynamic pressure, needs more than a warm re-plan; ``retry_max_iter <=
+        max_iter``: no retry).  Measured on the closed-loop DRL: without it the re-plan
+        at 18 km failed (virtual control 9 m/s after 4 iterations) and every later one
+        failed from the ever staler warm start (0 of 13 re-plans, touchdown at 64 m/s,
+        1.8 km off).
+    air_relative : bool
+        The plan's thrust acceleration is followed relative to the air velocity: turned
+        by the rotation that takes the plan's velocity direction onto the actual air
+        velocity's (:func:`air_relative_command`, above ``pointing_speed_mps``), so the
+        angle of attack, hence the lift and drag, is the plan's where the flight path
+        deviates from it.  Following the plan's inertial direction turns a flight-path
+        error into an angle-of-attack error, whose lift (many times the engine floor's
+        thrust base first at high Q) drives the path further off.
+    terminal_gain_floor_s : float
+        Near touchdown the PD gains rise to the zero-effort-miss / zero-effort-velocity
+        gains ``6 / t_go^2`` and ``4 / t_go`` of the plan's time to go (the optimal
+        feedback to a point target, as in Eq. 47), with ``t_go`` held at this floor, s,
+        so they stay finite (the paper's ``1 / t_go^2`` terms blew up in the closed
+        loop); 0: fixed gains.
+    terminal_tilt_rad, terminal_tilt_height_m : float
+        Below ``terminal_tilt_height_m`` above the pad the target direction is kept within
+        ``terminal_tilt_rad`` of the pad vertical, the thrust raised so that its vertical
+        component is unchanged (the plan's own limit is the spec's ``tilt_max_rad`` over
+        its last nodes; the follower's horizontal corrections at a few m/s^2 of thrust
+        acceleration tilted the closed-loop RTLS stage 30-50 deg in the last hundred
+        metres).
+    flare_tilt_rad, flare_height_m : float
+        Below ``flare_height_m`` the cap closes linearly to ``flare_tilt_rad`` on the deck:
+        the stage stands up for touchdown.  Measured (closed loop, no wind and severe
+        seeds 1, 3, 4): touchdown tilt 1.5-11.2 deg without, 1.7-4.1 deg with a 20 m flare;
+        a 40 m flare left 2 m of miss in two of the severe DRL runs.
     """
 
-    replan_period_s: float = 10.0
+    replan_period_s: float = 6.0
     replan_fraction: float = 0.25
     replan_min_period_s: float = 2.0
     replan_min_t_go_s: float = 3.0
@@ -96,6 +131,14 @@ class FollowerSettings:
     accept_defect_mps: float = 0.5
     fallback_defect_mps: float = 3.0
     t_go_factors: tuple = (1.0, 1.08, 0.93, 1.17, 0.86)
+    retry_max_iter: int = 15
+    retry_factors: int = 3
+    air_relative: bool = True
+    terminal_gain_floor_s: float = 2.5
+    terminal_tilt_rad: float = math.radians(15.0)
+    terminal_tilt_height_m: float = 500.0
+    flare_tilt_rad: float = math.radians(3.0)
+    flare_height_m: float = 20.0
 
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
@@ -141,6 +184,62 @@ def _into_cone(e, axis, half_angle_rad: float):
     if float(e @ axis) >= math.cos(half_angle_rad):
         return e
     return rotate_towards(axis, e, half_angle_rad)[0]
+
+
+def air_relative_command(u_plan, v_plan_mps, v_air_mps, speed_min_mps: float):
+    """The plan's thrust acceleration turned with the flow: ``R u_plan``, ``R`` the
+    smallest rotation taking the plan's velocity direction onto the air velocity's.
+
+    Keeps the thrust's (and, base first, the body's) angle to the flow that the plan
+    assumed; unchanged below ``speed_min_mps`` in either velocity.
+
+    Parameters
+    ----------
+    u_plan : array_like, shape (3,)
+        Planned thrust acceleration, m/s^2.
+    v_plan_mps, v_air_mps : array_like, shape (3,)
+        The plan's velocity (the plans assume no wind) and the actual air velocity, m/s.
+    speed_min_mps : float
+        Speed below which the direction of a velocity is not used, m/s.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+    """
+    u = np.asarray(u_plan, dtype=float)
+    a = np.asarray(v_plan_mps, dtype=float)
+    b = np.asarray(v_air_mps, dtype=float)
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if na <= speed_min_mps or nb <= speed_min_mps:
+        return u
+    a, b = a / na, b / nb
+    axis = np.cross(a, b)
+    s = float(np.linalg.norm(axis))
+    if s < 1e-12:
+        return u
+    k = axis / s
+    c = float(a @ b)
+    # Rodrigues: R u = u cos + (k x u) sin + k (k . u) (1 - cos)
+    return u * c + np.cross(k, u) * s + k * float(k @ u) * (1.0 - c)
+
+
+def cap_tilt(e, thrust_n: float, tilt_max_rad: float):
+    """Direction ``e`` turned towards the vertical ``+z`` to at most ``tilt_max_rad``
+    from it and the thrust that keeps its vertical component (unchanged when within the
+    cap or pointing down).
+
+    Returns
+    -------
+    (numpy.ndarray, float)
+        Unit direction and thrust, N.
+    """
+    e = np.asarray(e, dtype=float)
+    up = np.array([0.0, 0.0, 1.0])
+    c = float(e[2])
+    if c <= 0.0 or c >= math.cos(tilt_max_rad):
+        return e, thrust_n
+    e_new = rotate_towards(up, e, tilt_max_rad)[0]
+    return e_new, thrust_n * c / float(e_new[2])
 
 
 def damped_solve(gain, rhs, damping: float):
@@ -293,7 +392,15 @@ class ConvexDescentGuidance:
         spec = self.socp.spec
         u, rp, vp = self._blended_reference(t_s)
         s = self.settings
-        corr = -s.k_pos_per_s2 * (r - rp) - s.k_vel_per_s * (v - vp)
+        if s.air_relative:
+            u = air_relative_command(u, vp, v - wind, spec.pointing_speed_mps)
+        k_pos, k_vel = s.k_pos_per_s2, s.k_vel_per_s
+        if s.terminal_gain_floor_s > 0.0:
+            # zero-effort-miss / zero-effort-velocity gains of the time to go, held from
+            # terminal_gain_floor_s on: the plan ends at a point
+            tau = max(self.t_final_s - t_s, s.terminal_gain_floor_s)
+            k_pos, k_vel = max(k_pos, 6.0 / (tau * tau)), max(k_vel, 4.0 / tau)
+        corr = -k_pos * (r - rp) - k_vel * (v - vp)
         u_n = float(np.linalg.norm(u))
         e_p = u / u_n if u_n > 0.0 else np.array([0.0, 0.0, 1.0])
         e_c = e_p if self._e_cmd is None else self._e_cmd
@@ -351,6 +458,13 @@ class ConvexDescentGuidance:
         if cone:  # the plan obeys the cone; its PD correction must too (base first)
             e_t = _into_cone(e_t, axis, spec.pointing_half_angle_rad
                              - self.settings.cone_margin_rad)
+        st = self.settings
+        if r[2] < st.terminal_tilt_height_m:
+            cap = st.terminal_tilt_rad
+            if r[2] < st.flare_height_m:
+                cap = st.flare_tilt_rad + (cap - st.flare_tilt_rad) * max(float(r[2]), 0.0) \
+                    / st.flare_height_m
+            e_t, thrust_t = cap_tilt(e_t, thrust_t, cap)
         dt = t_s - self._t_cmd if math.isfinite(self._t_cmd) else 0.0
         if self._e_cmd is None:
             self._e_cmd = axis.copy()
@@ -416,8 +530,10 @@ def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coeffici
     defect is taken if that is below ``settings.fallback_defect_mps`` (at high dynamic
     pressure the lift's linearisation holds within a few degrees of the reference only,
     and a few iterations leave a defect of 1-3 m/s that the follower's feedback absorbs
-    and the next re-plans remove).  ``log`` (a list) receives one ``(iterations, solver
-    seconds, accepted)`` entry per time to go tried.  ``start``: where the plan's first
+    and the next re-plans remove); failing that, the first ``settings.retry_factors`` times
+    to go are tried again with ``settings.retry_max_iter`` iterations.  ``log`` (a list)
+    receives one ``(iterations, solver seconds, accepted)`` entry per time to go tried.
+    ``start``: where the plan's first
     node's thrust starts (:func:`~rlvstab.guidance.convex.scvx.plan_descent`).
     """
     best = None
@@ -435,4 +551,16 @@ def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coeffici
             best = plan
     if best is not None and best.max_virtual_mps < settings.fallback_defect_mps:
         return best
+    retry = settings.t_go_factors[:settings.retry_factors] \
+        if settings.retry_max_iter > settings.max_iter else ()
+    for factor in retry:
+        plan = plan_descent(socp, r, v, m_kg, t_go * factor, g_mps2, atmosphere, cd_of_mach,
+                            ref=ref, max_iter=settings.retry_max_iter,
+                            coefficients=coefficients, start=start)
+        ok = plan.converged or (len(plan.t_s) > 0
+                                and plan.max_virtual_mps < settings.fallback_defect_mps)
+        if log is not None:
+            log.append((plan.iterations, float(sum(plan.solve_times_s)), bool(ok)))
+        if ok:
+            return plan
     return None
