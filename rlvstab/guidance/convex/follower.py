@@ -54,7 +54,14 @@ class FollowerSettings:
     blend_s : float
         Time over which the command moves from the old plan's to the new one's, s.
     k_pos_per_s2, k_vel_per_s : float
-        PD gains of the correction towards the plan's state, 1/s^2 and 1/s.
+        PD gains of the correction towards the plan's state, 1/s^2 and 1/s (a critically
+        damped pair at 0.25 rad/s).  Measured in the closed loop: at 1/s and 0.25/s^2 the
+        command cycled at the 10 deg/s turn bound against the attitude loop's lag (median
+        rate 10 deg/s, elevation swings 10-25 deg, 4-6 s periods) and, with the schedule
+        iterated on that flight, the DRL touched down at 11.5 m/s; at 0.5/s and 0.0625/s^2
+        both missions land (DRL v_z 1.1, r_xy 0.11 m, tilt 1.7 deg; RTLS 1.27 / 0.19 m,
+        tilt 1.0 deg).  Near touchdown they rise to the zero-effort gains
+        (``terminal_gain_floor_s``).
     cone_margin_rad : float
         The follower keeps the command this far inside the plan's cone about ``-v_air``:
         the direction is held over a guidance period while gusts turn the air velocity
@@ -112,9 +119,11 @@ class FollowerSettings:
         metres).
     flare_tilt_rad, flare_height_m : float
         Below ``flare_height_m`` the cap closes linearly to ``flare_tilt_rad`` on the deck:
-        the stage stands up for touchdown.  Measured (closed loop, no wind and severe
-        seeds 1, 3, 4): touchdown tilt 1.5-11.2 deg without, 1.7-4.1 deg with a 20 m flare;
-        a 40 m flare left 2 m of miss in two of the severe DRL runs.
+        the stage stands up for touchdown.  Off by default (0 m): measured (closed loop, no
+        wind and severe seeds 1, 3, 4), touchdown tilt 1.5-11.2 deg without, 1.7-4.1 deg
+        with a 20 m flare, but under perfect attitude a 20 m flare missed severe seed 2
+        (v_xy 2.7 m/s, r_xy 3.3 m; lands without), and a 40 m flare left 2 m of miss in
+        two of the severe closed-loop DRL runs.
     """
 
     replan_period_s: float = 6.0
@@ -122,8 +131,8 @@ class FollowerSettings:
     replan_min_period_s: float = 2.0
     replan_min_t_go_s: float = 3.0
     blend_s: float = 1.0
-    k_pos_per_s2: float = 0.25
-    k_vel_per_s: float = 1.0
+    k_pos_per_s2: float = 0.0625
+    k_vel_per_s: float = 0.5
     cone_margin_rad: float = math.radians(3.0)
     inversion_damping: float = 0.25
     start_hold_s: float = 0.1
@@ -138,7 +147,7 @@ class FollowerSettings:
     terminal_tilt_rad: float = math.radians(15.0)
     terminal_tilt_height_m: float = 500.0
     flare_tilt_rad: float = math.radians(3.0)
-    flare_height_m: float = 20.0
+    flare_height_m: float = 0.0
 
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
