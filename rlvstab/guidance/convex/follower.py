@@ -116,7 +116,9 @@ class FollowerSettings:
         component is unchanged (the plan's own limit is the spec's ``tilt_max_rad`` over
         its last nodes; the follower's horizontal corrections at a few m/s^2 of thrust
         acceleration tilted the closed-loop RTLS stage 30-50 deg in the last hundred
-        metres).
+        metres).  25 deg: with 15 deg the perfect-attitude DRL missed in severe seeds 16
+        and 18 (r_xy 2.4-6.0 m; both land with 25 deg, v_xy 0.17-0.37 m/s), and the
+        closed-loop flights without wind never reach either cap.
     flare_tilt_rad, flare_height_m : float
         Below ``flare_height_m`` the cap closes linearly to ``flare_tilt_rad`` on the deck:
         the stage stands up for touchdown.  Off by default (0 m): measured (closed loop, no
@@ -144,7 +146,7 @@ class FollowerSettings:
     retry_factors: int = 3
     air_relative: bool = True
     terminal_gain_floor_s: float = 2.5
-    terminal_tilt_rad: float = math.radians(15.0)
+    terminal_tilt_rad: float = math.radians(25.0)
     terminal_tilt_height_m: float = 500.0
     flare_tilt_rad: float = math.radians(3.0)
     flare_height_m: float = 0.0
