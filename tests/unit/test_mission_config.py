@@ -12,23 +12,11 @@ import shutil
 from pathlib import Path
 
 import pytest
+from fixtures.mission_files import edited_drl_file as _mission_file
 
 from rlvstab.cli import main
 from rlvstab.errors import ConfigError
 from rlvstab.missions.config import MISSION_SPEC, load_ascent_profile, load_mission
-
-
-def _mission_file(tmp_path, **edits) -> str:
-    """A copy of the DRL mission (and its ascent table, same relative place), edited."""
-    drl = load_mission("drl")
-    shutil.copy(drl.ascent.source, tmp_path / "ascent.csv")
-    text = Path(drl.source).read_text()
-    text = re.sub(r'profile = "[^"]*"', 'profile = "ascent.csv"', text)
-    for old, new in edits.items():
-        assert old in text, old
-        text = text.replace(old, new, 1)
-    (tmp_path / "m.toml").write_text(text)
-    return str(tmp_path / "m.toml")
 
 
 @pytest.mark.parametrize("old, new, key, allowed", [
