@@ -544,18 +544,21 @@ def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coeffici
     and the next re-plans remove); failing that, the first ``settings.retry_factors`` times
     to go are tried again with ``settings.retry_max_iter`` iterations.  ``log`` (a list)
     receives one ``(iterations, solver seconds, accepted)`` entry per time to go tried.
-    ``start``: where the plan's first
-    node's thrust starts (:func:`~rlvstab.guidance.convex.scvx.plan_descent`).
+    ``start``: where the plan's first node's thrust starts
+    (:func:`~rlvstab.guidance.convex.scvx.plan_descent`).
     """
-    best = None
-    for factor in settings.t_go_factors:
+    def attempt(factor, max_iter, accept_mps):
         plan = plan_descent(socp, r, v, m_kg, t_go * factor, g_mps2, atmosphere, cd_of_mach,
-                            ref=ref, max_iter=settings.max_iter, coefficients=coefficients,
+                            ref=ref, max_iter=max_iter, coefficients=coefficients,
                             start=start)
-        ok = plan.converged or (len(plan.t_s) > 0
-                                and plan.max_virtual_mps < settings.accept_defect_mps)
+        ok = plan.converged or (len(plan.t_s) > 0 and plan.max_virtual_mps < accept_mps)
         if log is not None:
             log.append((plan.iterations, float(sum(plan.solve_times_s)), bool(ok)))
+        return plan, ok
+
+    best = None
+    for factor in settings.t_go_factors:
+        plan, ok = attempt(factor, settings.max_iter, settings.accept_defect_mps)
         if ok:
             return plan
         if len(plan.t_s) and (best is None or plan.max_virtual_mps < best.max_virtual_mps):
@@ -565,13 +568,7 @@ def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coeffici
     retry = settings.t_go_factors[:settings.retry_factors] \
         if settings.retry_max_iter > settings.max_iter else ()
     for factor in retry:
-        plan = plan_descent(socp, r, v, m_kg, t_go * factor, g_mps2, atmosphere, cd_of_mach,
-                            ref=ref, max_iter=settings.retry_max_iter,
-                            coefficients=coefficients, start=start)
-        ok = plan.converged or (len(plan.t_s) > 0
-                                and plan.max_virtual_mps < settings.fallback_defect_mps)
-        if log is not None:
-            log.append((plan.iterations, float(sum(plan.solve_times_s)), bool(ok)))
+        plan, ok = attempt(factor, settings.retry_max_iter, settings.fallback_defect_mps)
         if ok:
             return plan
     return None
