@@ -343,8 +343,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     pad_given = pad
     if pad is None:
         pad = pad_c
-        if pad_mode == "closed-loop" and (pad_at_impact_site(mission)
-                                          or mission.pad.mode == "reachable"):
+        if pad_mode == "closed-loop" and mission.pad.mode != "fixed":
             pad, bal = closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc,
                                                  sigma_d_s, k_phi_s, control_rate_hz,
                                                  alpha_limiter, trim_margin,
@@ -395,8 +394,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         traj.columns, traj.time_s, mission.separation_s, alloc.fin_primary_max_rad,
         vehicle.engine.tvc_max_rad)
     pad_info = dict(res.pad)
-    if (pad_at_impact_site(mission) or mission.pad.mode == "reachable") \
-            and pad_given is None:
+    if mission.pad.mode != "fixed" and pad_given is None:
         pad_info["placement"] = pad_mode
     return MissionResult(trajectory=traj, indicators=ind, pad=pad_info, meta=meta)
 

@@ -321,20 +321,19 @@ class ClosedLoopAttitude:
             u_air = tuple((ub * axes_l[0][i] + vb * axes_l[1][i] + wb * axes_l[2][i]) * vn
                           for i in range(3))
             up = self.up_pad_e
-            if (not self.burn_recovery and limiter is not None and t > self.sep + 1.0
-                    and h <= rec_cfg.ignition_altitude_m
-                    and se[3] * up[0] + se[4] * up[1] + se[5] * up[2] < 0.0):
-                # pad run: below the ignition altitude the un-propelled stage is held
-                # base-first into the air flow (the guidance's zero-effort model)
-                x_ref = (-u_air[0], -u_air[1], -u_air[2])
-            elif (self.track_recovery and phase < RECOVERY and t > self.sep + 1.0
-                  and qd > self.descent_base_first_q_pa
-                  and (self.boostback_s is None or t >= self.boostback_s[1])
-                  and se[3] * up[0] + se[4] * up[1] + se[5] * up[2] < 0.0):
-                # the convex law's descent before re-ignition (and its pad run above the
-                # ignition altitude): base first into the flow once it has a dynamic
-                # pressure, instead of the flip-over's end pitch (measured on the RTLS:
-                # the flip's pitch was 33 deg off base first at Q = 1-2.5 kPa, 260-268 s)
+            descending = se[3] * up[0] + se[4] * up[1] + se[5] * up[2] < 0.0
+            # held base first into the air flow, descending after separation: the pad run
+            # below the ignition altitude (the guidance's zero-effort model), and the
+            # convex law's descent before re-ignition (and its pad run above the ignition
+            # altitude) once it has a dynamic pressure, instead of the flip-over's end
+            # pitch (measured on the RTLS: that pitch was 33 deg off base first at Q =
+            # 1-2.5 kPa, 260-268 s)
+            pad_run = (not self.burn_recovery and limiter is not None
+                       and h <= rec_cfg.ignition_altitude_m)
+            convex_descent = (self.track_recovery and phase < RECOVERY
+                              and qd > self.descent_base_first_q_pa
+                              and (self.boostback_s is None or t >= self.boostback_s[1]))
+            if descending and t > self.sep + 1.0 and (pad_run or convex_descent):
                 x_ref = (-u_air[0], -u_air[1], -u_air[2])
         bb = self.boostback_s
         if limiter is not None and stage_only and qd > 0.0 and not (
@@ -353,8 +352,8 @@ class ClosedLoopAttitude:
                 # thrust along the axis flown: the guidance's magnitude projected on it,
                 # the engine floor when the reference had to be moved by more than
                 # thrust_gate (the side force would then dominate)
-                thrust_app = (max(self.t_min, thrust * cdel) if cdel >= self.cos_gate
-                              else (0.0 if self.engine_off_rejected else self.t_min))
+                thrust_app = self._thrust_along(thrust, cdel, 0.0 if self.engine_off_rejected
+                                                else self.t_min)
         if self.track_recovery and phase >= RECOVERY and thrust_app > 0.0:
             # thrust along the axis flown: the guidance's thrust vector projected on the
             # body axis, the engine floor when the axis is more than thrust_gate off it
@@ -362,8 +361,7 @@ class ClosedLoopAttitude:
             # the stage the wrong way: measured, severe gusts seed 4, DRL tumbled at 300 m)
             bx = axes_l[0]
             cdel = bx[0] * x_ref[0] + bx[1] * x_ref[1] + bx[2] * x_ref[2]
-            thrust_app = max(self.t_min, thrust_app * cdel) if cdel >= self.cos_gate \
-                else self.t_min
+            thrust_app = self._thrust_along(thrust_app, cdel, self.t_min)
         tilt_cap = self.tilt_cap
         if (tilt_cap is not None and phase >= RECOVERY and thrust_app > 0.0
                 and rec_cfg.t_final_s - t <= tilt_cap[0]):
@@ -384,6 +382,11 @@ class ClosedLoopAttitude:
                 self.x_cmd = turn_towards(self.x_cmd, x_ref, self.rate_limit * self.step_s)
             x_ref = self.x_cmd
         return x_ref, thrust_app, lim_on
+
+    def _thrust_along(self, thrust_n, cos_off, floor_n):
+        """The thrust along an axis ``acos(cos_off)`` off the commanded one: its projection
+        (at least the engine floor) within ``thrust_gate``, ``floor_n`` beyond it."""
+        return max(self.t_min, thrust_n * cos_off) if cos_off >= self.cos_gate else floor_n
 
     def _aero_propulsive(self, x_req, u_air, thrust, mass, qd, mach_k, m_extra):
         """Aero-propulsive inversion of the recovery request, blended out at low Q."""
