@@ -201,7 +201,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                          aero_authority_blend: tuple | None = (0.05, 0.2),
                          terminal_tilt_window_s: float = 3.0,
                          terminal_tilt_max_rad: float = math.radians(4.0), store=None,
-                         reference_shaper: tuple | None = REFERENCE_SHAPER):
+                         reference_shaper: tuple | None = REFERENCE_SHAPER,
+                         pad_schedule=None):
     """Fly a mission with the attitude dynamics and the attitude control in the loop.
 
     Parameters
@@ -287,6 +288,16 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         is given or the mission's pad is fixed.
     store : rlvstab.studies.Store, optional
         Memo of the pads (the ballistic runs), owned by the caller.
+    pad_schedule : GainSchedule, optional
+        Gains of the un-propelled closed-loop run that places the pad
+        (:func:`closed_loop_ballistic_pad`; default ``schedule``).  The pad is a site
+        chosen before the flight: :func:`rlvstab.studies.schedules.simulate_closed_loop`
+        places it with the schedule designed on the perfect-attitude flight, so every
+        flight of a gain iteration lands on the same pad, and its re-ignition state is
+        the convex law's nominal start (one time-of-flight search; each flight re-plans
+        from its own state).  Measured on the DRL: the pads of the 8 flights of a gain
+        iteration placed with their own schedules lie within 80 m of each other along
+        the track, and each searched its first plan again (8-14 s each).
 
     Returns
     -------
@@ -344,7 +355,9 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     if pad is None:
         pad = pad_c
         if pad_mode == "closed-loop" and mission.pad.mode != "fixed":
-            pad, bal = closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc,
+            pad, bal = closed_loop_ballistic_pad(vehicle, mission, theta_end,
+                                                 schedule if pad_schedule is None
+                                                 else pad_schedule, alloc,
                                                  sigma_d_s, k_phi_s, control_rate_hz,
                                                  alpha_limiter, trim_margin,
                                                  slew_rate_radps, store=store,

@@ -23,6 +23,7 @@ from rlvstab.analysis.effectiveness import effectiveness_history
 from rlvstab.analysis.gains import check_design, gain_schedule, iterate_schedule
 from rlvstab.errors import ConfigError
 from rlvstab.missions import closed_loop as _closed_loop
+from rlvstab.missions.closed_loop_attitude import recovery_law_name
 from rlvstab.missions.config import MissionConfig, load_mission
 from rlvstab.missions.runner import simulate_mission
 from rlvstab.studies.store import Store
@@ -69,6 +70,24 @@ def _knots(result, mu):
     return t[keep], mu[keep]
 
 
+def _pad_from_design(mission) -> bool:
+    """Whether the closed-loop pad is placed with :func:`default_schedule` (the schedule
+    designed on the perfect-attitude flight) rather than with the schedule flown.
+
+    True for the convex law: its un-propelled descent is held base first, so the pad
+    (``short_of_impact_m`` back along that ground track) hardly depends on the gains
+    (measured on the DRL: the re-ignition states of the two placements are 50 m apart in
+    the pad frame), and one pad per design means one time-of-flight search for the first
+    plan; every flight of a gain iteration re-plans from it in 4 SCvx iterations
+    (0.09 s) instead of searching again (8-14 s each: the cold closed-loop DRL took
+    129 s, 50 s with one pad).  False for the CTV laws: their pad is the impact site of
+    an un-propelled glide that is not held base first, 3.3 km apart between the two
+    schedules (DRL), and the ``ctv-drag`` flight lands only on its own schedule's pad;
+    placing it costs one flight without a plan search (0.4 s).
+    """
+    return recovery_law_name(mission.recovery) == "convex"
+
+
 def _design_on_perfect(vehicle, mission, wn, zeta, sigma_d, store):
     res = simulate_mission(vehicle, mission, store=store)
     t, mu = _knots(res, mu_alpha_history(vehicle, res).mu_alpha_prime)
@@ -104,9 +123,12 @@ def default_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
 def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, store):
     s0 = default_schedule(vehicle, mission, wn, zeta, sigma_d, store=store)
 
+    pad_schedule = s0 if _pad_from_design(mission) else None
+
     def simulate(sched):
         res = _closed_loop.simulate_closed_loop(vehicle, mission, schedule=sched,
-                                                sigma_d_s=sigma_d, store=store)
+                                                sigma_d_s=sigma_d, store=store,
+                                                pad_schedule=pad_schedule)
         return _knots(res, mu_alpha_history(vehicle, res).mu_alpha_prime)
 
     it = iterate_schedule(simulate, s0.t_s, s0.mu_alpha_prime, tol=tol, max_iter=max_iter,
@@ -177,7 +199,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         Memo of the schedules and pads; pass one to share them between flights (a
         campaign, the wind levels of a validation).
     **options
-        Passed on to :func:`rlvstab.missions.closed_loop.simulate_closed_loop`.
+        Passed on to :func:`rlvstab.missions.closed_loop.simulate_closed_loop`; see
+        :func:`_pad_from_design` for the schedule that places the pad.
 
     Returns
     -------
@@ -187,6 +210,9 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     vehicle, mission = _inputs(vehicle, mission)
     store = store if store is not None else Store()
     sched = resolve_schedule(vehicle, mission, schedule, wn, zeta, sigma_d_s, store=store)
+    if _pad_from_design(mission) and "pad" not in options and "pad_schedule" not in options:
+        options["pad_schedule"] = default_schedule(vehicle, mission, wn, zeta, sigma_d_s,
+                                                   store=store)
     return _closed_loop.simulate_closed_loop(vehicle, mission, wind, seed, sched, wn=wn,
                                              zeta=zeta, sigma_d_s=sigma_d_s, store=store,
                                              **options)
