@@ -175,14 +175,11 @@ class ConvexLaw:
         """The first plan from the actual start: the (memoised) nominal plan, re-planned
         from here when the start differs, else a search from here."""
         nominal = self._nominal_start()
-        same = nominal is not None and all(
-            np.allclose(a, b, rtol=0.0, atol=tol) for a, b, tol in
-            ((nominal[0], r, 1e-6), (nominal[1], v, 1e-9), (nominal[2], m, 1e-6)))
+        same = nominal is not None and np.array_equal(nominal[0], r) \
+            and np.array_equal(nominal[1], v) and nominal[2] == m
         self.start["from_nominal"] = nominal is not None
-        if nominal is None:
+        if nominal is None or same:
             return self._memo_plan(r, v, m, g)
-        if same:  # the nominal start to rounding (the flight of the pad computation)
-            return self._memo_plan(*nominal)
         ref_plan = self._memo_plan(*nominal)
         if ref_plan is not None:
             ref = shift_plan(ref_plan, 0.0, self.grid)

@@ -164,6 +164,22 @@ def test_planning_is_deterministic():
     assert np.array_equal(a.u_mps2, b.u_mps2) and np.array_equal(a.r_m, b.r_m)
 
 
+def test_a_time_of_flight_too_short_to_land_stalls_and_a_feasible_one_is_untouched(descent):
+    """At 60 s from this re-ignition-like state the defect stays at hundreds of m/s (the
+    drag the plan needs is not the drag it flies): without the stall test the 40
+    iterations end unconverged, with it the plan gives up after 5.  At the feasible 100 s
+    the defect falls below the threshold within them: the same plan as without the test."""
+    spec, plan, (r0, v0, m0, tf) = descent
+    socp = DescentSOCP(spec, n_nodes=40)
+    args = (socp, r0, v0, m0, 60.0, G, _exp_air, lambda M: 1.2)
+    assert not plan_descent(*args).converged
+    short = plan_descent(*args, stall=(5, 50.0))
+    assert not short.converged and short.iterations == 5
+    assert short.status.startswith("stalled") and short.max_virtual_mps > 50.0
+    same = plan_descent(socp, r0, v0, m0, tf, G, _exp_air, lambda M: 1.2, stall=(5, 50.0))
+    assert same.iterations == plan.iterations and np.array_equal(same.u_mps2, plan.u_mps2)
+
+
 def test_impossible_start_is_reported_not_raised():
     """50 m above the pad at 400 m/s: no time of flight lands it."""
     socp = DescentSOCP(_spec(), n_nodes=20)

@@ -235,10 +235,21 @@ def initial_guess(r0_m, v0_mps, m0_kg, t_flight_s, n, spec, fractions=None) -> d
     return {"r": r, "v": v, "m": m}
 
 
+#: Status prefix of a plan given up by the ``stall`` test of :func:`plan_descent`.
+STALLED = "stalled"
+#: The time-of-flight search's stall test ``(iterations, velocity defect m/s)``.  Measured
+#: from the DRL re-ignition state (25 km, 1 400 m/s): at the times of flight that land
+#: (100-120 s) the defect is below 10 m/s after 3-6 iterations and converges in 8-36; at
+#: 40, 60, 80 and 90 s it stays at 1 200-3 000, 400-900, 240-400 and 100-160 m/s (no
+#: landing in 80 iterations), and 95 s hangs at 32 m/s before its lift stage.  The
+#: search had spent 7.3 of its 13.6 s on the first three.
+SEARCH_STALL = (10, 50.0)
+
+
 def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atmosphere,
                  cd_of_mach, *, wind_mps=(0.0, 0.0, 0.0), ref=None, max_iter: int = 40,
                  tol_defect_mps: float = 0.05, tol_propellant: float = 1e-3,
-                 coefficients=None, start=None) -> DescentPlan:
+                 coefficients=None, start=None, stall=None) -> DescentPlan:
     """Fuel-optimal descent for a fixed time of flight by successive convexification.
 
     Parameters
@@ -277,6 +288,12 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
         Where the first node's thrust starts: ``{"direction", "angle_rad", "thrust_n"}``
         (:meth:`~rlvstab.guidance.convex.problem.DescentSOCP.coefficients`), e.g. the
         command in force at a re-plan, or the body axis at ignition.
+    stall : (int, float), optional
+        ``(iterations, defect_mps)``: give up when the velocity defect (the virtual
+        control the iterate needs) is still above ``defect_mps`` after that many
+        iterations of a stage: the time of flight is too short to land (the time-of-flight
+        search, :func:`plan_free_time`).  A drag-only stage that gives up ends the plan
+        (its lift stage would start from an infeasible reference).  Default: no test.
 
     Returns
     -------
@@ -290,7 +307,9 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
         first = plan_descent(socp, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atmosphere,
                              cd_of_mach, wind_mps=wind_mps, ref=ref, max_iter=max_iter,
                              tol_defect_mps=tol_defect_mps, tol_propellant=tol_propellant,
-                             start=start)
+                             start=start, stall=stall)
+        if first.status.startswith(STALLED):
+            return first
         it0, times = first.iterations, list(first.solve_times_s)
         if len(first.t_s):
             ref = resample_plan(first, first.t_s)
@@ -314,7 +333,10 @@ def plan_descent(socp: DescentSOCP, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, atm
         if vc < tol_defect_mps and d_prop < tol_propellant:
             converged, status = True, "converged"
             break
-    if not converged and sol is not None and vc > 1.0:
+        if stall is not None and it - it0 >= stall[0] and vc > stall[1]:
+            status = f"{STALLED} (virtual control {vc:.1f} m/s after {it} iterations)"
+            break
+    if not converged and sol is not None and vc > 1.0 and not status.startswith(STALLED):
         status = f"infeasible (virtual control {vc:.1f} m/s after {it} iterations)"
     if sol is None:
         empty = np.zeros((0, 3))
@@ -344,10 +366,12 @@ def _scaled_ref(plan: DescentPlan, fractions) -> dict:
 def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, cd_of_mach,
                    *, t_bounds_s=(30.0, 200.0), n_scan: int = 7, n_refine: int = 8,
                    wind_mps=(0.0, 0.0, 0.0), max_iter: int = 40,
-                   coefficients=None, start=None) -> tuple:
+                   coefficients=None, start=None, stall=SEARCH_STALL) -> tuple:
     """Minimum-propellant time of flight: a scan then a golden-section refinement.
 
-    ``coefficients`` and ``start`` as for :func:`plan_descent`.
+    ``coefficients``, ``start`` and ``stall`` as for :func:`plan_descent` (default
+    :data:`SEARCH_STALL`: a time of flight too short to land is given up after 10
+    iterations instead of 80).
 
     Returns
     -------
@@ -362,11 +386,11 @@ def plan_free_time(socp: DescentSOCP, r0_m, v0_mps, m0_kg, g_mps2, atmosphere, c
         ref = _scaled_ref(best[0], socp.grid) if best[0] is not None else None
         p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
                          wind_mps=wind_mps, ref=ref, max_iter=max_iter,
-                         coefficients=coefficients, start=start)
+                         coefficients=coefficients, start=start, stall=stall)
         if not p.converged and ref is not None:  # retry from the straight line
             p = plan_descent(socp, r0_m, v0_mps, m0_kg, tf, g_mps2, atmosphere, cd_of_mach,
                              wind_mps=wind_mps, max_iter=max_iter,
-                             coefficients=coefficients, start=start)
+                             coefficients=coefficients, start=start, stall=stall)
         f = p.propellant_kg if p.converged and p.m_kg[-1] >= socp.spec.dry_mass_kg \
             else math.inf
         tried.append((tf, f))
