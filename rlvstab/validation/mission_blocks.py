@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 
-from rlvstab.studies.flights import fly
+from rlvstab.studies.flights import fly, with_guidance
 from rlvstab.validation import paper
 from rlvstab.validation.model import Block
 from rlvstab.validation.model import fmt_value as _f
@@ -158,21 +158,31 @@ def rtls_scan_cases(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
     return [(floor, off) for floor in floors_n for off in offsets_m]
 
 
+#: Recovery law of the RTLS pad/throttle scan: the scan measures where the CTV family,
+#: whose pad is the un-propelled impact site with a fixed ``t_f``, closes; the convex law
+#: places its own pad (``[pad] mode = "reachable"``) and is compared in the guidance block.
+RTLS_SCAN_LAW = "ctv-drag"
+
+
 def rtls_scan_flight(ctx, case):
     """One flight of :func:`rtls_scan_cases`: the RTLS with that throttle floor, its
-    pad that far from the ballistic impact site."""
+    pad that far from the ballistic impact site, recovery law :data:`RTLS_SCAN_LAW`
+    whatever the context's (a convex flight per case would search its first plan again:
+    the throttle floor is part of the plan's inputs)."""
     from rlvstab.missions.config import Pad
     floor, off = case
     v0 = ctx.vehicle
     v = dataclasses.replace(v0, engine=dataclasses.replace(v0.engine, thrust_min_n=floor),
                             input_hash=f"{v0.input_hash}-floor{floor:g}")
-    m = ctx.load("rtls").replace(pad=Pad("ballistic", offset_downrange_m=off))
+    m = with_guidance(ctx.load("rtls"), RTLS_SCAN_LAW).replace(
+        pad=Pad("ballistic", offset_downrange_m=off))
     return _fly(ctx, v, m)
 
 
 def rtls_scan_block(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
                     floors_n=(20e3, 10e3)) -> Block:
-    """RTLS closure against the pad position and the throttle floor (drag-aware CTV)."""
+    """RTLS closure against the pad position and the throttle floor (:data:`RTLS_SCAN_LAW`,
+    the drag-aware CTV)."""
     rows = []
     for case in rtls_scan_cases(ctx, offsets_m, floors_n):
         floor, off = case
@@ -183,7 +193,7 @@ def rtls_scan_block(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
                      "yes" if res.landed else "no", res.meta["outcome"],
                      _f(rec["propellant_burnt_pct"]), _f(rec["propellant_margin_pct"])))
     return Block("rtls_scan", "RTLS: pad offset from the natural landing point and throttle "
-                 "floor", ["floor kN", "pad offset km", "pad to launch site km", "landed",
+                 f"floor ({RTLS_SCAN_LAW} guidance)", ["floor kN", "pad offset km", "pad to launch site km", "landed",
                            "outcome", "burnt %", "margin %"], rows)
 
 

@@ -98,12 +98,12 @@ def test_listed_flights_are_the_blocks_flights():
     the same flights, by the same function."""
     from rlvstab.validation import ValidationContext
     from rlvstab.validation import mission_blocks as mb
-    ctx = ValidationContext()
+    ctx = ValidationContext(guidance="convex")
     flown = []
 
     def fake_fly(vehicle, mission, **kwargs):
         flown.append((mission.name, mission.pad.offset_downrange_m,
-                      vehicle.engine.thrust_min_n))
+                      vehicle.engine.thrust_min_n, mission.recovery.guidance))
         raise RuntimeError("stop")
     ctx.fly = fake_fly
     cases = mb.rtls_scan_cases(ctx)
@@ -111,7 +111,8 @@ def test_listed_flights_are_the_blocks_flights():
     for case in cases:
         with pytest.raises(RuntimeError, match="stop"):
             mb.rtls_scan_flight(ctx, case)
-    assert flown == [("rtls", off, floor) for floor, off in cases]
+    # the scan is the CTV's whatever the context's law (the convex law places its pad)
+    assert flown == [("rtls", off, floor, "ctv-drag") for floor, off in cases]
     with pytest.raises(RuntimeError, match="stop"):
         mb.rtls_scan_block(ctx)                   # the block: the first of the same list
     assert flown[-1] == flown[0]
