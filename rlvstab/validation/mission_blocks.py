@@ -193,8 +193,9 @@ def rtls_scan_block(ctx, offsets_m=(-9000.0, -6000.0, -3000.0, 0.0),
                      "yes" if res.landed else "no", res.meta["outcome"],
                      _f(rec["propellant_burnt_pct"]), _f(rec["propellant_margin_pct"])))
     return Block("rtls_scan", "RTLS: pad offset from the natural landing point and throttle "
-                 f"floor ({RTLS_SCAN_LAW} guidance)", ["floor kN", "pad offset km", "pad to launch site km", "landed",
-                           "outcome", "burnt %", "margin %"], rows)
+                 f"floor ({RTLS_SCAN_LAW} guidance)",
+                 ["floor kN", "pad offset km", "pad to launch site km", "landed", "outcome",
+                  "burnt %", "margin %"], rows)
 
 
 def closed_loop_wind_block(ctx, seeds=(1, 2, 3)) -> Block:
