@@ -189,8 +189,8 @@ class MissionRun:
             ``design_schedule(vehicle, mission) -> GainSchedule``, called for a closed loop
             given no ``schedule``.
         memo : object, optional
-            Planning memo of the runs (see the class); with a convex recovery law under
-            perfect attitude the nominal mission is flown once here to fill it.
+            Planning memo of the runs (see the class); with a convex recovery law the
+            nominal mission is flown once here to fill it (either attitude mode).
 
         Raises
         ------
@@ -224,8 +224,7 @@ class MissionRun:
         run = cls(vehicle=vehicle,
                   mission=mission.replace(flip_end_theta_rad=plan.flip_end_theta_rad),
                   attitude=attitude, plan=plan, schedule=schedule, model=model, memo=memo)
-        if memo is not None and attitude == "perfect" and \
-                getattr(mission.recovery, "guidance", None) == "convex":
+        if memo is not None and getattr(mission.recovery, "guidance", None) == "convex":
             run.fly(None, "none", 0)      # the first plan, once, before the workers start
         return run
 
@@ -235,7 +234,8 @@ class MissionRun:
         if self.attitude == "closed-loop":
             from rlvstab.missions.closed_loop import simulate_closed_loop
             return simulate_closed_loop(vehicle=vehicle, mission=self.mission, wind=wind,
-                                        seed=seed, schedule=self.schedule, pad=self.plan.pad)
+                                        seed=seed, schedule=self.schedule, plan=self.plan,
+                                        store=self.memo)
         from rlvstab.missions.runner import simulate_mission
         return simulate_mission(vehicle, self.mission, wind=wind, seed=seed, plan=self.plan,
                                 store=self.memo)
@@ -254,14 +254,15 @@ def _nominal_plan(vehicle, mission, attitude: str, schedule):
     """The :class:`~rlvstab.missions.runner.RecoveryPlan` of the nominal vehicle.
 
     Perfect attitude: :func:`rlvstab.missions.runner.recovery_pad`.  Closed loop: for a
-    ballistic (DRL) pad, where the attitude-controlled stage comes down without the
-    recovery burn with ``schedule``, as the closed loop places it by default
-    (:func:`rlvstab.missions.closed_loop.closed_loop_ballistic_pad`).
+    pad placed from the un-propelled flight (``ballistic``, or the convex law's
+    ``reachable`` pad back along that ground track), where the attitude-controlled stage
+    comes down without the recovery burn with ``schedule``, as the closed loop places it by
+    default (:func:`rlvstab.missions.closed_loop.closed_loop_ballistic_pad`); its
+    re-ignition state is the convex law's nominal start.
     """
     from rlvstab.missions.runner import recovery_pad
     plan = recovery_pad(vehicle, mission)
-    from rlvstab.missions.config import pad_at_impact_site
-    if attitude != "closed-loop" or not pad_at_impact_site(mission):
+    if attitude != "closed-loop" or mission.pad.mode == "fixed":
         return plan
     from rlvstab.missions import closed_loop as cl
     alloc = cl._allocation_config(vehicle, None)

@@ -202,7 +202,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                          terminal_tilt_window_s: float = 3.0,
                          terminal_tilt_max_rad: float = math.radians(4.0), store=None,
                          reference_shaper: tuple | None = REFERENCE_SHAPER,
-                         pad_schedule=None):
+                         pad_schedule=None, plan=None):
     """Fly a mission with the attitude dynamics and the attitude control in the loop.
 
     Parameters
@@ -298,6 +298,11 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
         from its own state).  Measured on the DRL: the pads of the 8 flights of a gain
         iteration placed with their own schedules lie within 80 m of each other along
         the track, and each searched its first plan again (8-14 s each).
+    plan : RecoveryPlan, optional
+        Pad, flip-over end pitch and ballistic summary planned beforehand on the nominal
+        vehicle (a Monte-Carlo campaign's :func:`rlvstab.campaign.run.MissionRun.prepare`);
+        its re-ignition state is the convex law's nominal start, so a run re-plans from
+        the memoised first plan instead of searching.  Overrides ``pad`` and ``pad_mode``.
 
     Returns
     -------
@@ -350,7 +355,11 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
                           "with schedule='iterated' or 'perfect')", key="schedule",
                           value=repr(schedule))
     wind_name = wind if isinstance(wind, str) else type(wind).__name__
-    pad_c, theta_end, bal = recovery_pad(vehicle, mission, store)
+    if plan is not None:
+        pad_c, theta_end, bal = plan
+        pad = pad_c
+    else:
+        pad_c, theta_end, bal = recovery_pad(vehicle, mission, store)
     pad_given = pad
     if pad is None:
         pad = pad_c

@@ -56,3 +56,33 @@ def test_a_closed_loop_campaign_takes_its_schedule_from_the_caller():
     with pytest.raises(ConfigError, match=r"dispersions\.mu_f_scale\.sigma: .*allowed: "
                                           "sigma = 0"):
         MissionRun.prepare(closed.replace(dispersions=(Dispersion("mu_f_scale", 1.0, 0.1),)))
+
+
+@pytest.mark.slow
+def test_a_closed_loop_convex_run_replans_from_the_nominal_first_plan(monkeypatch):
+    """A closed-loop convex campaign plans its pad and first plan once on the nominal
+    vehicle (``prepare``); a gusty run then starts from the plan's re-ignition state and
+    re-plans from the memoised first plan, with no time-of-flight search of its own, and
+    lands on the planned pad (before, each run searched from the perfect-attitude
+    re-ignition state towards the perfect-attitude pad, 3.8 km from the closed-loop one)."""
+    from rlvstab.missions import convex_law
+    from rlvstab.missions.config import load_mission
+    from rlvstab.studies.flights import with_guidance
+    from rlvstab.studies.schedules import default_schedule
+    from rlvstab.studies.store import Store
+    vehicle = load_vehicle()
+    mission = with_guidance(load_mission("drl"), "convex")
+    schedule = default_schedule(vehicle, mission, store=Store())
+    run = MissionRun.prepare(vehicle=vehicle, mission=mission, attitude="closed-loop",
+                             schedule=schedule, memo=Store())
+    assert run.plan.ballistic["mode"] == "closed-loop"
+    searches = []
+    search = convex_law.ConvexLaw._search
+    monkeypatch.setattr(convex_law.ConvexLaw, "_search",
+                        lambda self, *a: searches.append(a) or search(self, *a))
+    res = run.fly(None, "severe", 3)
+    assert searches == []
+    import math
+    assert (res.pad["latitude_deg"], res.pad["longitude_deg"]) == pytest.approx(
+        (math.degrees(run.plan.pad.latitude_rad), math.degrees(run.plan.pad.longitude_rad)),
+        abs=1e-12)
