@@ -378,6 +378,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     setup = build_setup(vehicle, mission, wind=wind_model, pad=pad)
     # planning inputs of a law that plans at re-ignition (the convex law's first plan)
     setup.memo, setup.nominal_reignition = store, (bal or {}).get("reignition")
+    setup.attitude = "closed-loop"   # the convex law's terminal flare (ConvexLaw)
     t_setup = _time.perf_counter() - wall0
     rec, ctl = _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc,
                                 sigma_d_s, k_phi_s, control_rate_hz,

@@ -81,6 +81,13 @@ class ConvexSettings:
         and the follower's command's (what the attitude loop can follow).
     thrust_rate_nps : float
         Largest rate of change of the thrust, N/s (plans and command).
+    flare_height_m, flare_tilt_rad, flare_turn_rate_rad_s : float
+        The follower's terminal flare in the closed loop: below ``flare_height_m`` above
+        the pad its command's tilt from the pad vertical is capped by a bound closing
+        linearly from the terminal cap (25 deg) to ``flare_tilt_rad`` on the deck, and
+        its turn-rate bound closes linearly from ``turn_rate_rad_s`` to
+        ``flare_turn_rate_rad_s`` (``inf``: not)
+        (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`); 0 m: off.
     """
 
     cone_rad: float = 20.0 * DEG
@@ -98,6 +105,15 @@ class ConvexSettings:
     lift: bool = True
     turn_rate_rad_s: float = 10.0 * DEG
     thrust_rate_nps: float = 400.0e3
+    flare_height_m: float = 0.0
+    flare_tilt_rad: float = 3.0 * DEG
+    flare_turn_rate_rad_s: float = math.inf
+
+    def follower_overrides(self) -> dict:
+        """The :class:`~rlvstab.guidance.convex.follower.FollowerSettings` fields these
+        settings set."""
+        return dict(flare_height_m=self.flare_height_m, flare_tilt_rad=self.flare_tilt_rad,
+                    flare_turn_rate_radps=self.flare_turn_rate_rad_s)
 
     def spec_overrides(self) -> dict:
         """The :class:`~rlvstab.guidance.convex.DescentSpec` fields these settings set."""
@@ -275,7 +291,13 @@ MISSION_SPEC = MappingProxyType({
         Field("turn_rate_deg_s", hi=180.0, unit="deg/s",
               default=ConvexSettings.turn_rate_rad_s, **_POS),
         Field("thrust_rate_kn_s", hi=1e5, unit="kN/s",
-              default=ConvexSettings.thrust_rate_nps / 1e3, **_POS)),
+              default=ConvexSettings.thrust_rate_nps / 1e3, **_POS),
+        Field("flare_height_m", lo=0.0, hi=500.0, unit="m",
+              default=ConvexSettings.flare_height_m),
+        Field("flare_tilt_deg", lo=0.0, hi=25.0, unit="deg",
+              default=ConvexSettings.flare_tilt_rad),
+        Field("flare_turn_rate_deg_s", hi=180.0, unit="deg/s (absent: the turn rate)",
+              default=None, **_POS)),
     "pad": (Field("mode", kind="choice", choices=("ballistic", "reachable", "fixed")),
             Field("latitude_deg", lo=-90.0, hi=90.0, unit="deg", default=None),
             Field("longitude_deg", lo=-180.0, hi=360.0, unit="deg", default=None),
@@ -466,6 +488,8 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
     c["thrust_rate_nps"] = 1e3 * c.pop("thrust_rate_kn_s")
+    if c["flare_turn_rate_rad_s"] is None:
+        c["flare_turn_rate_rad_s"] = math.inf
     rec["convex"] = ConvexSettings(**c)
     return rec
 

@@ -81,7 +81,15 @@ class ConvexLaw:
         Node spacing (:func:`~rlvstab.guidance.convex.problem.touchdown_grid`): the last
         ``fine_fraction`` of the time of flight gets ``fine_share`` of the intervals.
     settings : FollowerSettings, optional
-        Re-planning cadence and tracking gains.
+        Re-planning cadence and tracking gains.  Default: :class:`FollowerSettings`, with
+        the mission's ``[recovery.convex]`` terminal flare
+        (``recovery.convex.follower_overrides()``) when the attitude dynamics are flown
+        (``setup.attitude == "closed-loop"``, set by
+        :func:`rlvstab.missions.closed_loop.simulate_closed_loop`).  The flare hands the
+        attitude loop a near-vertical command in the last seconds, where its authority is
+        the TVC alone (Q < 0.3 kPa below 50 m); with perfect attitude there is no such
+        limit and the flare only takes horizontal authority away (measured,
+        ``docs/convex-guidance.md``, "Terminal flare").
     memo : object, optional
         Memo of the first plan (default ``setup.memo``).
     """
@@ -106,7 +114,12 @@ class ConvexLaw:
         self.lift = bool(lift)
         self.atmosphere = env.density_sound
         self.t_bounds_s = tuple(float(x) for x in t_bounds_s)
-        self.settings = settings or FollowerSettings()
+        if settings is None:
+            convex = getattr(recovery, "convex", None)
+            flown = getattr(setup, "attitude", "perfect") == "closed-loop"
+            settings = FollowerSettings(**(convex.follower_overrides()
+                                           if convex is not None and flown else {}))
+        self.settings = settings
         self.memo = memo if memo is not None else getattr(setup, "memo", None)
         self.follower: ConvexDescentGuidance | None = None
         self.t_final_s: float | None = None

@@ -274,3 +274,53 @@ def test_cap_tilt_keeps_the_vertical_thrust():
     assert np.isclose(e_new[0] / e_new[1], e[0] / e[1])          # same horizontal direction
     same, t_same = cap_tilt(e, 100.0e3, np.radians(40.0))       # inside the cap: unchanged
     assert np.array_equal(same, e) and t_same == 100.0e3
+
+
+
+def _late_offset_flight(socp, plan, settings, offset_m=12.0, dv_mps=3.0):
+    """Follow the plan to about 90 m above the pad, then move the stage ``offset_m``
+    sideways with ``dv_mps`` away from the pad (a gust's work) and fly on to touchdown
+    (point mass, perfect attitude, planner drag); ``(height_m, command tilt_rad)`` of
+    every command from there and the touchdown ``(r, v)``."""
+    gd = ConvexDescentGuidance(socp, plan, 0.0, _air, lambda M: CD, settings=settings)
+    k = int(np.flatnonzero(plan.r_m[:, 2] < 90.0)[0])
+    for j in range(k + 1):          # the command in force along the plan up to there
+        gd.command(float(plan.t_s[j]), plan.r_m[j], plan.v_mps[j], plan.m_kg[j], G)
+    t, r, v, m = float(plan.t_s[k]), plan.r_m[k].copy(), plan.v_mps[k].copy(), plan.m_kg[k]
+    r[0] += offset_m
+    v[0] += dv_mps
+    seen, dt, al = [], 0.02, socp.spec.alpha_spm
+    while r[2] > 0.0:
+        a, thrust = gd.command(t, r, v, m, G)
+        seen.append((float(r[2]), math.acos(a[2] / np.linalg.norm(a))))
+        rho, sp = _air(r[2])[0], float(np.linalg.norm(v))
+        acc = a + G - 0.5 * rho * S_REF * CD * sp * v / m
+        r, v, m, t = r + dt * v + 0.5 * dt * dt * acc, v + dt * acc, m - dt * al * thrust, \
+            t + dt
+        assert t < plan.t_s[-1] + 30.0, "no touchdown"
+    return np.array(seen).T, r, v
+
+
+def _flare_cap(st, h):
+    return np.where(h < st.flare_height_m, st.flare_tilt_rad + (st.terminal_tilt_rad
+                    - st.flare_tilt_rad) * np.maximum(h, 0.0) / st.flare_height_m,
+                    st.terminal_tilt_rad)
+
+
+def test_the_flare_closes_the_tilt_cap_towards_the_vertical(first_plan):
+    """Below ``flare_height_m`` the command's tilt from the pad vertical is within the cap
+    closing linearly from ``terminal_tilt_rad`` to ``flare_tilt_rad`` on the deck, or no
+    larger than at the command before (the cap acts on the target; the turn-rate bound
+    lets the command reach it, and a cap about the vertical is geodesically convex): the
+    last command, on the deck, is within about the flare tilt.  A late sideways offset makes the
+    follower tilt beyond that bound without the flare (the case exercises the cap)."""
+    from rlvstab.guidance.convex.follower import FollowerSettings
+    socp, plan, _ = first_plan
+    st = FollowerSettings(flare_height_m=50.0, flare_tilt_rad=math.radians(3.0))
+    (h0, tilt0), _, _ = _late_offset_flight(socp, plan, FollowerSettings())
+    assert np.any(tilt0 > _flare_cap(st, h0) + math.radians(2.0))
+    (h, tilt), r, v = _late_offset_flight(socp, plan, st)
+    cap = _flare_cap(st, h)
+    assert np.all(tilt[1:] <= np.maximum(cap[1:], tilt[:-1]) + 1e-9)
+    assert h[-1] < 0.5 and tilt[-1] <= cap[-1] + 1e-9     # on the deck: ~ flare_tilt_rad
+    assert h.size > 100 and np.all(tilt <= st.terminal_tilt_rad + 1e-9)

@@ -54,3 +54,48 @@ def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
     assert law.spec.turn_rate_max_radps == math.radians(5.0)
     assert law.spec.thrust_rate_max_nps == 250e3
     assert law.socp.spec is law.spec          # the follower reads the bounds from here
+
+
+@pytest.mark.parametrize("key, new, allowed", [
+    ("flare_height_m", "flare_height_m = -1.0", "[0, 500] m"),
+    ("flare_height_m", "flare_height_m = 600.0", "[0, 500] m"),
+    ("flare_tilt_deg", "flare_tilt_deg = 30", "[0, 25] deg"),
+    ("flare_turn_rate_deg_s", "flare_turn_rate_deg_s = 0", "(0, 180] deg/s"),
+])
+def test_a_bad_flare_setting_is_one_line_naming_the_key(tmp_path, key, new, allowed):
+    line = next(ln for ln in open(load_mission("drl").source).read().splitlines()
+                if ln.startswith(key + " "))
+    path = _mission_file(tmp_path, **{line: new})
+    with pytest.raises(ConfigError) as err:
+        load_mission(path)
+    msg = str(err.value)
+    key = f"recovery.convex.{key}"
+    assert msg.startswith(f"{path}: {key}: ") and allowed in msg and "\n" not in msg
+
+
+def test_the_flare_is_read_in_si_and_reaches_the_follower(tmp_path):
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions.guidance import RECOVERY_LAWS
+    from rlvstab.missions.runner import build_setup
+    src = open(load_mission("drl").source).read().splitlines()
+    h_line = next(ln for ln in src if ln.startswith("flare_height_m"))
+    t_line = next(ln for ln in src if ln.startswith("flare_tilt_deg"))
+    g_line = next(ln for ln in src if ln.startswith("guidance ="))
+    r_line = next(ln for ln in src if ln.startswith("flare_turn_rate_deg_s"))
+    m = load_mission(_mission_file(tmp_path, **{
+        g_line: 'guidance = "convex"', h_line: "flare_height_m = 35",
+        t_line: "flare_tilt_deg = 2", r_line: "flare_turn_rate_deg_s = 4"}))
+    c = m.recovery.convex
+    assert (c.flare_height_m, c.flare_tilt_rad) == (35.0, math.radians(2.0))
+    assert c.flare_turn_rate_rad_s == math.radians(4.0)
+    # absent: the flare keeps the command's turn-rate bound
+    assert load_mission(_mission_file(tmp_path, **{r_line: ""})).recovery.convex \
+        .flare_turn_rate_rad_s == math.inf
+    setup = build_setup(load_vehicle(), m)
+    # perfect attitude: no flare (it would only take horizontal authority away)
+    assert RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery).settings.flare_height_m == 0
+    setup.attitude = "closed-loop"          # as simulate_closed_loop marks its setup
+    law = RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery)
+    assert law.settings.flare_height_m == 35.0
+    assert law.settings.flare_tilt_rad == math.radians(2.0)
+    assert law.settings.flare_turn_rate_radps == math.radians(4.0)

@@ -121,11 +121,22 @@ class FollowerSettings:
         closed-loop flights without wind never reach either cap.
     flare_tilt_rad, flare_height_m : float
         Below ``flare_height_m`` the cap closes linearly to ``flare_tilt_rad`` on the deck:
-        the stage stands up for touchdown.  Off by default (0 m): measured (closed loop, no
-        wind and severe seeds 1, 3, 4), touchdown tilt 1.5-11.2 deg without, 1.7-4.1 deg
-        with a 20 m flare, but under perfect attitude a 20 m flare missed severe seed 2
-        (v_xy 2.7 m/s, r_xy 3.3 m; lands without), and a 40 m flare left 2 m of miss in
-        two of the severe closed-loop DRL runs.
+        the stage stands up for touchdown and the attitude loop, whose authority there is
+        the TVC alone (Q < 0.3 kPa below 50 m), gets a near-vertical, slowly changing
+        command.  Off here (0 m); the missions set it in ``[recovery.convex]`` for the
+        closed loop (50 m, 3 deg; :class:`~rlvstab.missions.convex_law.ConvexLaw`).
+        Measured on the closed-loop convex flights in severe gusts (seeds 1-10): DRL
+        3 / 7 / 5 / 6 of 10 land by issue 13's criteria with no flare / 50 m / 20 m /
+        100 m, RTLS 0 / 5 / 1 of 10 with none / 50 m / 20 m; under perfect attitude
+        (``bench_convex_robustness.py``, DRL) a 50 m flare misses 3 of the first 7 flights
+        and 20 m severe seed 4 of them (r_xy 1.6 m); 23 of 23 land without: there the plan's
+        horizontal traverse ends in the last seconds (33 m off at 50 m height in seed 4)
+        and the flare takes the tilt it needs.
+    flare_turn_rate_radps : float
+        Below ``flare_height_m`` the command's turn-rate bound closes linearly from the
+        spec's ``turn_rate_max_radps`` to this on the deck, rad/s (``inf``: not): at
+        touchdown the body rate is what the command turns at plus the attitude loop's
+        transient, and the loop's TVC authority there is a few degrees.
     """
 
     replan_period_s: float = 6.0
@@ -150,6 +161,7 @@ class FollowerSettings:
     terminal_tilt_height_m: float = 500.0
     flare_tilt_rad: float = math.radians(3.0)
     flare_height_m: float = 0.0
+    flare_turn_rate_radps: float = math.inf
 
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
@@ -486,7 +498,11 @@ class ConvexDescentGuidance:
             thrust = min(max(thrust_t, self._thrust_cmd - step), self._thrust_cmd + step)
             self.thrust_limited += int(thrust != thrust_t)
         thrust = min(max(thrust, spec.thrust_min_n), spec.thrust_max_n)
-        e, turned = rotate_towards(self._e_cmd, e_t, spec.turn_rate_max_radps * max(dt, 0.0))
+        rate = spec.turn_rate_max_radps
+        if r[2] < st.flare_height_m and st.flare_turn_rate_radps < rate:
+            rate = st.flare_turn_rate_radps + (rate - st.flare_turn_rate_radps) \
+                * max(float(r[2]), 0.0) / st.flare_height_m
+        e, turned = rotate_towards(self._e_cmd, e_t, rate * max(dt, 0.0))
         self.turn_limited += int(turned < math.acos(float(np.clip(self._e_cmd @ e_t, -1, 1)))
                                  - 1e-12)
         self.cone_exceeded += int(cone and float(e @ axis)
