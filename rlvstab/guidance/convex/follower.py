@@ -209,6 +209,15 @@ def _into_cone(e, axis, half_angle_rad: float):
     return rotate_towards(axis, e, half_angle_rad)[0]
 
 
+def _flare_bound(bound, deck_bound, height_m: float, flare_height_m: float):
+    """A bound of the follower's command that closes linearly from ``bound`` at
+    ``flare_height_m`` to ``deck_bound`` on the deck (``bound`` above the flare, and with
+    the flare off: ``flare_height_m`` 0)."""
+    if flare_height_m <= 0.0 or height_m >= flare_height_m:
+        return bound
+    return deck_bound + (bound - deck_bound) * max(height_m, 0.0) / flare_height_m
+
+
 def air_relative_command(u_plan, v_plan_mps, v_air_mps, speed_min_mps: float):
     """The plan's thrust acceleration turned with the flow: ``R u_plan``, ``R`` the
     smallest rotation taking the plan's velocity direction onto the air velocity's.
@@ -320,7 +329,7 @@ class ConvexDescentGuidance:
     initial_axis: object = None
 
     def __post_init__(self):
-        self.active = self._activate(self.first_plan, float(self.t_start_s))
+        self.active = _Active(self.first_plan, float(self.t_start_s))
         self.t_final_s = float(self.t_start_s + self.first_plan.t_s[-1])
         self.previous: _Active | None = None
         self.t_switch_s = -math.inf
@@ -351,9 +360,6 @@ class ConvexDescentGuidance:
         return self._e_cmd.copy(), float(self._thrust_cmd)
 
     # ---- following --------------------------------------------------------------------
-    def _activate(self, plan: DescentPlan, t0_s: float) -> _Active:
-        return _Active(plan, t0_s)
-
     def _reference(self, act: _Active, t_s):
         """The plan's ``(u, r, v)`` at ``t_s``: ``r, v`` interpolated linearly in time, the
         thrust acceleration's direction turned at a constant rate along the great circle
@@ -483,10 +489,8 @@ class ConvexDescentGuidance:
                              - self.settings.cone_margin_rad)
         st = self.settings
         if r[2] < st.terminal_tilt_height_m:
-            cap = st.terminal_tilt_rad
-            if r[2] < st.flare_height_m:
-                cap = st.flare_tilt_rad + (cap - st.flare_tilt_rad) * max(float(r[2]), 0.0) \
-                    / st.flare_height_m
+            cap = _flare_bound(st.terminal_tilt_rad, st.flare_tilt_rad, float(r[2]),
+                               st.flare_height_m)
             e_t, thrust_t = cap_tilt(e_t, thrust_t, cap)
         dt = t_s - self._t_cmd if math.isfinite(self._t_cmd) else 0.0
         if self._e_cmd is None:
@@ -499,9 +503,9 @@ class ConvexDescentGuidance:
             self.thrust_limited += int(thrust != thrust_t)
         thrust = min(max(thrust, spec.thrust_min_n), spec.thrust_max_n)
         rate = spec.turn_rate_max_radps
-        if r[2] < st.flare_height_m and st.flare_turn_rate_radps < rate:
-            rate = st.flare_turn_rate_radps + (rate - st.flare_turn_rate_radps) \
-                * max(float(r[2]), 0.0) / st.flare_height_m
+        if st.flare_turn_rate_radps < rate:
+            rate = _flare_bound(rate, st.flare_turn_rate_radps, float(r[2]),
+                                st.flare_height_m)
         e, turned = rotate_towards(self._e_cmd, e_t, rate * max(dt, 0.0))
         self.turn_limited += int(turned < math.acos(float(np.clip(self._e_cmd @ e_t, -1, 1)))
                                  - 1e-12)
@@ -542,7 +546,7 @@ class ConvexDescentGuidance:
             return
         self.replans += 1
         self.previous = act
-        self.active = self._activate(plan, float(t_s))
+        self.active = _Active(plan, float(t_s))
         self.t_switch_s = float(t_s)
         self.t_final_s = float(t_s + plan.t_s[-1])
 
