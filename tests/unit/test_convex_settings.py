@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 
 import pytest
+from fixtures.mission_files import assert_one_line_error
 from fixtures.mission_files import edited_drl_file as _mission_file
 
-from rlvstab.errors import ConfigError
 from rlvstab.missions.config import load_mission
 
 
@@ -30,12 +30,7 @@ from rlvstab.missions.config import load_mission
      "recovery.convex.thrust_rate_kn_s", "is not finite"),
 ])
 def test_a_bad_rate_bound_is_one_line_naming_the_key(tmp_path, old, new, key, allowed):
-    path = _mission_file(tmp_path, **{old: new})
-    with pytest.raises(ConfigError) as err:
-        load_mission(path)
-    msg = str(err.value)
-    assert msg.startswith(f"{path}: {key}: ") and allowed in msg and "\n" not in msg
-    assert err.value.key == key
+    assert_one_line_error(_mission_file(tmp_path, **{old: new}), key, allowed)
 
 
 def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
@@ -65,12 +60,8 @@ def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
 def test_a_bad_flare_setting_is_one_line_naming_the_key(tmp_path, key, new, allowed):
     line = next(ln for ln in open(load_mission("drl").source).read().splitlines()
                 if ln.startswith(key + " "))
-    path = _mission_file(tmp_path, **{line: new})
-    with pytest.raises(ConfigError) as err:
-        load_mission(path)
-    msg = str(err.value)
-    key = f"recovery.convex.{key}"
-    assert msg.startswith(f"{path}: {key}: ") and allowed in msg and "\n" not in msg
+    assert_one_line_error(_mission_file(tmp_path, **{line: new}), f"recovery.convex.{key}",
+                          allowed)
 
 
 def test_the_flare_is_read_in_si_and_reaches_the_follower(tmp_path):

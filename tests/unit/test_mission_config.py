@@ -12,6 +12,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+from fixtures.mission_files import assert_one_line_error
 from fixtures.mission_files import edited_drl_file as _mission_file
 
 from rlvstab.cli import main
@@ -57,12 +58,7 @@ from rlvstab.missions.config import MISSION_SPEC, load_ascent_profile, load_miss
 ])
 def test_bad_value_is_one_line_naming_file_key_value_and_allowed(tmp_path, old, new, key,
                                                                  allowed):
-    path = _mission_file(tmp_path, **{old: new})
-    with pytest.raises(ConfigError) as err:
-        load_mission(path)
-    msg = str(err.value)
-    assert msg.startswith(f"{path}: {key}: ") and allowed in msg and "\n" not in msg
-    assert err.value.key == key
+    msg = assert_one_line_error(_mission_file(tmp_path, **{old: new}), key, allowed)
     assert "allowed: " in msg
 
 
