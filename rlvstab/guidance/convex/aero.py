@@ -34,7 +34,7 @@ import numpy as np
 
 
 __all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians",
-           "air_nodes", "direction_response", "tangent_basis"]
+           "air_nodes", "direction_response", "direction_response_pair", "tangent_basis"]
 
 #: Smallest ``pi - alpha_eff`` used in the secant ``C_L / sin(alpha_eff)``, rad (the table
 #: is linear between its last two rows, so the ratio is constant below it).
@@ -252,3 +252,61 @@ def direction_response(height_m: float, v_air_mps, mass_kg: float, axes, s_ref_m
     acc = _direction_acceleration(rows, w, qs_m, np.full(n, sp / a_snd), coefficients)
     jac = ((acc[k:] - acc[0]) / step).T @ tb.T
     return acc[:k], jac
+
+
+def _direction_acceleration3(e, w, qs_m: float, mach: float, coefficients) -> tuple:
+    """:func:`_direction_acceleration` for one body axis ``e`` and flow direction ``w``
+    (float 3-tuples), evaluated in numpy's order (``np.linalg.norm`` sums ``x0^2 + x1^2``
+    then ``+ x2^2``, the row-wise ``einsum`` ``x0 y0 + x2 y2`` then ``+ x1 y1``), so it
+    gives the vectorised formula's values to the bit."""
+    n = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    e0, e1, e2 = e[0] / n, e[1] / n, e[2] / n
+    w0, w1, w2 = w
+    vx = (w0 * e0 + w2 * e2) + w1 * e1
+    d0, d1, d2 = w0 - vx * e0, w1 - vx * e1, w2 - vx * e2
+    alpha = math.atan2(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), vx)
+    a_s = min(alpha, math.pi - EPS_MIN_RAD) if alpha > 0.5 * math.pi \
+        else max(alpha, EPS_MIN_RAD)
+    cd = -coefficients(alpha, mach)[0]
+    c_n = coefficients(a_s, mach)[1] / math.sin(a_s)
+    return (qs_m * (cd * w0 + c_n * (e0 - vx * w0)), qs_m * (cd * w1 + c_n * (e1 - vx * w1)),
+            qs_m * (cd * w2 + c_n * (e2 - vx * w2)))
+
+
+def direction_response_pair(height_m: float, v_air_mps, mass_kg: float, e_cmd, e_plan,
+                            s_ref_m2: float, atmosphere, coefficients,
+                            step: float = 1.0e-4) -> tuple:
+    """:func:`direction_response` for the two axes ``(e_cmd, e_plan)`` on floats (the
+    follower's per-step call, ``ConvexDescentGuidance._target``).
+
+    The same expressions (Eq. 13) evaluated on float 3-tuples in numpy's order: the
+    results equal :func:`direction_response`'s to the bit at a tenth of its cost
+    (``tests/unit/test_convex_aero.py``).
+
+    Returns
+    -------
+    (tuple, tuple, numpy.ndarray)
+        The accelerations of ``e_cmd`` and ``e_plan`` (m/s^2) and ``D = d a / d e`` at
+        ``e_cmd``, shape (3, 3).
+    """
+    va0, va1, va2 = (float(x) for x in v_air_mps)
+    sp = math.sqrt(va0 * va0 + va1 * va1 + va2 * va2)
+    rho, a_snd = atmosphere(float(height_m))
+    if not (rho > 0.0 and sp > 0.0 and s_ref_m2 > 0.0):
+        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), np.zeros((3, 3))
+    tb = tangent_basis(e_cmd)
+    (t00, t01), (t10, t11), (t20, t21) = tb.tolist()
+    c0, c1, c2 = (float(x) for x in e_cmd)
+    w = (va0 / sp, va1 / sp, va2 / sp)
+    qs_m = 0.5 * rho * sp * sp * s_ref_m2 / mass_kg
+    mach = sp / a_snd
+    a_c = _direction_acceleration3((c0, c1, c2), w, qs_m, mach, coefficients)
+    a_p = _direction_acceleration3(tuple(float(x) for x in e_plan), w, qs_m, mach,
+                                   coefficients)
+    a_1 = _direction_acceleration3((c0 + step * t00, c1 + step * t10, c2 + step * t20), w,
+                                   qs_m, mach, coefficients)
+    a_2 = _direction_acceleration3((c0 + step * t01, c1 + step * t11, c2 + step * t21), w,
+                                   qs_m, mach, coefficients)
+    diff = np.array([[(a_1[i] - a_c[i]) / step for i in range(3)],
+                     [(a_2[i] - a_c[i]) / step for i in range(3)]])
+    return a_c, a_p, diff.T @ tb.T

@@ -27,11 +27,12 @@ acceleration vector (m/s^2) and the thrust magnitude (N).
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from rlvstab.guidance.convex.aero import direction_response, tangent_basis
+from rlvstab.guidance.convex.aero import direction_response_pair, tangent_basis
 from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent, resample_plan
 
 __all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan", "replan", "rotate_towards",
@@ -177,6 +178,69 @@ def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
 class _Active:
     plan: DescentPlan
     t0_s: float          # absolute time of the plan's first node
+    nodes: tuple = field(default=None, repr=False, compare=False)
+
+    def node_lists(self) -> tuple:
+        """The plan's node times, ``u``, ``r``, ``v`` as lists of floats and the norms of
+        ``u`` (built once a plan: the follower's per-step reference works on floats)."""
+        if self.nodes is None:
+            p = self.plan
+            u = [tuple(row) for row in p.u_mps2.tolist()]
+            self.nodes = (p.t_s.tolist(), u, [tuple(row) for row in p.r_m.tolist()],
+                          [tuple(row) for row in p.v_mps.tolist()],
+                          [_norm3(x) for x in u])
+        return self.nodes
+
+
+# ---- 3-vectors as float tuples (the follower's per-step path) ------------------------
+# Each helper evaluates in numpy's order for the same expression on shape-(3,) arrays
+# (``a @ b`` and ``np.linalg.norm`` sum ``x0 y0 + x1 y1`` then ``+ x2 y2``), so the float
+# path gives the numpy functions' results to the bit (tests/unit/test_convex_follower.py).
+def _dot3(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _norm3(a) -> float:
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+def _cross3(a, b) -> tuple:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _rotate_towards3(a, b, max_angle_rad: float) -> tuple:
+    """:func:`rotate_towards` on float tuples: ``(e, angle)``."""
+    c = min(max(_dot3(a, b), -1.0), 1.0)
+    ang = math.acos(c)
+    if ang <= max_angle_rad:
+        return b, ang
+    perp = (b[0] - c * a[0], b[1] - c * a[1], b[2] - c * a[2])
+    n = _norm3(perp)
+    if n < 1e-12:  # reversed: any normal
+        perp = _cross3(a, (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0))
+        n = _norm3(perp)
+    perp = (perp[0] / n, perp[1] / n, perp[2] / n)
+    cm, sm = math.cos(max_angle_rad), math.sin(max_angle_rad)
+    return (cm * a[0] + sm * perp[0], cm * a[1] + sm * perp[1],
+            cm * a[2] + sm * perp[2]), max_angle_rad
+
+
+def _air_relative3(u, a, b, speed_min_mps: float) -> tuple:
+    """:func:`air_relative_command` on float tuples."""
+    na, nb = _norm3(a), _norm3(b)
+    if na <= speed_min_mps or nb <= speed_min_mps:
+        return u
+    a = (a[0] / na, a[1] / na, a[2] / na)
+    b = (b[0] / nb, b[1] / nb, b[2] / nb)
+    axis = _cross3(a, b)
+    s = _norm3(axis)
+    if s < 1e-12:
+        return u
+    k = (axis[0] / s, axis[1] / s, axis[2] / s)
+    c = _dot3(a, b)
+    ku, omc = _dot3(k, u), 1.0 - c
+    kxu = _cross3(k, u)
+    return tuple(u[i] * c + kxu[i] * s + k[i] * ku * omc for i in range(3))
 
 
 def rotate_towards(e_from, e_to, max_angle_rad: float):
@@ -366,35 +430,46 @@ class ConvexDescentGuidance:
         between the nodes' (at most the plan's turn-rate bound) and its magnitude
         interpolated linearly (at most the thrust-rate bound).  Past the plan's end the
         reference descends on at the touchdown velocity with the thrust holding the
-        weight (``-g``, the gravity of the last command)."""
-        p = act.plan
-        late = t_s - act.t0_s - p.t_s[-1]
+        weight (``-g``, the gravity of the last command).  Float tuples (3-vectors)."""
+        ts, us, rs, vs, ns = act.node_lists()
+        t_end = ts[-1]
+        late = t_s - act.t0_s - t_end
         if late > 0.0 and self._g is not None:
-            return -self._g, p.r_m[-1] + late * p.v_mps[-1], p.v_mps[-1].copy()
-        tau = min(max(t_s - act.t0_s, 0.0), p.t_s[-1])
-        j = int(min(max(np.searchsorted(p.t_s, tau, side="right") - 1, 0), len(p.t_s) - 2))
-        f = (tau - p.t_s[j]) / (p.t_s[j + 1] - p.t_s[j])
+            g, r1, v1 = self._g.tolist(), rs[-1], vs[-1]
+            return ((-g[0], -g[1], -g[2]),
+                    (r1[0] + late * v1[0], r1[1] + late * v1[1], r1[2] + late * v1[2]), v1)
+        tau = min(max(t_s - act.t0_s, 0.0), t_end)
+        j = min(max(bisect_right(ts, tau) - 1, 0), len(ts) - 2)
+        f = (tau - ts[j]) / (ts[j + 1] - ts[j])
 
         def lerp(a):
-            return a[j] + f * (a[j + 1] - a[j])
+            a0, a1 = a[j], a[j + 1]
+            return (a0[0] + f * (a1[0] - a0[0]), a0[1] + f * (a1[1] - a0[1]),
+                    a0[2] + f * (a1[2] - a0[2]))
 
-        u0, u1 = p.u_mps2[j], p.u_mps2[j + 1]
-        n0, n1 = float(np.linalg.norm(u0)), float(np.linalg.norm(u1))
+        n0, n1 = ns[j], ns[j + 1]
         if n0 > 0.0 and n1 > 0.0:
-            e0, e1 = u0 / n0, u1 / n1
-            ang = math.acos(float(np.clip(e0 @ e1, -1.0, 1.0)))
-            u = (n0 + f * (n1 - n0)) * rotate_towards(e0, e1, f * ang)[0]
+            u0, u1 = us[j], us[j + 1]
+            e0 = (u0[0] / n0, u0[1] / n0, u0[2] / n0)
+            e1 = (u1[0] / n1, u1[1] / n1, u1[2] / n1)
+            ang = math.acos(min(max(_dot3(e0, e1), -1.0), 1.0))
+            mag = n0 + f * (n1 - n0)
+            e = _rotate_towards3(e0, e1, f * ang)[0]
+            u = (mag * e[0], mag * e[1], mag * e[2])
         else:
-            u = lerp(p.u_mps2)
-        return u, lerp(p.r_m), lerp(p.v_mps)
+            u = lerp(us)
+        return u, lerp(rs), lerp(vs)
 
     def _blended_reference(self, t_s):
-        """The active plan's reference, blended from the previous one over ``blend_s``."""
+        """The active plan's reference, blended from the previous one over ``blend_s``
+        (float tuples, as :meth:`_reference`)."""
         u, rp, vp = self._reference(self.active, t_s)
         if self.previous is not None and t_s < self.t_switch_s + self.settings.blend_s:
             w = (t_s - self.t_switch_s) / self.settings.blend_s
             u0, r0, v0 = self._reference(self.previous, t_s)
-            u, rp, vp = w * u + (1 - w) * u0, w * rp + (1 - w) * r0, w * vp + (1 - w) * v0
+            wb = 1 - w
+            u, rp, vp = (tuple(w * x + wb * y for x, y in zip(a, b))
+                         for a, b in ((u, u0), (rp, r0), (vp, v0)))
         return u, rp, vp
 
     def _target(self, t_s, r, v, m_kg, wind):
@@ -421,40 +496,49 @@ class ConvexDescentGuidance:
         spec = self.socp.spec
         u, rp, vp = self._blended_reference(t_s)
         s = self.settings
+        # float 3-tuples in numpy's order of evaluation (the helpers above): per step the
+        # numpy calls on 3-vectors cost more than the arithmetic
+        r0, r1, r2 = r.tolist()
+        v0, v1, v2 = v.tolist()
+        w0, w1, w2 = wind.tolist()
+        va = (v0 - w0, v1 - w1, v2 - w2)
         if s.air_relative:
-            u = air_relative_command(u, vp, v - wind, spec.pointing_speed_mps)
+            u = _air_relative3(u, vp, va, spec.pointing_speed_mps)
         k_pos, k_vel = s.k_pos_per_s2, s.k_vel_per_s
         if s.terminal_gain_floor_s > 0.0:
             # zero-effort-miss / zero-effort-velocity gains of the time to go, held from
             # terminal_gain_floor_s on: the plan ends at a point
             tau = max(self.t_final_s - t_s, s.terminal_gain_floor_s)
             k_pos, k_vel = max(k_pos, 6.0 / (tau * tau)), max(k_vel, 4.0 / tau)
-        corr = -k_pos * (r - rp) - k_vel * (v - vp)
-        u_n = float(np.linalg.norm(u))
-        e_p = u / u_n if u_n > 0.0 else np.array([0.0, 0.0, 1.0])
-        e_c = e_p if self._e_cmd is None else self._e_cmd
+        nk = -k_pos
+        corr = (nk * (r0 - rp[0]) - k_vel * (v0 - vp[0]), nk * (r1 - rp[1]) - k_vel * (v1 - vp[1]),
+                nk * (r2 - rp[2]) - k_vel * (v2 - vp[2]))
+        u_n = _norm3(u)
+        e_p = (u[0] / u_n, u[1] / u_n, u[2] / u_n) if u_n > 0.0 else (0.0, 0.0, 1.0)
+        e_c = e_p if self._e_cmd is None else tuple(self._e_cmd.tolist())
         t_c = m_kg * u_n if self._thrust_cmd is None else self._thrust_cmd
         t_c = min(max(t_c, spec.thrust_min_n), spec.thrust_max_n)
         a_c = t_c / m_kg
         if self.coefficients is None:
-            a_e = np.zeros((2, 3))
+            a_ec = a_ep = (0.0, 0.0, 0.0)
             jac = np.zeros((3, 3))
         else:
-            a_e, jac = direction_response(r[2], v - wind, m_kg, np.array([e_c, e_p]),
-                                          spec.s_ref_m2, self.atmosphere, self.coefficients)
-        res = u + a_e[1] + corr - (a_c * e_c + a_e[0])
+            a_ec, a_ep, jac = direction_response_pair(r2, va, m_kg, e_c, e_p, spec.s_ref_m2,
+                                                      self.atmosphere, self.coefficients)
+        res = np.array([u[i] + a_ep[i] + corr[i] - (a_c * e_c[i] + a_ec[i]) for i in range(3)])
         gain = np.eye(3) + jac / a_c
-        du = damped_solve(gain, res, s.inversion_damping)
-        along = float(du @ e_c)
+        du = damped_solve(gain, res, s.inversion_damping).tolist()
+        along = _dot3(du, e_c)
         t_new = t_c + m_kg * along
         if t_new < spec.thrust_min_n or t_new > spec.thrust_max_n:
             # the thrust saturates: turn only (the axial column dropped)
             basis = tangent_basis(e_c)
-            du = basis @ damped_solve(gain @ basis, res, s.inversion_damping)
+            du = (basis @ damped_solve(gain @ basis, res, s.inversion_damping)).tolist()
             along = 0.0
             t_new = t_c
-        e_t = e_c + (du - along * e_c) / a_c
-        return e_t / np.linalg.norm(e_t), t_new
+        e_t = [e_c[i] + (du[i] - along * e_c[i]) / a_c for i in range(3)]
+        n_t = _norm3(e_t)
+        return np.array([e_t[0] / n_t, e_t[1] / n_t, e_t[2] / n_t]), t_new
 
     def command(self, t_s: float, r_m, v_mps, m_kg: float, g_mps2, wind_mps=(0.0, 0.0, 0.0)):
         """Thrust acceleration (pad frame, m/s^2) and thrust (N) at ``t_s``.
