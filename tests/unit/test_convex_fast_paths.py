@@ -78,3 +78,65 @@ def test_direction_response_pair_is_the_vectorised_response(models):
                                              (0.0, 0.0, 1.0), s_ref, lambda h: (0.0, 300.0),
                                              coefficients)
     assert a_c == a_p == (0.0, 0.0, 0.0) and not np.any(jac2)
+
+
+def test_vectorised_table_and_atmosphere_are_the_scalar_lookups(models):
+    """The planner's node-wise table and atmosphere (on arrays) equal the flight's scalar
+    functions to the bit, in the grid, on its nodes and beyond its edges."""
+    from rlvstab.guidance.convex.aero import _table, air_at
+    coefficients, atmosphere, _ = models
+    rng = np.random.default_rng(5)
+    table = coefficients.__self__
+    alpha = np.concatenate([rng.uniform(-0.2, math.pi + 0.2, 300), table.alpha_rad,
+                            [0.0, math.pi]])
+    mach = np.concatenate([rng.uniform(-1.0, 12.0, 300), rng.choice(table.mach,
+                                                                   len(table.alpha_rad)),
+                           [10.0, 0.0]])
+    for index in (0, 1):
+        scalar = np.array([coefficients(float(a), float(m))[index]
+                           for a, m in zip(alpha, mach)])
+        assert np.array_equal(_table(coefficients, alpha, mach, index), scalar)
+    heights = np.concatenate([rng.uniform(-6e3, 130e3, 300), [-5e3, 0.0, 25e3, 120e3]])
+    rho, a_snd = air_at(heights, atmosphere)
+    scalar = np.array([atmosphere(float(h)) for h in heights])
+    assert np.array_equal(rho, scalar[:, 0]) and np.array_equal(a_snd, scalar[:, 1])
+
+
+def _same(x, y) -> bool:
+    return (np.array_equal(x.indptr, y.indptr) and np.array_equal(x.indices, y.indices)
+            and np.array_equal(x.data.view(np.int64), y.data.view(np.int64)))
+
+
+def test_reused_layout_assembles_scipys_matrices():
+    """A subproblem assembled on a layout kept from an earlier solve is, to the bit, the one
+    scipy's triplet conversion gives (a fresh subproblem's first assembly), for each set of
+    optional blocks: with and without the first node's start and its thrust range."""
+    from rlvstab.guidance.convex import DescentSOCP, DescentSpec, linearise, plan_descent
+
+    def air(h):
+        return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
+
+    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
+                       dry_mass_kg=2750.0, s_ref_m2=7.07, q_max_pa=60e3,
+                       touchdown_speed_mps=1.0)
+    g = np.array([0.0, 0.0, -9.80665])
+    reused = DescentSOCP(spec, n_nodes=20)
+    r0, v0, m0 = [-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0
+    plan = plan_descent(reused, r0, v0, m0, 80.0, g, air, lambda mach: 1.2, max_iter=4)
+    ref = {"r": plan.r_m, "v": plan.v_mps, "u": plan.u_mps2, "m": plan.m_kg}
+    lin = linearise(ref, spec, air, lambda mach: 1.2)
+    e0 = ref["u"][0] / np.linalg.norm(ref["u"][0])
+    starts = (None, {"direction": e0, "angle_rad": 0.02, "thrust_n": None},
+              {"direction": e0, "angle_rad": 0.02, "thrust_n": (280e3, 320e3)})
+    for t_f in (80.0, 85.0, 90.0):
+        for start in starts:
+            kw = dict(r0_m=r0, v0_mps=v0, m0_kg=m0, t_flight_s=t_f, g_mps2=g, ref=ref,
+                      lin=lin, start=start)
+            c = reused.coefficients(**kw)
+            P, q, A, b, _ = reused.assemble(c)
+            P0, q0, A0, b0, _ = DescentSOCP(spec, n_nodes=20).assemble(c)
+            assert _same(A, A0) and _same(P, P0)
+            assert np.array_equal(q, q0) and np.array_equal(b, b0)
+    # ... and the kept layouts were used (not scipy's conversion again)
+    assert len(reused._layouts) >= 3 and all(lay.exact for lay in reused._layouts.values())
+    assert all(lay[0] is not None for lay in reused._p_layouts.values())

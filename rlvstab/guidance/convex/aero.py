@@ -32,6 +32,8 @@ import math
 
 import numpy as np
 
+from rlvstab.environment.atmosphere import AtmosphereTable
+from rlvstab.vehicle.aerodynamics import AeroTable
 
 __all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians",
            "air_nodes", "direction_response", "direction_response_pair", "tangent_basis"]
@@ -43,13 +45,75 @@ EPS_MIN_RAD = 1.0e-4
 
 def air_nodes(r, atmosphere) -> tuple:
     """Density and speed of sound at the nodes' heights ``r[:, 2]`` (arrays)."""
-    ds = np.array([atmosphere(float(h)) for h in np.asarray(r)[:, 2]], dtype=float)
+    return air_at(np.asarray(r, dtype=float)[:, 2], atmosphere)
+
+
+def air_at(heights_m, atmosphere) -> tuple:
+    """Density and speed of sound at the heights ``heights_m`` (arrays).
+
+    An :class:`~rlvstab.environment.atmosphere.AtmosphereTable`'s ``density_sound`` is
+    evaluated on the arrays (:func:`_grid_air`, its values to the bit), any other
+    callable point by point.
+    """
+    fn = getattr(atmosphere, "__func__", None)
+    if fn is AtmosphereTable.density_sound:
+        return _grid_air(np.asarray(heights_m, dtype=float), atmosphere.__self__)
+    ds = np.array([atmosphere(float(h)) for h in np.asarray(heights_m)], dtype=float)
     return ds[:, 0], ds[:, 1]
 
 
+def _grid_air(h, table) -> tuple:
+    """:func:`~rlvstab.environment.atmosphere.grid_density_sound` over an array: the same
+    expressions element by element (``math.exp`` of the interpolated log-density), the
+    rows below and above the grid (and NaN) by the scalar function."""
+    z_min, inv_step, n_last, ln_rho, d_ln_rho, sound, d_sound, _ = table.kernel_args()
+    x = (h - z_min) * inv_step
+    inside = (x > 0.0) & (x < n_last)
+    i = np.where(inside, x, 0.0).astype(np.int64)
+    f = x - i
+    arg = ln_rho[i] + f * d_ln_rho[i]
+    rho = np.array([math.exp(t) for t in arg.tolist()])
+    a_snd = sound[i] + f * d_sound[i]
+    if not inside.all():
+        for k in np.flatnonzero(~inside).tolist():
+            rho[k], a_snd[k] = table.density_sound(float(h[k]))
+    return rho, a_snd
+
+
 def _table(coefficients, alpha, mach, index) -> np.ndarray:
-    """``coefficients(alpha[k], mach[k])[index]`` over the nodes."""
+    """``coefficients(alpha[k], mach[k])[index]`` over the nodes (an
+    :class:`~rlvstab.vehicle.aerodynamics.AeroTable`'s ``coefficients``: on the arrays,
+    :func:`_bilinear_nodes`)."""
+    if getattr(coefficients, "__func__", None) is AeroTable.coefficients:
+        return _bilinear_nodes(coefficients.__self__.kernel_args(), np.asarray(alpha, float),
+                               np.asarray(mach, float), index)
     return np.array([coefficients(float(a), float(m))[index] for a, m in zip(alpha, mach)])
+
+
+def _bilinear_nodes(args, alpha, mach, index) -> np.ndarray:
+    """:func:`~rlvstab.vehicle.aerodynamics.bilinear_cell` over arrays (the cell found by
+    ``bisect_right - 1``, clamped at the edges), table ``index`` (0: C_D, 1: C_L): the
+    same expressions element by element, so the scalar lookup's values to the bit."""
+    a_grid, m_grid, a_inv, m_inv = args[:4]
+    tab = args[4 + index]
+    n_col = tab.shape[1]
+    i = a_grid.searchsorted(alpha, side="right") - 1
+    j = m_grid.searchsorted(mach, side="right") - 1
+    last_a, last_m = len(a_grid) - 2, len(m_grid) - 2
+    ic = np.minimum(np.maximum(i, 0), last_a)
+    jc = np.minimum(np.maximum(j, 0), last_m)
+    ta = (alpha - a_grid[ic]) * a_inv[ic]
+    ta[i < 0] = 0.0
+    ta[i > last_a] = 1.0
+    tm = (mach - m_grid[jc]) * m_inv[jc]
+    tm[j < 0] = 0.0
+    tm[j > last_m] = 1.0
+    ua = 1.0 - ta
+    um = 1.0 - tm
+    flat = tab.ravel()
+    k = ic * n_col + jc
+    return (flat[k] * (ua * um) + flat[k + 1] * (ua * tm) + flat[k + n_col] * (ta * um)
+            + flat[k + n_col + 1] * (ta * tm))
 
 
 def thrust_axis(u, va) -> np.ndarray:

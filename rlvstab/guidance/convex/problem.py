@@ -210,21 +210,82 @@ def touchdown_grid(n_nodes: int, fine_fraction: float = 0.0, fine_share: float =
 
 
 class _Rows:
-    """Triplets ``(row, col, value)`` and right-hand sides of a block of constraint rows."""
+    """Triplets ``(row, col, value)`` and right-hand sides of a block of constraint rows.
 
-    def __init__(self):
+    ``shapes``: the entries' broadcast shapes of an earlier assembly of the same layout
+    (:class:`_Layout`); then only the values are broadcast (the indices are the layout's).
+    """
+
+    def __init__(self, shapes=None):
         self.rows, self.cols, self.vals, self.b = [], [], [], []
         self.count = 0
+        self.shapes = []
+        self._known = None if shapes is None else iter(shapes)
 
     def add(self, n_rows: int, entries, b) -> None:
         """Rows ``count .. count + n_rows``; ``entries`` of ``(local_row, col, value)``."""
         for r, c, v in entries:
-            r, c, v = np.broadcast_arrays(np.asarray(r), np.asarray(c), np.asarray(v, float))
-            self.rows.append(r.ravel() + self.count)
-            self.cols.append(c.ravel())
+            if self._known is None:
+                r, c, v = np.broadcast_arrays(np.asarray(r), np.asarray(c),
+                                              np.asarray(v, float))
+                self.rows.append(r.ravel() + self.count)
+                self.cols.append(c.ravel())
+                self.shapes.append(r.shape)
+            else:
+                shape = next(self._known)
+                v = np.asarray(v, float)
+                if v.shape != shape:
+                    v = np.broadcast_to(v, shape)
             self.vals.append(v.ravel())
         self.b.append(np.broadcast_to(np.asarray(b, float), (n_rows,)))
         self.count += n_rows
+
+
+class _Layout:
+    """The sparsity of the constraint matrix for one set of optional blocks, and the map
+    from the triplets' values to the CSC data scipy would build from them.
+
+    ``scipy.sparse.csc_matrix((vals, (rows, cols)))`` buckets the triplets by column in
+    their order, sorts each column's rows (:meth:`~scipy.sparse.csc_matrix.sort_indices`)
+    and sums duplicates left to right; the permutation depends on the indices only, so it
+    is found once (sorting the triplets' positions as the data) and each later assembly
+    takes ``vals[perm]`` and adds the duplicates in the same order: the same matrix to the
+    bit, without the conversion.  :meth:`DescentSOCP.assemble` checks that against scipy
+    on the layout's first use and keeps scipy's conversion if they differ.
+    """
+
+    def __init__(self, shapes, rows, cols, shape):
+        self.shapes = shapes
+        self.shape = shape
+        nnz, n_col = len(rows), shape[1]
+        order = np.argsort(cols, kind="stable")
+        counts = np.bincount(cols, minlength=n_col)
+        indptr = np.zeros(n_col + 1, dtype=np.int64)
+        np.cumsum(counts, out=indptr[1:])
+        trace = sparse.csc_matrix((order.astype(float), rows[order], indptr), shape=shape)
+        trace.sort_indices()
+        self.perm = trace.data.astype(np.int64)
+        idx = trace.indices
+        col = np.repeat(np.arange(n_col), counts)
+        new = np.ones(nnz, dtype=bool)
+        new[1:] = (idx[1:] != idx[:-1]) | (col[1:] != col[:-1])
+        self.first = np.flatnonzero(new)
+        length = np.diff(np.append(self.first, nnz))
+        # pass p adds the p-th duplicate of every group that has one
+        self.passes = [(np.flatnonzero(length > p), p) for p in range(1, int(length.max()))]
+        self.indices = idx[self.first]
+        self.indptr = np.zeros(n_col + 1, dtype=idx.dtype)
+        np.cumsum(np.bincount(col[self.first], minlength=n_col), out=self.indptr[1:])
+        self.exact = True
+
+    def matrix(self, vals) -> sparse.csc_matrix:
+        """The CSC matrix of the triplets' values ``vals`` (in the layout's order)."""
+        d = vals[self.perm]
+        data = d[self.first]
+        for groups, p in self.passes:
+            data[groups] += d[self.first[groups] + p]
+        return sparse.csc_matrix((data, self.indices.copy(), self.indptr.copy()),
+                                 shape=self.shape)
 
 
 class DescentSOCP:
@@ -287,6 +348,8 @@ class DescentSOCP:
         self.n_var = 11 * n + 8 * (n - 1)
         self.settings = clarabel.DefaultSettings()
         self.settings.verbose = False
+        self._layouts: dict = {}
+        self._p_layouts: dict = {}
 
     # ---- assembly ---------------------------------------------------------------------
     def _equalities(self, eq: _Rows, x0: dict, h, c) -> None:
@@ -412,7 +475,7 @@ class DescentSOCP:
         q[self.iz[n - 1]] -= self.w_fuel
         q[self.it] = self.w_vc
         q[self.ib] = self.w_vc
-        P = sparse.diags(pd, format="csc")
+        w = diag = None
         if self.w_smooth > 0.0:
             # w_smooth sum_k |u_{k+1} - u_k|^2 / h_k (~ the integral of |du/dt|^2, scaled
             # units): resolves the thrust direction where the fuel cost does not (at the
@@ -423,9 +486,46 @@ class DescentSOCP:
             diag = np.zeros(self.n_var)
             np.add.at(diag, a, w)
             np.add.at(diag, b, w)
+        return self._hessian(pd, diag, w), q
+
+    def _hessian(self, pd, diag, w) -> sparse.csc_matrix:
+        """Upper triangle of ``P``: ``diag(pd)`` plus, with the smoothing, ``diag(diag)``
+        and ``-w`` at ``(u_k, u_{k+1})``.
+
+        The values scipy's sum of the three sparse terms gives (``pd + diag`` on the
+        diagonal, its zeros dropped; ``-w`` off it), written into the CSC index layout of
+        the first such sum (checked against it then, :attr:`_p_layouts`).
+        """
+        dsum = pd if diag is None else pd + diag
+        key = (diag is None, np.flatnonzero(dsum).tobytes())
+        lay = self._p_layouts.get(key)
+        if lay is not None and lay[0] is not None:
+            is_diag, cols, off_k = lay[:3]
+            data = np.empty(len(cols))
+            data[is_diag] = dsum[cols[is_diag]]
+            if w is not None:
+                data[~is_diag] = -w[off_k]
+            return sparse.csc_matrix((data, lay[3].copy(), lay[4].copy()),
+                                     shape=(self.n_var, self.n_var))
+        P = sparse.diags(pd, format="csc")
+        if diag is not None:
+            a, b = self.iu[:-1].ravel(), self.iu[1:].ravel()
             P = P + sparse.diags(diag, format="csc") \
                 + sparse.csc_matrix((-w, (a, b)), shape=P.shape)
-        return sparse.triu(P, format="csc"), q
+        P = sparse.triu(P, format="csc")
+        if lay is None:
+            cols = np.repeat(np.arange(self.n_var), np.diff(P.indptr))
+            is_diag = P.indices == cols
+            k_of = np.full(self.n_var, -1)
+            k_of[self.iu[1:].ravel()] = np.arange(3 * (self.n - 1))
+            lay = (is_diag, cols, k_of[cols[~is_diag]], P.indices.copy(), P.indptr.copy())
+            self._p_layouts[key] = lay
+            fast = self._hessian(pd, diag, w)
+            if not (np.array_equal(fast.indptr, P.indptr)
+                    and np.array_equal(fast.indices, P.indices)
+                    and np.array_equal(fast.data.view(np.int64), P.data.view(np.int64))):
+                self._p_layouts[key] = (None,)
+        return P
 
     # ---- one solve --------------------------------------------------------------------
     def coefficients(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin,
@@ -490,22 +590,44 @@ class DescentSOCP:
         }
 
     def assemble(self, c: dict) -> tuple:
-        """``(P, q, A, b, cones)`` of Clarabel for the coefficients ``c``."""
-        eq, ineq, soc = _Rows(), _Rows(), _Rows()
+        """``(P, q, A, b, cones)`` of Clarabel for the coefficients ``c``.
+
+        The index layout of ``A`` is built once per set of optional blocks (turn and
+        thrust rates, the first node's start) and reused (:class:`_Layout`).
+        """
+        st = c["start"]
+        key = (c["rate_dir"] is not None, c["dsig"] is not None, st is not None,
+               st is not None and st["sigma"] is not None)
+        lay = self._layouts.get(key)
+        known = lay.shapes if lay is not None and lay.exact else (None, None, None)
+        eq, ineq, soc = (_Rows(sh) for sh in known)
         self._equalities(eq, c["x0"], c["h"], c)
         self._inequalities(ineq, c)
         dims = self._cones(soc, c)
-        rows, cols, vals, b = [], [], [], []
-        offset = 0
+        vals, b = [], []
         for blk in (eq, ineq, soc):
-            rows += [r + offset for r in blk.rows]
-            cols += blk.cols
             vals += blk.vals
             b += blk.b
-            offset += blk.count
-        A = sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows),
-                                                      np.concatenate(cols))),
-                              shape=(offset, self.n_var))
+        offset = eq.count + ineq.count + soc.count
+        vals = np.concatenate(vals)
+        if lay is not None and lay.exact:
+            A = lay.matrix(vals)
+        else:
+            rows, cols, off = [], [], 0
+            for blk in (eq, ineq, soc):
+                rows += [r + off for r in blk.rows]
+                cols += blk.cols
+                off += blk.count
+            rows, cols = np.concatenate(rows), np.concatenate(cols)
+            A = sparse.csc_matrix((vals, (rows, cols)), shape=(offset, self.n_var))
+            if lay is None:
+                lay = _Layout((eq.shapes, ineq.shapes, soc.shapes), rows, cols, A.shape)
+                fast = lay.matrix(vals)
+                lay.exact = bool(np.array_equal(fast.indptr, A.indptr)
+                                 and np.array_equal(fast.indices, A.indices)
+                                 and np.array_equal(fast.data.view(np.int64),
+                                                    A.data.view(np.int64)))
+                self._layouts[key] = lay
         cones = [clarabel.ZeroConeT(eq.count), clarabel.NonnegativeConeT(ineq.count)]
         cones += [clarabel.SecondOrderConeT(d) for d in dims]
         P, q = self._objective(c)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rlvstab.guidance.convex.aero import (aero_acceleration_nodes, air_nodes,
+from rlvstab.guidance.convex.aero import (aero_acceleration_nodes, air_at, air_nodes,
                                          direction_jacobians)
 from rlvstab.guidance.convex.problem import DescentSOCP
 
@@ -97,8 +97,8 @@ def _drag_terms(r, v, m, spec, atmosphere, cd_of_mach, wind, cd_nodes=None):
     va = v - wind
     h = r[:, 2]
     rho, a_snd = air_nodes(r, atmosphere)
-    rho_hi = np.array([atmosphere(float(x) + _DH_M)[0] for x in h])
-    rho_lo = np.array([atmosphere(float(x) - _DH_M)[0] for x in h])
+    rho_hi = air_at(h + _DH_M, atmosphere)[0]
+    rho_lo = air_at(h - _DH_M, atmosphere)[0]
     drho = (rho_hi - rho_lo) / (2.0 * _DH_M)
     sp = np.linalg.norm(va, axis=1)
     q = 0.5 * rho * sp * sp
