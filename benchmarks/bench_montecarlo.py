@@ -5,16 +5,29 @@ input sampling, pickling, JSON line + fsync, progress), runs/s of the fast fake 
 of a CPU-bound fake of BUSY s per run (a stand-in for the real mission), the time of the
 summary and of the figures of a 1000-run campaign, and peak memory (getrusage).
 
+With ``--convex-against REV``: instead, the convex law's severe-wind campaigns (``rlvstab
+montecarlo --guidance convex --workers 2``, the packaged default campaign otherwise: DRL,
+perfect attitude, severe Dryden, seed 1) of ``--convex-runs`` runs (default 20 and 100),
+each flown by the git revision ``REV`` (an exported snapshot) and by this tree, in one
+process one after the other: wall time, CPU of the campaign processes (parent and
+workers), CPU per run, the largest process's peak RSS, their ratios, the fixed and the
+per-run CPU from the two campaign sizes and the projected 1000-run wall time on 2
+workers; and whether the two flew the same flights (touchdown v_z, v_xy, r_xy and
+recovery propellant of every run, largest relative difference).
+
 Usage: python benchmarks/bench_montecarlo.py [--busy 0.05] [--runs 1000] [--real 40]
+       python benchmarks/bench_montecarlo.py --convex-against main [--convex-runs 20,100]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import resource
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -36,6 +49,100 @@ def _campaign(tmp: Path, name: str, fn, runs: int, workers: int):
     return res, wall
 
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _convex_campaign(tree: Path, runs: int, out: Path) -> dict:
+    """One ``rlvstab montecarlo --guidance convex --workers 2`` of ``runs`` runs flown by
+    the code in ``tree``: wall s, CPU s of the campaign's processes, peak RSS MB (the
+    largest), its records by run index."""
+    shutil.rmtree(out, ignore_errors=True)
+    env = dict(os.environ, PYTHONPATH=str(tree), RLVSTAB_CACHE="off")   # (and the cwd:
+    # ``-m`` puts it first on the path)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "rlvstab", "montecarlo", "--runs", str(runs),
+                    "--guidance", "convex", "--workers", "2", "--out", str(out),
+                    "--no-figures", "--quiet"], env=env, check=True, cwd=str(tree),
+                   stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    recs = {}
+    for line in (out / "runs.jsonl").read_text().splitlines():
+        rec = json.loads(line)
+        recs[rec["run"]] = rec
+    return {"wall": wall, "cpu": cpu, "rss": after.ru_maxrss / 1024, "records": recs}
+
+
+def _touchdown(rec) -> dict:
+    """Touchdown v_z, v_xy, r_xy and recovery propellant of a run record."""
+    rec_ind = (rec.get("indicators") or {}).get("recovery") or {}
+    return {k: rec_ind.get(k) for k in ("touchdown_vz_mps", "touchdown_vxy_mps",
+                                        "touchdown_rxy_m", "propellant_burnt_pct")}
+
+
+def _same_flights(a: dict, b: dict) -> tuple:
+    """``(runs compared, runs bit-identical, largest relative difference)``."""
+    same, worst = 0, 0.0
+    for k in sorted(set(a) & set(b)):
+        ta, tb = _touchdown(a[k]), _touchdown(b[k])
+        diffs = [abs(x - y) / max(abs(x), 1e-300) for x, y in zip(ta.values(), tb.values())
+                 if x is not None and y is not None]
+        nones = [x is None for x in ta.values()] == [y is None for y in tb.values()]
+        same += int(nones and ta == tb)
+        worst = max([worst, *diffs]) if nones else float("inf")
+    return len(set(a) & set(b)), same, worst
+
+
+def convex_against(rev: str, sizes) -> int:
+    """The convex severe-wind campaigns of revision ``rev`` and of this tree (see the
+    module docstring)."""
+    print(f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} CPUs, Python "
+          f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+    tmp = Path(tempfile.mkdtemp(prefix="bench-mc-convex-"))
+    try:
+        base = tmp / "base"
+        base.mkdir()
+        sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", rev],
+                             check=True, capture_output=True, text=True).stdout.strip()
+        here = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                              check=True, capture_output=True, text=True).stdout.strip()
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", sha],
+                                 check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
+        trees = {f"{rev} {sha}": base, f"this tree ({here}+)": ROOT}
+        for tree in trees.values():      # bytecode and the numba cache of each tree
+            _convex_campaign(tree, 2, tmp / "warm")
+        cpu = {}
+        for runs in sizes:
+            res = {}
+            for label, tree in trees.items():
+                load = os.getloadavg()[0]
+                r = res[label] = _convex_campaign(tree, runs, tmp / f"{runs}-{len(res)}")
+                landed = sum(bool(x.get("landed")) for x in r["records"].values())
+                print(f"{runs:4d} runs  {label:24s} wall {r['wall']:7.1f} s  CPU {r['cpu']:7.1f} "
+                      f"s  {r['cpu'] / runs:6.3f} s CPU/run  peak RSS {r['rss']:5.0f} MB  "
+                      f"landed {landed}/{runs}  (load before {load:.1f})")
+                cpu[(label, runs)] = r["cpu"]
+            (la, a), (lb, b) = res.items()
+            n, same, worst = _same_flights(a["records"], b["records"])
+            print(f"{'':10s} ratio this/{rev}: CPU {b['cpu'] / a['cpu']:.3f}, wall "
+                  f"{b['wall'] / a['wall']:.3f}; flights: {same}/{n} bit-identical, largest "
+                  f"relative touchdown difference {worst:.1e}")
+        if len(sizes) >= 2:
+            lo, hi = min(sizes), max(sizes)
+            for label in trees:
+                per = (cpu[(label, hi)] - cpu[(label, lo)]) / (hi - lo)
+                fixed = cpu[(label, lo)] - lo * per
+                print(f"{label:24s} CPU per run {per:.3f} s + fixed {fixed:.1f} s: 1000 runs "
+                      f"on 2 workers ~ {(fixed + 1000 * per / 2.0) / 60:.1f} min "
+                      f"(fixed part serial, runs on two quiet cores)")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)
@@ -44,7 +151,14 @@ def main(argv=None) -> int:
     ap.add_argument("--real", type=int, default=0, metavar="N",
                     help="also time N runs of the real DRL mission (severe wind) on 1 and 2 "
                          "workers, through the mission physics (rlvstab.campaign.run)")
+    ap.add_argument("--convex-against", metavar="REV",
+                    help="compare the convex law's severe-wind campaigns of git revision REV "
+                         "and of this tree (see the module docstring) instead")
+    ap.add_argument("--convex-runs", default="20,100", help="campaign sizes (comma-separated)")
     args = ap.parse_args(argv)
+    if args.convex_against:
+        return convex_against(args.convex_against,
+                              [int(x) for x in args.convex_runs.split(",")])
     os.environ["RLVSTAB_FAKE_BUSY_S"] = str(args.busy)
     print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, Python {platform.python_version()}, "

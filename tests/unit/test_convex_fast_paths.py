@@ -140,3 +140,54 @@ def test_reused_layout_assembles_scipys_matrices():
     # ... and the kept layouts were used (not scipy's conversion again)
     assert len(reused._layouts) >= 3 and all(lay.exact for lay in reused._layouts.values())
     assert all(lay[0] is not None for lay in reused._p_layouts.values())
+
+
+def test_fast_damped_solve_is_damped_solve():
+    """The follower's damped least squares through numpy's solve gufunc directly equals
+    :func:`~rlvstab.guidance.convex.follower.damped_solve` (``numpy.linalg.solve``), for
+    the full gain and the turn-only one (two columns)."""
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        gain = np.eye(3) + rng.normal(size=(3, 3)) * rng.uniform(0.0, 50.0)
+        rhs = rng.normal(size=3) * rng.uniform(0.1, 30.0)
+        basis = rng.normal(size=(3, 2))
+        for g in (gain, gain @ basis):
+            assert np.array_equal(fol._damped_solve_fast(g, rhs, 0.25),
+                                  fol.damped_solve(g, rhs, 0.25))
+
+
+def test_compiled_node_loops_are_the_numpy_expressions(models):
+    """With the vehicle's table the planner's aerodynamics over the nodes (Eq. 13, the
+    nonlinear model and its direction Jacobian) runs compiled
+    (:func:`~rlvstab.guidance.convex.aero.compiled_kernels`); a plain callable of the same
+    table takes the numpy expressions: both give the same values to the bit, with nodes
+    without thrust (base-first axis) and at rest among them."""
+    from rlvstab.guidance.convex import aero
+    from rlvstab.guidance.convex.problem import DescentSpec
+    coefficients, atmosphere, s_ref = models
+    if aero.compiled_kernels() is None:
+        pytest.skip("numba not installed: only the numpy path exists")
+
+    def plain(alpha, mach):
+        return coefficients(alpha, mach)
+
+    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
+                       dry_mass_kg=2750.0, s_ref_m2=s_ref)
+    rng = np.random.default_rng(13)
+    for _ in range(20):
+        n = 40
+        r = np.column_stack([rng.normal(size=(n, 2)) * 3e3, rng.uniform(0.0, 30e3, n)])
+        v = rng.normal(size=(n, 3)) * 100.0 + np.array([0.0, 0.0, -600.0])
+        u = -_unit(v.T).T * rng.uniform(5.0, 60.0, (n, 1)) + rng.normal(size=(n, 3))
+        u[::7] = 0.0
+        v[5] = 0.0
+        m = rng.uniform(8e3, 13e3, n)
+        wind = rng.normal(size=3) * 10.0
+        wind_at_rest = np.zeros(3)
+        for w in (wind, wind_at_rest):
+            fast = aero.aero_acceleration_nodes(r, v, u, m, s_ref, atmosphere, coefficients, w)
+            slow = aero.aero_acceleration_nodes(r, v, u, m, s_ref, atmosphere, plain, w)
+            assert np.array_equal(fast, slow)
+            jf, cdf = aero.direction_jacobians(r, v, u, m, spec, atmosphere, coefficients, w)
+            js, cds = aero.direction_jacobians(r, v, u, m, spec, atmosphere, plain, w)
+            assert np.array_equal(jf, js) and np.array_equal(cdf, cds)

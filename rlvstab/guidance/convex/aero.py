@@ -28,12 +28,16 @@ scalar functions).
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
+from pathlib import Path
 
 import numpy as np
 
 from rlvstab.environment.atmosphere import AtmosphereTable
-from rlvstab.vehicle.aerodynamics import AeroTable
+from rlvstab.vehicle import aerodynamics as _aerodynamics
+from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
 
 __all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians",
            "air_nodes", "direction_response", "direction_response_pair", "tangent_basis"]
@@ -173,8 +177,13 @@ def aero_acceleration_nodes(r, v, u, m, s_ref_m2, atmosphere, coefficients,
         m/s^2.
     """
     va = np.asarray(v, dtype=float) - wind
-    axis = thrust_axis(u, va)
     rho, a_snd = air_nodes(r, atmosphere)
+    kernels = _kernels_for(coefficients)
+    if kernels is not None:
+        return kernels[1](np.ascontiguousarray(va), np.ascontiguousarray(u, dtype=float),
+                          rho, a_snd, np.ascontiguousarray(m, dtype=float), float(s_ref_m2),
+                          *coefficients.__self__.kernel_args())
+    axis = thrust_axis(u, va)
     sp = np.linalg.norm(va, axis=1)
     vx, perp, vp, alpha = _axial_normal(va, axis)
     mach = sp / a_snd
@@ -253,9 +262,14 @@ def direction_jacobians(r, v, u, m, spec, atmosphere, coefficients, wind) -> tup
     # the six perturbed axes of every node in one evaluation: rows (+x, +y, +z, -x, -y, -z)
     de = np.einsum("k,ij->kij", step, np.eye(3))
     e = np.concatenate([e0[:, None, :] + de, e0[:, None, :] - de], axis=1).reshape(6 * k, 3)
-    rep = np.repeat
-    acc = _direction_acceleration(e, rep(w, 6, axis=0), rep(qs_m, 6), rep(mach[live], 6),
-                                  coefficients).reshape(k, 6, 3)
+    kernels = _kernels_for(coefficients)
+    if kernels is not None:
+        acc = kernels[0](e, w, qs_m, mach[live], 6,
+                         *coefficients.__self__.kernel_args()).reshape(k, 6, 3)
+    else:
+        rep = np.repeat
+        acc = _direction_acceleration(e, rep(w, 6, axis=0), rep(qs_m, 6),
+                                      rep(mach[live], 6), coefficients).reshape(k, 6, 3)
     sub = np.transpose(acc[:, :3] - acc[:, 3:], (0, 2, 1)) / (2.0 * step[:, None, None])
     jac[live] = sub
     return jac, cd
@@ -364,13 +378,136 @@ def direction_response_pair(height_m: float, v_air_mps, mass_kg: float, e_cmd, e
     w = (va0 / sp, va1 / sp, va2 / sp)
     qs_m = 0.5 * rho * sp * sp * s_ref_m2 / mass_kg
     mach = sp / a_snd
-    a_c = _direction_acceleration3((c0, c1, c2), w, qs_m, mach, coefficients)
-    a_p = _direction_acceleration3(tuple(float(x) for x in e_plan), w, qs_m, mach,
-                                   coefficients)
-    a_1 = _direction_acceleration3((c0 + step * t00, c1 + step * t10, c2 + step * t20), w,
-                                   qs_m, mach, coefficients)
-    a_2 = _direction_acceleration3((c0 + step * t01, c1 + step * t11, c2 + step * t21), w,
-                                   qs_m, mach, coefficients)
+    e_1 = (c0 + step * t00, c1 + step * t10, c2 + step * t20)
+    e_2 = (c0 + step * t01, c1 + step * t11, c2 + step * t21)
+    kernels = _kernels_for(coefficients)
+    if kernels is not None:
+        acc = kernels[0](np.array([(c0, c1, c2), tuple(e_plan), e_1, e_2]), np.array([w]),
+                         np.array([qs_m]), np.array([mach]), 4,
+                         *coefficients.__self__.kernel_args()).tolist()
+        a_c, a_p, a_1, a_2 = (tuple(x) for x in acc)
+    else:
+        a_c = _direction_acceleration3((c0, c1, c2), w, qs_m, mach, coefficients)
+        a_p = _direction_acceleration3(tuple(float(x) for x in e_plan), w, qs_m, mach,
+                                       coefficients)
+        a_1 = _direction_acceleration3(e_1, w, qs_m, mach, coefficients)
+        a_2 = _direction_acceleration3(e_2, w, qs_m, mach, coefficients)
     diff = np.array([[(a_1[i] - a_c[i]) / step for i in range(3)],
                      [(a_2[i] - a_c[i]) / step for i in range(3)]])
     return a_c, a_p, diff.T @ tb.T
+
+
+# ---- compiled node loops (numba) -----------------------------------------------------
+# The loops of _direction_acceleration and aero_acceleration_nodes over rows, with the
+# table looked up by bilinear_cell (the flight's formula) on the table's arrays: the same
+# expressions in the same order as the numpy ones (no fast-math), so the same values to
+# the bit (tests/unit/test_convex_fast_paths.py); used for AeroTable.coefficients.
+_nb_bilinear = None
+
+
+def _lookup(alpha, mach, a_grid, m_grid, a_inv, m_inv, cd_t, cl_t, xcp_t):
+    return _nb_bilinear(np.searchsorted(a_grid, alpha, side="right") - 1,
+                        np.searchsorted(m_grid, mach, side="right") - 1, alpha, mach,
+                        a_grid, m_grid, a_inv, m_inv, cd_t, cl_t, xcp_t)
+
+
+def _direction_rows(e, w, qs_m, mach, per, a_grid, m_grid, a_inv, m_inv, cd_t, cl_t,
+                    xcp_t):
+    """:func:`_direction_acceleration` of the rows ``e``; row ``i`` in the flow ``w[i //
+    per]`` with ``qs_m[i // per]``, ``mach[i // per]``."""
+    out = np.empty((e.shape[0], 3))
+    for i in range(e.shape[0]):
+        k = i // per
+        x0, x1, x2 = e[i, 0], e[i, 1], e[i, 2]
+        n = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+        e0, e1, e2 = x0 / n, x1 / n, x2 / n
+        w0, w1, w2 = w[k, 0], w[k, 1], w[k, 2]
+        vx = (w0 * e0 + w2 * e2) + w1 * e1
+        d0, d1, d2 = w0 - vx * e0, w1 - vx * e1, w2 - vx * e2
+        alpha = math.atan2(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), vx)
+        if alpha > 0.5 * math.pi:
+            a_s = min(alpha, math.pi - EPS_MIN_RAD)
+        else:
+            a_s = max(alpha, EPS_MIN_RAD)
+        mk = mach[k]
+        cd = -_lookup(alpha, mk, a_grid, m_grid, a_inv, m_inv, cd_t, cl_t, xcp_t)[0]
+        c_n = _lookup(a_s, mk, a_grid, m_grid, a_inv, m_inv, cd_t, cl_t, xcp_t)[1] \
+            / math.sin(a_s)
+        q = qs_m[k]
+        out[i, 0] = q * (cd * w0 + c_n * (e0 - vx * w0))
+        out[i, 1] = q * (cd * w1 + c_n * (e1 - vx * w1))
+        out[i, 2] = q * (cd * w2 + c_n * (e2 - vx * w2))
+    return out
+
+
+def _aero_nodes(va, u, rho, a_snd, m, s_ref_m2, a_grid, m_grid, a_inv, m_inv, cd_t, cl_t,
+                xcp_t):
+    """:func:`aero_acceleration_nodes` after the air data (body axis :func:`thrust_axis`)."""
+    out = np.empty((va.shape[0], 3))
+    for k in range(va.shape[0]):
+        v0, v1, v2 = va[k, 0], va[k, 1], va[k, 2]
+        u0, u1, u2 = u[k, 0], u[k, 1], u[k, 2]
+        nv = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+        nu = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        if nu > 0.0:
+            a0, a1, a2 = u0 / nu, u1 / nu, u2 / nu
+        elif nv > 0.0:
+            a0, a1, a2 = -v0 / nv, -v1 / nv, -v2 / nv
+        else:
+            a0, a1, a2 = 0.0, 0.0, 1.0
+        vx = (v0 * a0 + v2 * a2) + v1 * a1
+        p0, p1, p2 = v0 - vx * a0, v1 - vx * a1, v2 - vx * a2
+        vp = math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+        alpha = math.atan2(vp, vx) if nv > 0.0 else 0.0
+        cd, cl, _ = _lookup(alpha, nv / a_snd[k], a_grid, m_grid, a_inv, m_inv, cd_t, cl_t,
+                            xcp_t)
+        qs = 0.5 * rho[k] * nv * nv * s_ref_m2
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        fx = -qs * (cd * ca - cl * sa)
+        fn = -qs * (cl * ca + cd * sa)
+        if vp > 0.0:
+            n0, n1, n2 = p0 / vp, p1 / vp, p2 / vp
+        else:
+            n0, n1, n2 = 0.0, 0.0, 0.0
+        if rho[k] <= 0.0 or nv == 0.0:
+            out[k, 0] = out[k, 1] = out[k, 2] = 0.0
+        else:
+            out[k, 0] = (fx * a0 + fn * n0) / m[k]
+            out[k, 1] = (fx * a1 + fn * n1) / m[k]
+            out[k, 2] = (fx * a2 + fn * n2) / m[k]
+    return out
+
+
+def _kernels_for(coefficients):
+    """The compiled ``(_direction_rows, _aero_nodes)`` when ``coefficients`` is an
+    :class:`~rlvstab.vehicle.aerodynamics.AeroTable`'s and numba is there, else ``None``."""
+    if getattr(coefficients, "__func__", None) is not AeroTable.coefficients:
+        return None
+    return compiled_kernels()
+
+
+@functools.lru_cache(maxsize=1)
+def compiled_kernels():
+    """``(_direction_rows, _aero_nodes)`` compiled by numba (``None`` without numba),
+    cached on disk in a folder named after the source of this module and of
+    :func:`~rlvstab.vehicle.aerodynamics.bilinear_cell`'s (numba checks only a compiled
+    function's own file)."""
+    try:
+        import numba
+        from numba.core import config
+    except ImportError:
+        return None
+    global _nb_bilinear
+    digest = hashlib.sha256()
+    for path in (__file__, _aerodynamics.__file__):
+        digest.update(Path(path).read_bytes())
+    saved = config.CACHE_DIR
+    config.CACHE_DIR = str(Path(__file__).resolve().parent / "__pycache__"
+                           / f"numba-{digest.hexdigest()[:16]}")
+    try:
+        jit = numba.njit(cache=True, error_model="numpy")
+        _nb_bilinear = jit(bilinear_cell)
+        globals()["_lookup"] = jit(_lookup)
+        return jit(_direction_rows), jit(_aero_nodes)
+    finally:
+        config.CACHE_DIR = saved

@@ -351,6 +351,24 @@ def damped_solve(gain, rhs, damping: float):
     return np.linalg.solve(normal, gain.T @ rhs)
 
 
+try:  # numpy.linalg.solve's own gufunc for a vector right-hand side
+    from numpy.linalg import _umath_linalg
+    _SOLVE1 = _umath_linalg.solve1
+except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
+    _SOLVE1 = None
+_EYE = {2: np.eye(2), 3: np.eye(3)}
+
+
+def _damped_solve_fast(gain, rhs, damping: float):
+    """:func:`damped_solve` of a float ``(n, 2 or 3)`` gain without ``numpy.linalg.solve``'s
+    per-call checks: the same LAPACK gufunc on the same normal matrix, which is positive
+    definite for ``damping > 0`` (so the singular-matrix error it guards cannot occur)."""
+    if _SOLVE1 is None or not damping > 0.0:
+        return damped_solve(gain, rhs, damping)
+    normal = gain.T @ gain + damping * damping * _EYE[gain.shape[1]]
+    return _SOLVE1(normal, gain.T @ rhs, signature="dd->d")
+
+
 @dataclass
 class ConvexDescentGuidance:
     """Recovery guidance following convex plans (see the module docstring).
@@ -526,14 +544,14 @@ class ConvexDescentGuidance:
             a_ec, a_ep, jac = direction_response_pair(r2, va, m_kg, e_c, e_p, spec.s_ref_m2,
                                                       self.atmosphere, self.coefficients)
         res = np.array([u[i] + a_ep[i] + corr[i] - (a_c * e_c[i] + a_ec[i]) for i in range(3)])
-        gain = np.eye(3) + jac / a_c
-        du = damped_solve(gain, res, s.inversion_damping).tolist()
+        gain = _EYE[3] + jac / a_c
+        du = _damped_solve_fast(gain, res, s.inversion_damping).tolist()
         along = _dot3(du, e_c)
         t_new = t_c + m_kg * along
         if t_new < spec.thrust_min_n or t_new > spec.thrust_max_n:
             # the thrust saturates: turn only (the axial column dropped)
             basis = tangent_basis(e_c)
-            du = (basis @ damped_solve(gain @ basis, res, s.inversion_damping)).tolist()
+            du = (basis @ _damped_solve_fast(gain @ basis, res, s.inversion_damping)).tolist()
             along = 0.0
             t_new = t_c
         e_t = [e_c[i] + (du[i] - along * e_c[i]) / a_c for i in range(3)]
