@@ -54,7 +54,31 @@ def test_float_vector_helpers_are_numpys_expressions():
     assert np.array_equal(e, fol.rotate_towards([0.0, 0.0, 1.0], [0.0, 0.0, -1.0], 0.1)[0])
 
 
-def test_direction_response_pair_is_the_vectorised_response(models):
+def _same_numbers(x, y):
+    """Equal to the bit where numpy's transcendental functions are the C library's (the
+    float path calls ``math``), else to 1e-12 relative (numpy's SIMD versions)."""
+    from rlvstab.guidance.convex.aero import libm_agrees
+    if libm_agrees():
+        assert np.array_equal(x, y)
+    else:
+        np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-300)
+
+
+@pytest.fixture(params=["numpy", "compiled"])
+def path(request, monkeypatch):
+    """The planner's node loops on the numpy/float path and on the compiled one (taken
+    after :data:`~rlvstab.guidance.convex.aero.COMPILE_AFTER_CALLS` calls)."""
+    from rlvstab.guidance.convex import aero
+    if request.param == "compiled":
+        if aero.compiled_kernels() is None or not aero.libm_agrees():
+            pytest.skip("no compiled path here (numba missing or numpy's SIMD functions)")
+        monkeypatch.setitem(aero._calls, "n", aero.COMPILE_AFTER_CALLS)
+    else:
+        monkeypatch.setattr(aero, "compiled_kernels", lambda: None)
+    return request.param
+
+
+def test_direction_response_pair_is_the_vectorised_response(models, path):
     """Base-first flows (thrust axis within 35 deg of -v_air) from the deck to 30 km, Mach
     0.1-4.5, and the command-in-force axis near the plan's: accelerations and the
     derivative ``D`` equal :func:`direction_response`'s to the bit."""
@@ -71,8 +95,9 @@ def test_direction_response_pair_is_the_vectorised_response(models):
         a_c, a_p, jac2 = direction_response_pair(height, tuple(v_air.tolist()), mass,
                                                  tuple(e_c.tolist()), tuple(e_p.tolist()),
                                                  s_ref, atmosphere, coefficients)
-        assert np.array_equal(acc[0], a_c) and np.array_equal(acc[1], a_p)
-        assert np.array_equal(jac, jac2)
+        _same_numbers(acc[0], a_c)
+        _same_numbers(acc[1], a_p)
+        _same_numbers(jac, jac2)
     # outside the air: zero response in both
     a_c, a_p, jac2 = direction_response_pair(1e6, (0.0, 0.0, -10.0), 1e4, (0.0, 0.0, 1.0),
                                              (0.0, 0.0, 1.0), s_ref, lambda h: (0.0, 300.0),
@@ -80,7 +105,7 @@ def test_direction_response_pair_is_the_vectorised_response(models):
     assert a_c == a_p == (0.0, 0.0, 0.0) and not np.any(jac2)
 
 
-def test_vectorised_table_and_atmosphere_are_the_scalar_lookups(models):
+def test_vectorised_table_and_atmosphere_are_the_scalar_lookups(models, path):
     """The planner's node-wise table and atmosphere (on arrays) equal the flight's scalar
     functions to the bit, in the grid, on its nodes and beyond its edges."""
     from rlvstab.guidance.convex.aero import _table, air_at
@@ -137,6 +162,10 @@ def test_reused_layout_assembles_scipys_matrices():
             P0, q0, A0, b0, _ = DescentSOCP(spec, n_nodes=20).assemble(c)
             assert _same(A, A0) and _same(P, P0)
             assert np.array_equal(q, q0) and np.array_equal(b, b0)
+            # the solve's own matrices (overwritten from one solve to the next): the same
+            # optimum as a fresh subproblem's
+            a, b = reused.solve(**kw), DescentSOCP(spec, n_nodes=20).solve(**kw)
+            assert a["status"] == b["status"] and np.array_equal(a["u"], b["u"])
     # ... and the kept layouts were used (not scipy's conversion again)
     assert len(reused._layouts) >= 3 and all(lay.exact for lay in reused._layouts.values())
     assert all(lay[0] is not None for lay in reused._p_layouts.values())
@@ -156,17 +185,20 @@ def test_fast_damped_solve_is_damped_solve():
                                   fol.damped_solve(g, rhs, 0.25))
 
 
-def test_compiled_node_loops_are_the_numpy_expressions(models):
+def test_compiled_node_loops_are_the_numpy_expressions(models, monkeypatch):
     """With the vehicle's table the planner's aerodynamics over the nodes (Eq. 13, the
-    nonlinear model and its direction Jacobian) runs compiled
+    nonlinear model and its direction Jacobian) runs compiled once in use
     (:func:`~rlvstab.guidance.convex.aero.compiled_kernels`); a plain callable of the same
     table takes the numpy expressions: both give the same values to the bit, with nodes
-    without thrust (base-first axis) and at rest among them."""
+    without thrust (base-first axis) and at rest among them (where numpy's
+    transcendental functions are the C library's, :func:`~rlvstab.guidance.convex.aero.
+    libm_agrees`; elsewhere the numpy path is kept)."""
     from rlvstab.guidance.convex import aero
     from rlvstab.guidance.convex.problem import DescentSpec
     coefficients, atmosphere, s_ref = models
-    if aero.compiled_kernels() is None:
-        pytest.skip("numba not installed: only the numpy path exists")
+    if aero.compiled_kernels() is None or not aero.libm_agrees():
+        pytest.skip("no compiled path here (numba missing or numpy's SIMD functions)")
+    monkeypatch.setitem(aero._calls, "n", aero.COMPILE_AFTER_CALLS)
 
     def plain(alpha, mach):
         return coefficients(alpha, mach)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -67,17 +68,22 @@ def air_at(heights_m, atmosphere) -> tuple:
 
 
 def _grid_air(h, table) -> tuple:
-    """:func:`~rlvstab.environment.atmosphere.grid_density_sound` over an array: the same
-    expressions element by element (``math.exp`` of the interpolated log-density), the
-    rows below and above the grid (and NaN) by the scalar function."""
+    """:func:`~rlvstab.environment.atmosphere.grid_density_sound` over an array: compiled
+    (:func:`compiled_kernels`) or the same expressions element by element (``math.exp`` of
+    the interpolated log-density), the rows below and above the grid (and NaN) by the
+    scalar function."""
     z_min, inv_step, n_last, ln_rho, d_ln_rho, sound, d_sound, _ = table.kernel_args()
     x = (h - z_min) * inv_step
     inside = (x > 0.0) & (x < n_last)
-    i = np.where(inside, x, 0.0).astype(np.int64)
-    f = x - i
-    arg = ln_rho[i] + f * d_ln_rho[i]
-    rho = np.array([math.exp(t) for t in arg.tolist()])
-    a_snd = sound[i] + f * d_sound[i]
+    kernels = _kernels_for(None)
+    if kernels is not None:
+        rho, a_snd = kernels[2](h, z_min, inv_step, n_last, ln_rho, d_ln_rho, sound, d_sound)
+    else:
+        i = np.where(inside, x, 0.0).astype(np.int64)
+        f = x - i
+        arg = ln_rho[i] + f * d_ln_rho[i]
+        rho = np.array([math.exp(t) for t in arg.tolist()])
+        a_snd = sound[i] + f * d_sound[i]
     if not inside.all():
         for k in np.flatnonzero(~inside).tolist():
             rho[k], a_snd[k] = table.density_sound(float(h[k]))
@@ -478,20 +484,70 @@ def _aero_nodes(va, u, rho, a_snd, m, s_ref_m2, a_grid, m_grid, a_inv, m_inv, cd
     return out
 
 
+def _air_nodes(h, z_min, inv_step, n_last, ln_rho, d_ln_rho, sound, d_sound):
+    """:func:`_grid_air`'s expressions (those of
+    :func:`~rlvstab.environment.atmosphere.grid_density_sound` inside the grid) at the
+    heights ``h``; NaN outside the grid (left to the scalar function)."""
+    rho = np.empty(h.shape[0])
+    a_snd = np.empty(h.shape[0])
+    for k in range(h.shape[0]):
+        x = (h[k] - z_min) * inv_step
+        if x > 0.0 and x < n_last:
+            i = int(x)
+            f = x - i
+            rho[k] = math.exp(ln_rho[i] + f * d_ln_rho[i])
+            a_snd[k] = sound[i] + f * d_sound[i]
+        else:
+            rho[k] = a_snd[k] = math.nan
+    return rho, a_snd
+
+
+#: Calls of the node loops a process makes on the numpy and float paths before it takes
+#: the compiled ones (unless numba is imported already): numba's import and cache load
+#: (about 1 s) pay off over a campaign worker's flights, not over one flight (about 1 100
+#: calls).  The two paths give the same values (:func:`libm_agrees`), so the switch
+#: changes no result.
+COMPILE_AFTER_CALLS = 3000
+_calls = {"n": 0}
+
+
 def _kernels_for(coefficients):
-    """The compiled ``(_direction_rows, _aero_nodes)`` when ``coefficients`` is an
-    :class:`~rlvstab.vehicle.aerodynamics.AeroTable`'s and numba is there, else ``None``."""
-    if getattr(coefficients, "__func__", None) is not AeroTable.coefficients:
+    """The compiled ``(_direction_rows, _aero_nodes, _air_nodes)`` when they are in use
+    (:data:`COMPILE_AFTER_CALLS`, :func:`libm_agrees`, numba there) and ``coefficients``
+    is an :class:`~rlvstab.vehicle.aerodynamics.AeroTable`'s (``None``: the atmosphere's
+    loop only), else ``None``."""
+    if coefficients is not None \
+            and getattr(coefficients, "__func__", None) is not AeroTable.coefficients:
         return None
-    return compiled_kernels()
+    if _calls["n"] < COMPILE_AFTER_CALLS:
+        _calls["n"] += 1
+        if "numba" not in sys.modules:
+            return None
+    return compiled_kernels() if libm_agrees() else None
+
+
+@functools.lru_cache(maxsize=1)
+def libm_agrees() -> bool:
+    """Whether numpy's ``sin, cos, arctan2, exp`` give the C library's values (those of
+    ``math`` and of compiled code) on a fixed probe of 4 000 arguments: then the numpy
+    expressions and their float and compiled transcriptions here are the same numbers
+    (numpy's SIMD versions on some processors differ in the last bits; there the numpy
+    path is kept, whatever the process's history)."""
+    x = np.linspace(-4.0, 4.0, 4001)
+    y = np.cos(7.0 * x) * 3.0
+    fns = ((np.sin, math.sin, x), (np.cos, math.cos, x), (np.exp, math.exp, x))
+    if any(not np.array_equal(f(a), [g(t) for t in a.tolist()]) for f, g, a in fns):
+        return False
+    return bool(np.array_equal(np.arctan2(y, x),
+                               [math.atan2(b, a) for a, b in zip(x.tolist(), y.tolist())]))
 
 
 @functools.lru_cache(maxsize=1)
 def compiled_kernels():
-    """``(_direction_rows, _aero_nodes)`` compiled by numba (``None`` without numba),
-    cached on disk in a folder named after the source of this module and of
-    :func:`~rlvstab.vehicle.aerodynamics.bilinear_cell`'s (numba checks only a compiled
-    function's own file)."""
+    """``(_direction_rows, _aero_nodes, _air_nodes)`` compiled by numba (``None`` without
+    numba), cached on disk in a folder named after the source of this module and of the
+    table's formula they call (:func:`~rlvstab.vehicle.aerodynamics.bilinear_cell`: numba
+    checks only a compiled function's own file)."""
     try:
         import numba
         from numba.core import config
@@ -508,6 +564,6 @@ def compiled_kernels():
         jit = numba.njit(cache=True, error_model="numpy")
         _nb_bilinear = jit(bilinear_cell)
         globals()["_lookup"] = jit(_lookup)
-        return jit(_direction_rows), jit(_aero_nodes)
+        return jit(_direction_rows), jit(_aero_nodes), jit(_air_nodes)
     finally:
         config.CACHE_DIR = saved

@@ -232,13 +232,21 @@ class _Rows:
                 self.cols.append(c.ravel())
                 self.shapes.append(r.shape)
             else:
-                shape = next(self._known)
-                v = np.asarray(v, float)
-                if v.shape != shape:
-                    v = np.broadcast_to(v, shape)
+                v = _filled(v, next(self._known))
             self.vals.append(v.ravel())
-        self.b.append(np.broadcast_to(np.asarray(b, float), (n_rows,)))
+        self.b.append(_filled(b, (n_rows,)))
         self.count += n_rows
+
+
+def _filled(x, shape) -> np.ndarray:
+    """``x`` (float) broadcast to ``shape`` as a new array (a copy of the values: as
+    ``numpy.broadcast_to(x, shape).ravel()``, without its per-call cost)."""
+    x = np.asarray(x, float)
+    if x.shape == shape:
+        return x
+    out = np.empty(shape)
+    out[...] = x
+    return out
 
 
 class _Layout:
@@ -277,15 +285,24 @@ class _Layout:
         self.indptr = np.zeros(n_col + 1, dtype=idx.dtype)
         np.cumsum(np.bincount(col[self.first], minlength=n_col), out=self.indptr[1:])
         self.exact = True
+        self.scratch = None
 
-    def matrix(self, vals) -> sparse.csc_matrix:
-        """The CSC matrix of the triplets' values ``vals`` (in the layout's order)."""
+    def matrix(self, vals, scratch: bool = False) -> sparse.csc_matrix:
+        """The CSC matrix of the triplets' values ``vals`` (in the layout's order);
+        ``scratch``: the layout's own matrix, its values overwritten (for a solver that
+        copies its data: no new matrix per solve)."""
         d = vals[self.perm]
         data = d[self.first]
         for groups, p in self.passes:
             data[groups] += d[self.first[groups] + p]
-        return sparse.csc_matrix((data, self.indices.copy(), self.indptr.copy()),
-                                 shape=self.shape)
+        if scratch and self.scratch is not None:
+            self.scratch.data[:] = data
+            return self.scratch
+        out = sparse.csc_matrix((data, self.indices.copy(), self.indptr.copy()),
+                                shape=self.shape)
+        if scratch:
+            self.scratch = out
+        return out
 
 
 class DescentSOCP:
@@ -461,7 +478,7 @@ class DescentSOCP:
         dims += [3] * n
         return dims
 
-    def _objective(self, c):
+    def _objective(self, c, scratch: bool = False):
         """``P`` (upper triangle) and ``q``: fuel, |nu|, the buffers, the trust region and
         the smoothing of the thrust acceleration."""
         n, w_tr = self.n, self.w_tr
@@ -486,9 +503,9 @@ class DescentSOCP:
             diag = np.zeros(self.n_var)
             np.add.at(diag, a, w)
             np.add.at(diag, b, w)
-        return self._hessian(pd, diag, w), q
+        return self._hessian(pd, diag, w, scratch), q
 
-    def _hessian(self, pd, diag, w) -> sparse.csc_matrix:
+    def _hessian(self, pd, diag, w, scratch: bool = False) -> sparse.csc_matrix:
         """Upper triangle of ``P``: ``diag(pd)`` plus, with the smoothing, ``diag(diag)``
         and ``-w`` at ``(u_k, u_{k+1})``.
 
@@ -505,8 +522,14 @@ class DescentSOCP:
             data[is_diag] = dsum[cols[is_diag]]
             if w is not None:
                 data[~is_diag] = -w[off_k]
-            return sparse.csc_matrix((data, lay[3].copy(), lay[4].copy()),
-                                     shape=(self.n_var, self.n_var))
+            if scratch and lay[5]:
+                lay[5][0].data[:] = data
+                return lay[5][0]
+            out = sparse.csc_matrix((data, lay[3].copy(), lay[4].copy()),
+                                    shape=(self.n_var, self.n_var))
+            if scratch:
+                lay[5].append(out)
+            return out
         P = sparse.diags(pd, format="csc")
         if diag is not None:
             a, b = self.iu[:-1].ravel(), self.iu[1:].ravel()
@@ -518,7 +541,8 @@ class DescentSOCP:
             is_diag = P.indices == cols
             k_of = np.full(self.n_var, -1)
             k_of[self.iu[1:].ravel()] = np.arange(3 * (self.n - 1))
-            lay = (is_diag, cols, k_of[cols[~is_diag]], P.indices.copy(), P.indptr.copy())
+            lay = (is_diag, cols, k_of[cols[~is_diag]], P.indices.copy(), P.indptr.copy(),
+                   [])
             self._p_layouts[key] = lay
             fast = self._hessian(pd, diag, w)
             if not (np.array_equal(fast.indptr, P.indptr)
@@ -589,11 +613,13 @@ class DescentSOCP:
             "wu": wu, "ubar": ref["u"] / A if wu > 0.0 else np.zeros((n, 3)),
         }
 
-    def assemble(self, c: dict) -> tuple:
+    def assemble(self, c: dict, scratch: bool = False) -> tuple:
         """``(P, q, A, b, cones)`` of Clarabel for the coefficients ``c``.
 
         The index layout of ``A`` is built once per set of optional blocks (turn and
         thrust rates, the first node's start) and reused (:class:`_Layout`).
+        ``scratch``: ``P`` and ``A`` are the layouts' own matrices, overwritten by the next
+        assembly (:meth:`solve`: Clarabel copies them).
         """
         st = c["start"]
         key = (c["rate_dir"] is not None, c["dsig"] is not None, st is not None,
@@ -611,7 +637,7 @@ class DescentSOCP:
         offset = eq.count + ineq.count + soc.count
         vals = np.concatenate(vals)
         if lay is not None and lay.exact:
-            A = lay.matrix(vals)
+            A = lay.matrix(vals, scratch)
         else:
             rows, cols, off = [], [], 0
             for blk in (eq, ineq, soc):
@@ -630,7 +656,7 @@ class DescentSOCP:
                 self._layouts[key] = lay
         cones = [clarabel.ZeroConeT(eq.count), clarabel.NonnegativeConeT(ineq.count)]
         cones += [clarabel.SecondOrderConeT(d) for d in dims]
-        P, q = self._objective(c)
+        P, q = self._objective(c, scratch)
         return P, q, A, np.concatenate(b), cones
 
     def solve(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin, start=None) -> dict:
@@ -664,7 +690,7 @@ class DescentSOCP:
         c = self.coefficients(r0_m=r0_m, v0_mps=v0_mps, m0_kg=m0_kg,
                               t_flight_s=t_flight_s, g_mps2=g_mps2, ref=ref, lin=lin,
                               start=start)
-        P, q, A, b, cones = self.assemble(c)
+        P, q, A, b, cones = self.assemble(c, scratch=True)
         try:
             sol = clarabel.DefaultSolver(P, q, A, b, cones, self.settings).solve()
         except Exception as exc:  # noqa: BLE001 - a failed solve is a status, not a crash
