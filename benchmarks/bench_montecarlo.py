@@ -13,7 +13,9 @@ process one after the other: wall time, CPU of the campaign processes (parent an
 workers), CPU per run, the largest process's peak RSS, their ratios, the fixed and the
 per-run CPU from the two campaign sizes and the projected 1000-run wall time on 2
 workers; and whether the two flew the same flights (touchdown v_z, v_xy, r_xy and
-recovery propellant of every run, largest relative difference).
+recovery propellant of every run, largest relative difference).  ``--concurrent``: the two
+campaigns of a size run at the same time, so that on a shared machine both see the same
+load (their CPU times are then comparable; their wall times are not the campaign's).
 
 Usage: python benchmarks/bench_montecarlo.py [--busy 0.05] [--runs 1000] [--real 40]
        python benchmarks/bench_montecarlo.py --convex-against main [--convex-runs 20,100]
@@ -52,27 +54,35 @@ def _campaign(tmp: Path, name: str, fn, runs: int, workers: int):
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _convex_campaign(tree: Path, runs: int, out: Path) -> dict:
-    """One ``rlvstab montecarlo --guidance convex --workers 2`` of ``runs`` runs flown by
-    the code in ``tree``: wall s, CPU s of the campaign's processes, peak RSS MB (the
-    largest), its records by run index."""
+def _start_campaign(tree: Path, runs: int, out: Path) -> tuple:
+    """Start one ``rlvstab montecarlo --guidance convex --workers 2`` of ``runs`` runs
+    flown by the code in ``tree``: ``(process, start time, out)``."""
     shutil.rmtree(out, ignore_errors=True)
     env = dict(os.environ, PYTHONPATH=str(tree), RLVSTAB_CACHE="off")   # (and the cwd:
     # ``-m`` puts it first on the path)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "rlvstab", "montecarlo", "--runs", str(runs),
-                    "--guidance", "convex", "--workers", "2", "--out", str(out),
-                    "--no-figures", "--quiet"], env=env, check=True, cwd=str(tree),
-                   stdout=subprocess.DEVNULL)
+    proc = subprocess.Popen([sys.executable, "-m", "rlvstab", "montecarlo", "--runs",
+                             str(runs), "--guidance", "convex", "--workers", "2", "--out",
+                             str(out), "--no-figures", "--quiet"], env=env, cwd=str(tree),
+                            stdout=subprocess.DEVNULL)
+    return proc, time.perf_counter(), out
+
+
+def _finish_campaign(started: tuple) -> dict:
+    """Wait for a campaign of :func:`_start_campaign`: wall s, CPU s of its processes
+    (``os.wait4``: the campaign and its workers), peak RSS MB (the largest), its records by
+    run index."""
+    proc, t0, out = started
+    _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode:
+        raise RuntimeError(f"rlvstab montecarlo failed (exit {proc.returncode})")
     recs = {}
     for line in (out / "runs.jsonl").read_text().splitlines():
         rec = json.loads(line)
         recs[rec["run"]] = rec
-    return {"wall": wall, "cpu": cpu, "rss": after.ru_maxrss / 1024, "records": recs}
+    return {"wall": wall, "cpu": usage.ru_utime + usage.ru_stime, "rss": usage.ru_maxrss / 1024,
+            "records": recs}
 
 
 def _touchdown(rec) -> dict:
@@ -95,9 +105,9 @@ def _same_flights(a: dict, b: dict) -> tuple:
     return len(set(a) & set(b)), same, worst
 
 
-def convex_against(rev: str, sizes) -> int:
+def convex_against(rev: str, sizes, concurrent: bool = False) -> int:
     """The convex severe-wind campaigns of revision ``rev`` and of this tree (see the
-    module docstring)."""
+    module docstring); ``concurrent``: the two of each size at the same time."""
     print(f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} CPUs, Python "
           f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
     tmp = Path(tempfile.mkdtemp(prefix="bench-mc-convex-"))
@@ -113,17 +123,25 @@ def convex_against(rev: str, sizes) -> int:
         subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
         trees = {f"{rev} {sha}": base, f"this tree ({here}+)": ROOT}
         for tree in trees.values():      # bytecode and the numba cache of each tree
-            _convex_campaign(tree, 2, tmp / "warm")
+            _finish_campaign(_start_campaign(tree, 2, tmp / "warm"))
         cpu = {}
         for runs in sizes:
             res = {}
-            for label, tree in trees.items():
-                load = os.getloadavg()[0]
-                r = res[label] = _convex_campaign(tree, runs, tmp / f"{runs}-{len(res)}")
+            load = os.getloadavg()[0]
+            if concurrent:   # both at once: the same load on both (wall times then shared)
+                started = {label: _start_campaign(tree, runs, tmp / f"{runs}-{i}")
+                           for i, (label, tree) in enumerate(trees.items())}
+                res = {label: _finish_campaign(st) for label, st in started.items()}
+            else:
+                for i, (label, tree) in enumerate(trees.items()):
+                    res[label] = _finish_campaign(_start_campaign(tree, runs,
+                                                                  tmp / f"{runs}-{i}"))
+            for label, r in res.items():
                 landed = sum(bool(x.get("landed")) for x in r["records"].values())
                 print(f"{runs:4d} runs  {label:24s} wall {r['wall']:7.1f} s  CPU {r['cpu']:7.1f} "
                       f"s  {r['cpu'] / runs:6.3f} s CPU/run  peak RSS {r['rss']:5.0f} MB  "
-                      f"landed {landed}/{runs}  (load before {load:.1f})")
+                      f"landed {landed}/{runs}  (load before {load:.1f}"
+                      f"{', both at once' if concurrent else ''})")
                 cpu[(label, runs)] = r["cpu"]
             (la, a), (lb, b) = res.items()
             n, same, worst = _same_flights(a["records"], b["records"])
@@ -155,10 +173,13 @@ def main(argv=None) -> int:
                     help="compare the convex law's severe-wind campaigns of git revision REV "
                          "and of this tree (see the module docstring) instead")
     ap.add_argument("--convex-runs", default="20,100", help="campaign sizes (comma-separated)")
+    ap.add_argument("--concurrent", action="store_true",
+                    help="fly the two trees' campaigns of a size at the same time (on a shared "
+                         "machine both then see the same load; CPU comparable, wall shared)")
     args = ap.parse_args(argv)
     if args.convex_against:
         return convex_against(args.convex_against,
-                              [int(x) for x in args.convex_runs.split(",")])
+                              [int(x) for x in args.convex_runs.split(",")], args.concurrent)
     os.environ["RLVSTAB_FAKE_BUSY_S"] = str(args.busy)
     print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, Python {platform.python_version()}, "
