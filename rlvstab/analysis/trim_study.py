@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from rlvstab.config.schema import Vehicle
 
 __all__ = ["vehicle_limits_deg", "check_limits", "aero_callables", "DesignPointSettings",
+           "KeyPointSettings", "key_point_settings",
            "design_point_settings", "saturated_samples", "transient_samples",
            "trajectory_times", "AT_TIMES", "time_at", "run_trim",
            "key_point_marks", "trim_plot_cases", "q_alpha_sweep"]
@@ -116,14 +117,41 @@ class DesignPointSettings:
 
 def design_point_settings() -> DesignPointSettings:
     """The ``[design_point]`` table of ``rlvstab/data/analysis/trim.toml`` (SI)."""
+    d = _trim_file()["design_point"]
+    return DesignPointSettings(settle_s=float(d["settle_s"]), smooth_s=float(d["smooth_s"]),
+                               rate_max_radps=math.radians(float(d["rate_max_deg_s"])),
+                               limit_fraction=float(d["limit_fraction"]))
+
+
+@dataclass(frozen=True)
+class KeyPointSettings:
+    """Wind search of the key points (``[key_points]`` of ``rlvstab/data/analysis/trim.toml``).
+
+    Parameters
+    ----------
+    wind_search_max_mps : float
+        Largest wind magnitude searched, m/s (a key point there is a limit, not a result).
+    wind_step_mps : float
+        Scan step before the bisection, m/s.
+    """
+
+    wind_search_max_mps: float
+    wind_step_mps: float
+
+
+def _trim_file() -> dict:
     import tomllib
     from importlib import resources
 
     path = resources.files("rlvstab") / "data" / "analysis" / "trim.toml"
-    d = tomllib.loads(path.read_text(encoding="utf-8"))["design_point"]
-    return DesignPointSettings(settle_s=float(d["settle_s"]), smooth_s=float(d["smooth_s"]),
-                               rate_max_radps=math.radians(float(d["rate_max_deg_s"])),
-                               limit_fraction=float(d["limit_fraction"]))
+    return tomllib.loads(path.read_text(encoding="utf-8"))
+
+
+def key_point_settings() -> KeyPointSettings:
+    """The ``[key_points]`` table of ``rlvstab/data/analysis/trim.toml`` (m/s)."""
+    d = _trim_file()["key_points"]
+    return KeyPointSettings(wind_search_max_mps=float(d["wind_search_max_mps"]),
+                            wind_step_mps=float(d["wind_step_mps"]))
 
 
 def saturated_samples(columns: dict, vehicle, limit_fraction: float = 0.999
@@ -212,9 +240,12 @@ def run_trim(vehicle: Vehicle, columns: dict, events: dict, t_s: float, wind_mps
     fr, tr = vehicle_limits_deg(vehicle)
     cond = condition_at(columns, float(t_s), vehicle, source=source)
     c_n = aero_callables(vehicle, cond)
+    search = key_point_settings()
     an = analyse_trim(cond, c_n, wind_mps, fin_max_rad=fin_max_deg * DEG,
                       tvc_max_rad=tvc_max_deg * DEG, split_tvc_rad=split_tvc_deg * DEG,
-                      fin_range_rad=fr * DEG, tvc_range_rad=tr * DEG, corners=corners)
+                      fin_range_rad=fr * DEG, tvc_range_rad=tr * DEG, corners=corners,
+                      wind_search_max_mps=search.wind_search_max_mps,
+                      wind_step_mps=search.wind_step_mps)
     return an, c_n
 
 

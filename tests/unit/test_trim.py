@@ -436,3 +436,26 @@ def test_wind_sweep_peaks_leave_out_transients():
                                  exclude=np.isclose(t, 350.0))
     assert ex.recovery_peak_t_s[0] == pytest.approx(330.0)
     assert ex.q_alpha_pa_rad[0, 350] == raw.q_alpha_pa_rad[0, 350]
+
+
+def test_tolerated_wind_scales_with_the_airspeed_and_the_file_sets_the_search():
+    """Eq. (57): a normal wind v_w changes tan(alpha) by v_w / (|v_air| cos alpha0), so at
+    a given Q the wind a trim tolerates is proportional to the airspeed (5x the airspeed:
+    5x the wind).  A supersonic design point therefore needs a wider search than the
+    paper's subsonic one: at 100 m/s it is a limit, at the data file's range a result."""
+    from rlvstab.analysis.trim_study import key_point_settings
+
+    cn = lambda a, m: 2.0 * np.asarray(a) / (S_REF * 2.0)                # noqa: E731
+    slow = trim.key_points(cond(airspeed_mps=V), cn, wind_search_max_mps=400.0, **AUTH)
+    fast = trim.key_points(cond(airspeed_mps=5 * V), cn, wind_search_max_mps=400.0, **AUTH)
+    assert 0.0 < slow.max_wind_fins_only_mps < 80.0
+    assert fast.max_wind_fins_only_mps == pytest.approx(5 * slow.max_wind_fins_only_mps,
+                                                        rel=1e-6)
+    assert trim.key_points(cond(airspeed_mps=5 * V), cn, wind_search_max_mps=100.0,
+                           **AUTH).limited["max_wind_fins_only_mps"]
+    s = key_point_settings()
+    assert s.wind_search_max_mps > 100.0 and 0.0 < s.wind_step_mps < 1.0
+    an = trim.analyse_trim(cond(airspeed_mps=5 * V), cn, [0.0], **AUTH,
+                           wind_search_max_mps=s.wind_search_max_mps,
+                           wind_step_mps=s.wind_step_mps)
+    assert an.key_points.wind_search_max_mps == s.wind_search_max_mps

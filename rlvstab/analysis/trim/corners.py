@@ -95,7 +95,9 @@ def analyse_trim(cond: FlightCondition, c_n: CNCallable, wind_mps, fin_max_rad: 
                  tvc_max_rad: float, split_tvc_rad: float = 10 * DEG,
                  fin_range_rad: float | None = None, tvc_range_rad: float | None = None,
                  n_fin: int = 121, n_tvc: int = 61, corners: bool = False,
-                 x_cp: CNCallable | None = None, residual_grid: bool = False) -> TrimAnalysis:
+                 x_cp: CNCallable | None = None, residual_grid: bool = False,
+                 wind_search_max_mps: float = 100.0, wind_step_mps: float = 0.25
+                 ) -> TrimAnalysis:
     """Curves (ranges ``fin_range``/``tvc_range``, default the authorities), key points and
     optionally the 3x3 corners.
 
@@ -105,6 +107,8 @@ def analyse_trim(cond: FlightCondition, c_n: CNCallable, wind_mps, fin_max_rad: 
         Authorities of the key points (the vehicle's fin and TVC limits, or less).
     fin_range_rad, tvc_range_rad : float, optional
         Ranges of the curves (the vehicle's limits; default: the authorities).
+    wind_search_max_mps, wind_step_mps : float
+        Wind search of the key points (:func:`~rlvstab.analysis.trim.keypoints.key_points`).
 
     Returns
     -------
@@ -113,7 +117,8 @@ def analyse_trim(cond: FlightCondition, c_n: CNCallable, wind_mps, fin_max_rad: 
     ck = dict(fin_max_rad=fin_max_rad if fin_range_rad is None else fin_range_rad,
               tvc_max_rad=tvc_max_rad if tvc_range_rad is None else tvc_range_rad,
               n_fin=n_fin, n_tvc=n_tvc, residual_grid=residual_grid)
-    kk = dict(fin_max_rad=fin_max_rad, tvc_max_rad=tvc_max_rad, split_tvc_rad=split_tvc_rad)
+    kk = dict(fin_max_rad=fin_max_rad, tvc_max_rad=tvc_max_rad, split_tvc_rad=split_tvc_rad,
+              wind_search_max_mps=wind_search_max_mps, wind_step_mps=wind_step_mps)
     curves = trim_curves(cond, c_n, wind_mps, x_cp=x_cp, **ck)
     kp = key_points(cond, c_n, x_cp=x_cp, **kk)
     cc = ()
