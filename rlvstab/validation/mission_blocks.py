@@ -218,6 +218,12 @@ def closed_loop_wind_block(ctx, seeds=(1, 2, 3)) -> Block:
                   "margin %", "TVC peak in ascent, deg"], rows)
 
 
+#: Recovery law of :func:`terminal_block`: the cut-off before ``t_f`` is the CTV laws'
+#: terminal rule (Eq. 47 is singular at ``t_f``); the convex law has a free touchdown time
+#: and no cut-off, so under it every row of the block would be the same flight.
+TERMINAL_LAW = "ctv-drag"
+
+
 def terminal_cases(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> list:
     """The flights of :func:`terminal_block`: ``[(mission, cut-off s, finer-step window
     s, finer step s or None)]``."""
@@ -226,7 +232,7 @@ def terminal_cases(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> list:
 
 
 def terminal_flight(ctx, case):
-    """One flight of :func:`terminal_cases`.
+    """One flight of :func:`terminal_cases`, recovery law :data:`TERMINAL_LAW`.
 
     The cut-off and the finer step act in the last seconds of the recovery burn, after
     the pad is placed: every variant flies to the pad and flip-over planned for the
@@ -235,7 +241,7 @@ def terminal_flight(ctx, case):
     from rlvstab.missions.runner import recovery_pad
     from rlvstab.studies.store import content_key
     mission, cutoff, window, step = case
-    base = ctx.load(mission)
+    base = with_guidance(ctx.load(mission), TERMINAL_LAW)
     rec = dataclasses.replace(base.recovery, cutoff_before_tf_s=cutoff,
                               terminal_window_s=window, terminal_step_s=step or base.dt_s)
     m = base.replace(recovery=rec)
@@ -258,7 +264,8 @@ def terminal_block(ctx, cutoffs_s=(0.1, 0.2, 0.3, 0.5)) -> Block:
                      "yes" if res.landed else "no", _f(r["touchdown_vz_mps"]),
                      _f(r["touchdown_vxy_mps"]), _f(r["touchdown_rxy_m"], "{:.3f}")))
     return Block("terminal", "Terminal phase: commands held from t_f - cut-off (guidance at "
-                 "10 Hz), optional finer integration step before t_f",
+                 f"10 Hz), optional finer integration step before t_f ({TERMINAL_LAW} "
+                 "guidance)",
                  ["mission", "cut-off s", "finer step", "landed", "|v_z| m/s", "|v_xy| m/s",
                   "|r_xy| m"], rows)
 

@@ -50,12 +50,13 @@ def _fake_block(name):
 
 
 @pytest.fixture
-def fake_blocks():
-    """Three cheap blocks in place of the real ones (the workers are forked: they see
-    them too)."""
+def fake_blocks(monkeypatch):
+    """Three cheap blocks in place of the real ones, and none of the real blocks' flights
+    flown ahead (the workers are forked: they see them too)."""
     saved = dict(runner.BLOCKS)
     runner.BLOCKS.clear()
     runner.BLOCKS.update({n: _fake_block(n) for n in ("launch", "winds", "trim")})
+    monkeypatch.setattr(runner, "FLIGHT_CASES", ())
     yield list(runner.BLOCKS)
     runner.BLOCKS.clear()
     runner.BLOCKS.update(saved)
