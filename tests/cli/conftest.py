@@ -5,11 +5,22 @@ from __future__ import annotations
 import pytest
 
 
+@pytest.fixture(scope="session")
+def shared_cache_dir(tmp_path_factory):
+    """One mission cache for the command-line tests of a session that do not test the
+    cache itself (``$RLVSTAB_CACHE``).  Its entries are keyed on every input of a flight
+    (vehicle, mission files, options, code), so a test reading a flight another test
+    stored gets the flight it would have computed; the closed-loop DRL with the convex
+    law (several closed-loop flights of the gain iteration) is then flown once per
+    session instead of once per module.  The user's cache is left alone."""
+    return tmp_path_factory.mktemp("cli-cache")
+
+
 @pytest.fixture(scope="module")
-def module_cache(tmp_path_factory):
-    """A private mission cache for one test module (``$RLVSTAB_CACHE``; a flight the
-    module needs is simulated once, and the user's cache is left alone)."""
+def module_cache(shared_cache_dir):
+    """Point ``$RLVSTAB_CACHE`` at the session's command-line cache for one test module
+    (:func:`shared_cache_dir`)."""
     mp = pytest.MonkeyPatch()
-    mp.setenv("RLVSTAB_CACHE", str(tmp_path_factory.mktemp("cache")))
+    mp.setenv("RLVSTAB_CACHE", str(shared_cache_dir))
     yield
     mp.undo()

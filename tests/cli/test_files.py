@@ -13,11 +13,11 @@ import pytest
 UMASK, MODE = 0o027, 0o640     # neither the 0600 of mkstemp nor the usual 0644
 
 
-def _run(tmp_path, *argv):
+def _run(tmp_path, cache, *argv):
     old = os.umask(UMASK)      # inherited by the child process
     try:
         proc = subprocess.run([sys.executable, "-m", "rlvstab", *argv], cwd=tmp_path,
-                              env=dict(os.environ, RLVSTAB_CACHE=str(tmp_path / "cache")),
+                              env=dict(os.environ, RLVSTAB_CACHE=str(cache)),
                               capture_output=True, text=True, check=False)
     finally:
         os.umask(old)
@@ -38,6 +38,7 @@ def _check(paths):
      ("g.json", "g.csv", "g.png")),
     (("vehicle", "--json", "v.json"), ("v.json",)),
 ])
-def test_outputs_have_the_umask_mode_and_json_ends_with_newline(tmp_path, argv, names):
-    _run(tmp_path, *argv)
+def test_outputs_have_the_umask_mode_and_json_ends_with_newline(tmp_path, shared_cache_dir,
+                                                                argv, names):
+    _run(tmp_path, shared_cache_dir, *argv)   # the session's flights (tests/cli/conftest.py)
     _check([tmp_path / n for n in names])

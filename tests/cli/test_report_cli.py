@@ -164,13 +164,16 @@ def test_stage_failure_is_a_failure_result_and_the_rest_runs():
 
 
 @pytest.mark.slow
-def test_real_command_writes_valid_pdf(tmp_path):
+def test_real_command_writes_valid_pdf(tmp_path, shared_cache_dir):
     """The installed command end to end (whatever analyses exist now): a valid PDF, exit 0
-    when every stage ran, 1 when some are still failing or not available."""
+    when every stage ran, 1 when some are still failing or not available.  The flights
+    come from the session's command-line cache where other tests stored them
+    (tests/cli/conftest.py); the report document itself is not cached there yet."""
     from pypdf import PdfReader
     p = subprocess.Popen([sys.executable, "-m", "rlvstab", "report", "--format", "pdf",
                           "--out", str(tmp_path)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         env=dict(os.environ, RLVSTAB_CACHE=str(shared_cache_dir)))
     try:
         out, err = p.communicate(timeout=240)
     except subprocess.TimeoutExpired:

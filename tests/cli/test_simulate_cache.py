@@ -31,7 +31,8 @@ def _simulate(capsys, folder, *argv):
     return capsys.readouterr().out, j.read_bytes(), c.read_bytes()
 
 
-@pytest.mark.parametrize("argv", [(), ("--attitude", "closed-loop"),
+# the closed loop with ctv-drag: the convex law's iterated schedule flies it 6 times cold
+@pytest.mark.parametrize("argv", [(), ("--attitude", "closed-loop", "--guidance", "ctv-drag"),
                                   ("--wind", "severe", "--seed", "3")],
                          ids=["perfect", "closed-loop", "severe-seed-3"])
 def test_second_identical_simulate_reads_the_cache_same_output(tmp_path, monkeypatch,

@@ -156,7 +156,10 @@ def test_recovery_plan_is_memoised_on_the_vehicle_content(vehicle, drl):
 def test_rtls_lands_near_the_launch_site(vehicle):
     res = simulate_mission(vehicle, "rtls")
     assert res.indicators["landed"]
-    assert res.pad["distance_from_launch_m"] < 5e3
+    # after the paper's boostback the stage comes down 4.5 km from the launch site; the
+    # default (convex) law's pad is 4 km further back along the ground track, where it
+    # reaches it base first (rtls.toml [pad] short_of_impact_m): 8.4 km
+    assert res.pad["distance_from_launch_m"] < 10e3
     # the boostback (600 kN for 30 s) alone burns 7.05 % of the propellant (Eq. 26)
     assert res.indicators["recovery"]["propellant_burnt_pct"] > 7.05
 

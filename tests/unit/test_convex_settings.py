@@ -38,7 +38,6 @@ def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
     from rlvstab.missions.guidance import RECOVERY_LAWS
     from rlvstab.missions.runner import build_setup
     m = load_mission(_mission_file(tmp_path, **{
-        'guidance = "ctv-drag"': 'guidance = "convex"',
         "turn_rate_deg_s = 10.0": "turn_rate_deg_s = 5",
         "thrust_rate_kn_s = 400.0": "thrust_rate_kn_s = 250"}))
     c = m.recovery.convex

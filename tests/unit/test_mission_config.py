@@ -32,11 +32,11 @@ from rlvstab.missions.config import MISSION_SPEC, load_ascent_profile, load_miss
     ("degree = 120", "degree = 12.5", "gravity.degree", "an integer in [0, 120]"),
     ("order = 120", "order = 121", "gravity.order", "[0, 120]"),
     ("separation_s = 112.0", "separation_s = 100.0", "timing.separation_s", "[110, 1000] s"),
-    ('guidance = "ctv-drag"', 'guidance = "pid"', "recovery.guidance",
+    ('guidance = "convex"', 'guidance = "pid"', "recovery.guidance",
      "allowed: convex, ctv, ctv-drag"),
-    ('guidance = "ctv-drag"', 'terminal_law = "pid"', "recovery.terminal_law",
+    ('guidance = "convex"', 'terminal_law = "pid"', "recovery.terminal_law",
      "allowed: convex, ctv, ctv-drag"),
-    ('guidance = "ctv-drag"', 'guidance = "ctv"\nterminal_law = "convex"',
+    ('guidance = "convex"', 'guidance = "ctv"\nterminal_law = "convex"',
      "recovery.terminal_law", "the same law as recovery.guidance (ctv)"),
     ("cone_deg = 20.0", "cone_deg = 0.0", "recovery.convex.cone_deg",
      "a finite number in (0, 90) deg"),
@@ -79,8 +79,8 @@ def test_degrees_are_converted_once_at_load(tmp_path):
 
 
 def test_the_recovery_law_is_named_by_guidance_or_its_former_key(tmp_path):
-    law = 'guidance = "ctv-drag"'
-    assert load_mission("drl").recovery.guidance == "ctv-drag"
+    law = 'guidance = "convex"'
+    assert load_mission("drl").recovery.guidance == "convex"
     for text in ('terminal_law = "ctv"', 'guidance = "ctv"\nterminal_law = "ctv"'):
         folder = tmp_path / str(len(text))
         folder.mkdir()
@@ -95,7 +95,7 @@ def test_convex_settings_are_read_in_si_and_reach_the_law(tmp_path):
     from rlvstab.missions.guidance import RECOVERY_LAWS
     from rlvstab.missions.runner import build_setup
     m = load_mission(_mission_file(tmp_path, **{
-        'guidance = "ctv-drag"': 'guidance = "convex"', "cone_deg = 20.0": "cone_deg = 12.5",
+        "cone_deg = 20.0": "cone_deg = 12.5",
         "# q_max_kpa = 45.0": "q_max_kpa = 45", "n_nodes = 40": "n_nodes = 30",
         "t_flight_min_s = 40.0": "t_flight_min_s = 50"}))
     c = m.recovery.convex
@@ -149,7 +149,7 @@ def test_a_recovery_throttle_range_that_is_empty_exits_2(tmp_path, capsys):
 
 @pytest.mark.parametrize("old, new, key", [
     ("cone_deg = 20.0", "cone_deg = 95.0", "recovery.convex.cone_deg"),
-    ('guidance = "ctv-drag"', 'guidance = "zem"', "recovery.guidance"),
+    ('guidance = "convex"', 'guidance = "zem"', "recovery.guidance"),
     ("k_r = 6.0", "k_r = 0.0", "recovery.k_r"),
     ("k_v = -2.0", "k_v = nan", "recovery.k_v"),
     ("t_final_s = 390.0", "t_final_s = 50.0", "recovery.t_final_s"),
