@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from rlvstab.analysis.trim_study import key_point_settings
 from rlvstab.validation import paper
 from rlvstab.validation.model import Block
 from rlvstab.validation.model import fmt_value as _f
@@ -247,7 +248,8 @@ def trim_block(ctx):
              f"{math.degrees(veh.fins.max_deflection_rad):g} and "
              f"{math.degrees(veh.engine.tvc_max_rad):g} deg (the vehicle file's limits; the "
              "paper supposes 30 deg of fin), winds -15..45 m/s; wind tolerances are the "
-             "smaller of the two signs (search limit 100 m/s, a bound, not a result).",
+             "smaller of the two signs (search limit "
+             f"{key_point_settings().wind_search_max_mps:g} m/s, a bound, not a result).",
              "At 288 s (before rlvstab's re-ignition at "
              f"{tt['reignition_s']:.1f} s, base-first, engine off) the vehicle trims with a fin "
              "deflection under 1 deg, as the paper says of its 288 s; (4) needs thrust.",

@@ -175,11 +175,12 @@ def test_real_command_writes_valid_pdf(tmp_path, shared_cache_dir):
                          stderr=subprocess.PIPE, text=True, start_new_session=True,
                          env=dict(os.environ, RLVSTAB_CACHE=str(shared_cache_dir)))
     try:
-        out, err = p.communicate(timeout=240)
+        out, err = p.communicate(timeout=600)
     except subprocess.TimeoutExpired:
         os.killpg(p.pid, signal.SIGKILL)  # the command and any worker it started
         p.communicate()
-        pytest.fail("rlvstab report took more than 240 s")
+        pytest.fail("rlvstab report took more than 600 s (a hang guard; its speed is "
+                    "measured by benchmarks/bench_report.py)")
     proc = subprocess.CompletedProcess(p.args, p.returncode, out, err)
     assert proc.returncode in (0, 1), proc.stderr
     assert "Traceback" not in proc.stderr

@@ -39,7 +39,7 @@ _CONDITION_ROWS = [
 
 
 def kp_text(kp: dict, key: str) -> str:
-    """A key point as report text (true minus sign; "≥ 100 m/s (search limit)", "n/a
+    """A key point as report text (true minus sign; "≥ 250 m/s (search limit)", "n/a
     (engine off)", "not trimmable")."""
     return key_point_text(kp, key).replace("-", "−")
 
