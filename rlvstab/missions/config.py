@@ -88,6 +88,12 @@ class ConvexSettings:
         its turn-rate bound closes linearly from ``turn_rate_rad_s`` to
         ``flare_turn_rate_rad_s`` (``inf``: not)
         (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`); 0 m: off.
+    corridor_height_m, corridor_radius_m, corridor_half_angle_rad, corridor_speed_mps : float
+        The plan's terminal approach corridor: at its nodes below ``corridor_height_m``
+        the horizontal offset is within ``corridor_radius_m + z tan(corridor_half_angle_rad)``
+        and the horizontal speed within ``corridor_speed_mps`` (``inf``: no speed bound);
+        0 m: no corridor (:class:`~rlvstab.guidance.convex.DescentSpec`).  Closed loop only
+        (:class:`~rlvstab.missions.convex_law.ConvexLaw` drops it under perfect attitude).
     """
 
     cone_rad: float = 20.0 * DEG
@@ -108,6 +114,10 @@ class ConvexSettings:
     flare_height_m: float = 0.0
     flare_tilt_rad: float = 3.0 * DEG
     flare_turn_rate_rad_s: float = math.inf
+    corridor_height_m: float = 0.0
+    corridor_radius_m: float = 1.0
+    corridor_half_angle_rad: float = 5.0 * DEG
+    corridor_speed_mps: float = math.inf
 
     def follower_overrides(self) -> dict:
         """The :class:`~rlvstab.guidance.convex.follower.FollowerSettings` fields these
@@ -125,7 +135,11 @@ class ConvexSettings:
                     approach_speed_mps=self.approach_speed_mps,
                     touchdown_speed_mps=self.touchdown_speed_mps,
                     turn_rate_max_radps=self.turn_rate_rad_s,
-                    thrust_rate_max_nps=self.thrust_rate_nps)
+                    thrust_rate_max_nps=self.thrust_rate_nps,
+                    corridor_height_m=self.corridor_height_m,
+                    corridor_radius_m=self.corridor_radius_m,
+                    corridor_half_angle_rad=self.corridor_half_angle_rad,
+                    corridor_speed_mps=self.corridor_speed_mps)
 
     @property
     def t_bounds_s(self) -> tuple:
@@ -137,7 +151,8 @@ class ConvexSettings:
 CONVEX_KEYS = MappingProxyType({
     "pointing_half_angle_rad": "cone_deg", "glide_slope_rad": "glide_slope_deg",
     "tilt_max_rad": "tilt_max_deg", "q_max_pa": "q_max_kpa",
-    "turn_rate_max_radps": "turn_rate_deg_s", "thrust_rate_max_nps": "thrust_rate_kn_s"})
+    "turn_rate_max_radps": "turn_rate_deg_s", "thrust_rate_max_nps": "thrust_rate_kn_s",
+    "corridor_half_angle_rad": "corridor_half_angle_deg"})
 
 
 @dataclass(frozen=True)
@@ -297,6 +312,14 @@ MISSION_SPEC = MappingProxyType({
         Field("flare_tilt_deg", lo=0.0, hi=25.0, unit="deg",
               default=ConvexSettings.flare_tilt_rad),
         Field("flare_turn_rate_deg_s", hi=180.0, unit="deg/s (absent: the turn rate)",
+              default=None, **_POS),
+        Field("corridor_height_m", lo=0.0, hi=5000.0, unit="m (0: no corridor)",
+              default=ConvexSettings.corridor_height_m),
+        Field("corridor_radius_m", lo=0.0, hi=1000.0, unit="m",
+              default=ConvexSettings.corridor_radius_m),
+        Field("corridor_half_angle_deg", lo=0.0, hi=90.0, hi_open=True, unit="deg",
+              default=ConvexSettings.corridor_half_angle_rad),
+        Field("corridor_speed_mps", hi=1000.0, unit="m/s (absent: no speed bound)",
               default=None, **_POS)),
     "pad": (Field("mode", kind="choice", choices=("ballistic", "reachable", "fixed")),
             Field("latitude_deg", lo=-90.0, hi=90.0, unit="deg", default=None),
@@ -490,6 +513,8 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
     c["thrust_rate_nps"] = 1e3 * c.pop("thrust_rate_kn_s")
     if c["flare_turn_rate_rad_s"] is None:
         c["flare_turn_rate_rad_s"] = math.inf
+    if c["corridor_speed_mps"] is None:
+        c["corridor_speed_mps"] = math.inf
     rec["convex"] = ConvexSettings(**c)
     return rec
 

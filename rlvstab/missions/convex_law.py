@@ -89,7 +89,9 @@ class ConvexLaw:
         attitude loop a near-vertical command in the last seconds, where its authority is
         the TVC alone (Q < 0.3 kPa below 50 m); with perfect attitude there is no such
         limit and the flare only takes horizontal authority away (measured,
-        ``docs/convex-guidance.md``, "Terminal flare").
+        ``docs/convex-guidance.md``, "Terminal flare").  The plans' terminal corridor
+        (``spec_overrides``' ``corridor_height_m``) is the closed loop's too: under perfect
+        attitude it is dropped ("Terminal corridor").
     memo : object, optional
         Memo of the first plan (default ``setup.memo``).
     """
@@ -103,6 +105,12 @@ class ConvexLaw:
                       thrust_max_n=setup.thrust_max_n, dry_mass_kg=setup.m_dry_kg,
                       s_ref_m2=env.s_ref, touchdown_speed_mps=TOUCHDOWN_SPEED_MPS)
         fields.update(spec_overrides or {})
+        flown = getattr(setup, "attitude", "perfect") == "closed-loop"
+        if not flown:
+            # the terminal corridor, like the flare, is the closed loop's: under perfect
+            # attitude its re-plans failed 3-4 times in one of 23 flights each (DRL seed 16,
+            # RTLS seed 6, landing at 2.4 and 1.3 m/s across) and 23 of 23 land without
+            fields["corridor_height_m"] = 0.0
         self.spec = DescentSpec(**fields)
         self.setup = setup
         self.n_nodes = int(n_nodes)
@@ -116,7 +124,6 @@ class ConvexLaw:
         self.t_bounds_s = tuple(float(x) for x in t_bounds_s)
         if settings is None:
             convex = getattr(recovery, "convex", None)
-            flown = getattr(setup, "attitude", "perfect") == "closed-loop"
             settings = FollowerSettings(**(convex.follower_overrides()
                                            if convex is not None and flown else {}))
         self.settings = settings

@@ -279,3 +279,52 @@ def test_without_lift_the_plan_is_the_drag_only_plan(descent):
     # ... which moves it by less than the convergence test's propellant tolerance
     assert abs(flat.propellant_kg - plan.propellant_kg) < 1e-3 * m0
     assert flat.max_virtual_mps < 0.05
+
+
+def _corridor_bound(spec, z):
+    """The terminal corridor's bound on ``|r_xy|`` below its height (above: none)."""
+    return np.where(z < spec.corridor_height_m, spec.corridor_radius_m
+                    + z * math.tan(spec.corridor_half_angle_rad), np.inf)
+
+
+def test_plan_obeys_its_terminal_corridor():
+    """From 2 km up and 800 m off the plan without the corridor traverses late (over 100 m
+    outside it below 200 m); with ``corridor_height_m = 200`` it stays within ``1 m + z
+    tan 10 deg`` below 200 m to solver tolerance, and with ``corridor_speed_mps = 3`` its
+    horizontal speed there is within 3 m/s (checked at the nodes 10 m or more below 200 m:
+    the bounds apply at the nodes whose reference is below it, at convergence the plan's
+    up to a node near 200 m)."""
+    start = ([-800.0, 0.0, 2000.0], [60.0, 0.0, -100.0], 6000.0, 70.0, G, _exp_air,
+             lambda M: 1.2)
+    base = dict(approach_speed_mps=2.0, touchdown_speed_mps=1.0, thrust_min_n=40e3)
+    corridor = dict(corridor_height_m=200.0, corridor_radius_m=1.0,
+                    corridor_half_angle_rad=math.radians(10.0))
+    free = plan_descent(DescentSOCP(_spec(**base), n_nodes=40), *start)
+    spec = _spec(**base, **corridor)
+    assert free.converged
+    rxy = np.linalg.norm(free.r_m[:, :2], axis=1)
+    assert np.max(rxy - _corridor_bound(spec, free.r_m[:, 2])) > 100.0   # below 200 m
+    for extra in ({}, {"corridor_speed_mps": 3.0}):
+        spec = _spec(**base, **corridor, **extra)
+        plan = plan_descent(DescentSOCP(spec, n_nodes=40), *start)
+        assert plan.converged, plan.status
+        z = plan.r_m[1:, 2]
+        rxy = np.linalg.norm(plan.r_m[1:, :2], axis=1)
+        low = z < spec.corridor_height_m - 10.0
+        assert np.all(rxy[low] <= _corridor_bound(spec, z[low]) + 1e-3)
+        assert np.any(z < spec.corridor_height_m - 100.0)
+        if extra:
+            vxy = np.linalg.norm(plan.v_mps[1:, :2], axis=1)[z < 190.0]
+            assert vxy.max() <= 3.0 + 1e-3
+        assert dynamics_defect(plan.r_m, plan.v_mps, plan.u_mps2, plan.m_kg, 70.0, G, spec,
+                               _exp_air, lambda M: 1.2) < 0.5
+
+
+@pytest.mark.parametrize("key, value", [("corridor_height_m", -1.0),
+                                        ("corridor_radius_m", -0.5),
+                                        ("corridor_half_angle_rad", math.pi / 2),
+                                        ("corridor_speed_mps", -1.0)])
+def test_bad_corridor_names_the_key(key, value):
+    with pytest.raises(ConfigError) as err:
+        _spec(**{key: value})
+    assert key in str(err.value)

@@ -89,3 +89,51 @@ def test_the_flare_is_read_in_si_and_reaches_the_follower(tmp_path):
     assert law.settings.flare_height_m == 35.0
     assert law.settings.flare_tilt_rad == math.radians(2.0)
     assert law.settings.flare_turn_rate_radps == math.radians(4.0)
+
+
+@pytest.mark.parametrize("key, new, allowed", [
+    ("corridor_height_m", "corridor_height_m = -10.0", "[0, 5000] m"),
+    ("corridor_radius_m", "corridor_radius_m = -1", "[0, 1000] m"),
+    ("corridor_half_angle_deg", "corridor_half_angle_deg = 90", "[0, 90) deg"),
+    ("corridor_half_angle_deg", 'corridor_half_angle_deg = "steep"', "a finite number"),
+])
+def test_a_bad_corridor_setting_is_one_line_naming_the_key(tmp_path, key, new, allowed):
+    line = next(ln for ln in open(load_mission("drl").source).read().splitlines()
+                if ln.startswith(key + " "))
+    assert_one_line_error(_mission_file(tmp_path, **{line: new}), f"recovery.convex.{key}",
+                          allowed)
+
+
+def test_a_bad_corridor_speed_is_one_line_naming_the_key(tmp_path):
+    line = next(ln for ln in open(load_mission("drl").source).read().splitlines()
+                if ln.startswith("# corridor_speed_mps"))
+    assert_one_line_error(_mission_file(tmp_path, **{line: "corridor_speed_mps = 0"}),
+                          "recovery.convex.corridor_speed_mps", "(0, 1000] m/s")
+
+
+def test_the_corridor_is_read_in_si_and_reaches_the_plans(tmp_path):
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions.guidance import RECOVERY_LAWS
+    from rlvstab.missions.runner import build_setup
+    src = open(load_mission("drl").source).read().splitlines()
+    g_line = next(ln for ln in src if ln.startswith("guidance ="))
+    a_line = next(ln for ln in src if ln.startswith("corridor_half_angle_deg"))
+    v_line = next(ln for ln in src if ln.startswith("# corridor_speed_mps"))
+    m = load_mission(_mission_file(tmp_path, **{
+        g_line: 'guidance = "convex"', a_line: "corridor_half_angle_deg = 6",
+        v_line: "corridor_speed_mps = 2.5"}))
+    c = m.recovery.convex
+    assert c.corridor_half_angle_rad == math.radians(6.0) and c.corridor_speed_mps == 2.5
+    drl = load_mission("drl").recovery.convex
+    assert (drl.corridor_height_m, drl.corridor_radius_m) == (200.0, 1.0)
+    assert drl.corridor_speed_mps == math.inf                  # absent: no speed bound
+    setup = build_setup(load_vehicle(), m)
+    # perfect attitude: no corridor (23 of 23 land without; docs/convex-guidance.md)
+    law = RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery)
+    assert law.spec.corridor_height_m == 0.0 and law.socp.ic is None
+    setup.attitude = "closed-loop"          # as simulate_closed_loop marks its setup
+    law = RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery)
+    assert law.spec.corridor_height_m == 200.0
+    assert law.spec.corridor_half_angle_rad == math.radians(6.0)
+    assert law.spec.corridor_speed_mps == 2.5
+    assert law.socp.ic is not None                  # the plans carry the corridor's slacks

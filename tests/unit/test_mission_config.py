@@ -109,13 +109,14 @@ def test_convex_settings_are_read_in_si_and_reach_the_law(tmp_path):
     # the vehicle's throttle range, not the file's
     assert (law.spec.thrust_min_n, law.spec.thrust_max_n) == (
         vehicle.engine.thrust_min_n, vehicle.engine.thrust_max_n)
-    # every [recovery.convex] default is the descent problem's, but for the touchdown rate
-    # and the approach speed (2 m/s: docs/convex-guidance.md, "Terminal flare and approach")
+    # every [recovery.convex] default is the descent problem's, but for the touchdown rate,
+    # the approach speed (2 m/s: docs/convex-guidance.md, "Terminal flare and approach") and
+    # the terminal corridor (200 m, 5 deg: "Terminal corridor"; the problem's default: none)
     spec = DescentSpec(isp_s=1.0, thrust_min_n=1.0, thrust_max_n=2.0, dry_mass_kg=1.0,
                        s_ref_m2=1.0)
     defaults = load_mission("drl").recovery.convex.spec_overrides()
     assert {k: v for k, v in defaults.items() if getattr(spec, k) != v} == {
-        "touchdown_speed_mps": 1.0, "approach_speed_mps": 2.0}
+        "touchdown_speed_mps": 1.0, "approach_speed_mps": 2.0, "corridor_height_m": 200.0}
 
 
 def test_a_planned_thrust_below_the_engine_floor_names_the_mission_key(tmp_path):

@@ -41,7 +41,15 @@ reference's masses.  A re-plan's first node may be tied to the command in force
 (direction within a small angle, thrust within a range; the pointing cone then does not
 apply at that node).  A quadratic smoothing term ``w_smooth sum |u_{k+1} - u_k|^2 / h_k``
 resolves the thrust direction where the fuel cost leaves it free (at the engine floor a
-plan without it zigzags within the cone from node to node).
+plan without it zigzags within the cone from node to node).  A terminal approach corridor
+(optional, ``DescentSpec.corridor_height_m``) makes the plan end in the vertical descent
+of landing boosters: at the nodes whose reference height is below ``h_c``, ``|r_xy| <= r_c
++ z tan(theta) + s_k`` (and optionally ``|v_xy| <= v_c + s'_k``), second-order cones with
+penalised slacks ``s, s' >= 0`` (a state already outside the corridor keeps the
+subproblem feasible; they vanish once the plan reaches it).  Without it the fuel-optimal
+plans left the horizontal traverse to the last seconds (closed loop, severe gusts: 45-55 m
+off at 50 m height, 7-10 m/s across), where the follower's terminal flare no longer lets
+the stage tilt to finish it.
 
 The cone programme is assembled directly as Clarabel's sparse matrices (``min x'Px/2 +
 q'x`` subject to ``A x + s = b``, ``s`` in a product of the zero, non-negative and
@@ -122,6 +130,15 @@ class DescentSpec:
         Largest rate of change of the thrust magnitude, N/s: between nodes ``|sigma[k+1] -
         sigma[k]| <= thrust_rate_max_nps h / m_ref``, and the follower's command changes
         at most this fast (``inf``: no bound).
+    corridor_height_m : float
+        Terminal approach corridor (the vertical descent of landing boosters): at the
+        nodes after the first whose reference height is below this, m, the horizontal
+        offset is ``|r_xy| <= corridor_radius_m + z tan(corridor_half_angle_rad)`` and
+        the horizontal speed ``|v_xy| <= corridor_speed_mps``, each with a penalised
+        slack (a state already outside the corridor keeps the subproblem feasible; the
+        slacks vanish once the plan reaches it).  0: no corridor.
+    corridor_radius_m, corridor_half_angle_rad, corridor_speed_mps : float
+        See ``corridor_height_m`` (``corridor_speed_mps = inf``: no speed bound).
     """
 
     isp_s: float
@@ -141,6 +158,10 @@ class DescentSpec:
     touchdown_speed_mps: float = 0.0
     turn_rate_max_radps: float = math.radians(10.0)
     thrust_rate_max_nps: float = 400.0e3
+    corridor_height_m: float = 0.0
+    corridor_radius_m: float = 1.0
+    corridor_half_angle_rad: float = math.radians(5.0)
+    corridor_speed_mps: float = math.inf
 
     def __post_init__(self):
         checks = (
@@ -170,6 +191,12 @@ class DescentSpec:
              "a rate > 0 (inf: no bound)"),
             ("thrust_rate_max_nps", self.thrust_rate_max_nps > 0.0,
              "a rate > 0 (inf: no bound)"),
+            ("corridor_height_m", self.corridor_height_m >= 0.0, "a height >= 0 (0: none)"),
+            ("corridor_radius_m", self.corridor_radius_m >= 0.0, "a distance >= 0"),
+            ("corridor_half_angle_rad", 0.0 <= self.corridor_half_angle_rad
+             < 0.5 * math.pi, "an angle in [0, 90) deg"),
+            ("corridor_speed_mps", self.corridor_speed_mps >= 0.0,
+             "a speed >= 0 (inf: no bound)"),
         )
         for key, ok, allowed in checks:
             value = getattr(self, key)
@@ -363,6 +390,11 @@ class DescentSOCP:
         # ib[0, k] of d_k . u_{k+1}, ib[1, k] of d_{k+1} . u_k
         self.ib = (11 * n + 6 * (n - 1) + np.arange(2 * (n - 1))).reshape(2, n - 1)
         self.n_var = 11 * n + 8 * (n - 1)
+        # slacks of the terminal corridor (position, speed) per node, only with a corridor
+        self.ic = None
+        if spec.corridor_height_m > 0.0:
+            self.ic = (self.n_var + np.arange(2 * n)).reshape(2, n)
+            self.n_var += 2 * n
         self.settings = clarabel.DefaultSettings()
         self.settings.verbose = False
         self._layouts: dict = {}
@@ -446,6 +478,8 @@ class DescentSOCP:
             mr = c["m_rel"]
             ineq.add(m, [(j, i_s[1:], mr[1:]), (j, i_s[:-1], -mr[:-1])], c["dsig"])
             ineq.add(m, [(j, i_s[1:], -mr[1:]), (j, i_s[:-1], mr[:-1])], c["dsig"])
+        if self.ic is not None:
+            ineq.add(2 * n, [(np.arange(2 * n), self.ic.ravel(), -1.0)], 0.0)
         st = c["start"]
         if st is not None:
             # the first node starts at the command in force (or along the body axis)
@@ -476,6 +510,27 @@ class DescentSOCP:
                         (3 * k + np.arange(3), self.iz[:, None],
                          np.array([-0.5, -1.0, -0.5]) * mu1)], b.ravel())
         dims += [3] * n
+        cor = c["corridor"]
+        if cor is not None:
+            # terminal corridor, |r_xy| <= b_k + a_k z + s_k (slope and intercept of the
+            # reference's height: module docstring), and |v_xy| <= v_c + s'_k below h_c
+            kc, a, b = cor["nodes"], cor["slope"], cor["radius"]
+            m = len(kc)
+            k3 = 3 * np.arange(m)[:, None]
+            soc.add(3 * m, [(k3, self.ir[kc, 2:3], -a[:, None]),
+                            (k3, self.ic[0, kc][:, None], -1.0),
+                            (k3 + np.arange(1, 3), self.ir[kc, :2], -1.0)],
+                    np.column_stack([b, np.zeros((m, 2))]).ravel())
+            dims += [3] * m
+            kv = cor["speed_nodes"]
+            if len(kv):
+                mv = len(kv)
+                kv3 = 3 * np.arange(mv)[:, None]
+                soc.add(3 * mv, [(kv3, self.ic[1, kv][:, None], -1.0),
+                                 (kv3 + np.arange(1, 3), self.iv[kv, :2], -1.0)],
+                        np.column_stack([np.full(mv, self.spec.corridor_speed_mps / self.V),
+                                         np.zeros((mv, 2))]).ravel())
+                dims += [3] * mv
         return dims
 
     def _objective(self, c, scratch: bool = False):
@@ -492,6 +547,8 @@ class DescentSOCP:
         q[self.iz[n - 1]] -= self.w_fuel
         q[self.it] = self.w_vc
         q[self.ib] = self.w_vc
+        if self.ic is not None:
+            q[self.ic] = self.w_vc
         w = diag = None
         if self.w_smooth > 0.0:
             # w_smooth sum_k |u_{k+1} - u_k|^2 / h_k (~ the integral of |du/dt|^2, scaled
@@ -551,6 +608,29 @@ class DescentSOCP:
                 self._p_layouts[key] = (None,)
         return P
 
+    def _corridor(self, z_ref_m) -> dict:
+        """Nodes of the terminal corridor: those after the first (the current state, free)
+        whose reference height ``z_ref_m`` is below ``corridor_height_m``; their bound on
+        ``|r_xy|`` is ``r_c + z tan(theta)`` (scaled) and, with a finite
+        ``corridor_speed_mps``, on ``|v_xy|`` that speed.
+
+        The node set changes with the reference (a node crossing ``h_c`` between SCvx
+        iterations gains or loses its bound).  Measured against a bound continuous in
+        ``z`` (continued above ``h_c`` along the glide slope, ``f(h_c) + (z - h_c) /
+        tan(gamma)``, every node) on the closed-loop flights (200 m, 1 m, 10 deg; no wind
+        and severe seeds 1-20, one gain schedule): DRL 18 against 17 of 21 land, RTLS 9
+        against 8 of 21 (``docs/convex-guidance.md``, "Terminal corridor").
+        """
+        spec = self.spec
+        nodes = 1 + np.flatnonzero(np.asarray(z_ref_m, dtype=float)[1:]
+                                   < spec.corridor_height_m)
+        m = len(nodes)
+        return {"nodes": nodes,
+                "slope": np.full(m, math.tan(spec.corridor_half_angle_rad)),
+                "radius": np.full(m, spec.corridor_radius_m / self.L),
+                "speed_nodes": nodes if math.isfinite(spec.corridor_speed_mps)
+                else np.zeros(0, dtype=np.int64)}
+
     # ---- one solve --------------------------------------------------------------------
     def coefficients(self, *, r0_m, v0_mps, m0_kg, t_flight_s, g_mps2, ref, lin,
                      start=None) -> dict:
@@ -591,7 +671,11 @@ class DescentSOCP:
         zref = np.log(ref["m"])
         wu = float(lin.get("trust_u", 0.0))
         n = self.n
+        corridor = None
+        if self.ic is not None:
+            corridor = self._corridor(np.asarray(ref["r"], dtype=float)[:, 2])
         return {
+            "corridor": corridor,
             "t": t, "h": np.diff(t) / (L / V), "alpha": al * A * (L / V), "z_centre": zc,
             "x0": {"r0": np.asarray(r0_m, float) / L, "v0": np.asarray(v0_mps, float) / V,
                    "z0": 0.0},
@@ -617,13 +701,16 @@ class DescentSOCP:
         """``(P, q, A, b, cones)`` of Clarabel for the coefficients ``c``.
 
         The index layout of ``A`` is built once per set of optional blocks (turn and
-        thrust rates, the first node's start) and reused (:class:`_Layout`).
+        thrust rates, the first node's start, the corridor's nodes) and reused
+        (:class:`_Layout`).
         ``scratch``: ``P`` and ``A`` are the layouts' own matrices, overwritten by the next
         assembly (:meth:`solve`: Clarabel copies them).
         """
         st = c["start"]
+        cor = c["corridor"]
         key = (c["rate_dir"] is not None, c["dsig"] is not None, st is not None,
-               st is not None and st["sigma"] is not None)
+               st is not None and st["sigma"] is not None,
+               None if cor is None else (cor["nodes"].tobytes(), cor["speed_nodes"].tobytes()))
         lay = self._layouts.get(key)
         known = lay.shapes if lay is not None and lay.exact else (None, None, None)
         eq, ineq, soc = (_Rows(sh) for sh in known)
@@ -707,4 +794,7 @@ class DescentSOCP:
         out.update(t=c["t"], r=x[self.ir] * L, v=x[self.iv] * V, m=np.exp(z),
                    u=x[self.iu] * A_, sigma=x[self.i_s] * A_, nu=x[self.inu] * V, z=z,
                    buffer=x[self.ib] * A_)
+        if self.ic is not None:
+            out.update(corridor_nodes=c["corridor"]["nodes"],
+                       corridor_slack=np.stack([x[self.ic[0]] * L, x[self.ic[1]] * V]))
         return out
