@@ -34,6 +34,22 @@ def _near(rng, axis, max_rad):
     return _unit(axis + math.tan(rng.uniform(0.0, max_rad)) * _unit(rng.normal(size=3)))
 
 
+def _rodrigues(u, a, b, speed_min_mps):
+    """The air-relative rotation as numpy expressions: ``u`` turned by the smallest rotation
+    taking ``a``'s direction onto ``b``'s (unchanged below the speed or when parallel)."""
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if na <= speed_min_mps or nb <= speed_min_mps:
+        return u
+    a, b = a / na, b / nb
+    axis = np.cross(a, b)
+    s = float(np.linalg.norm(axis))
+    if s < 1e-12:
+        return u
+    k = axis / s
+    c = float(a @ b)
+    return u * c + np.cross(k, u) * s + k * float(k @ u) * (1.0 - c)
+
+
 def test_float_vector_helpers_are_numpys_expressions():
     rng = np.random.default_rng(7)
     for _ in range(2000):
@@ -47,8 +63,7 @@ def test_float_vector_helpers_are_numpys_expressions():
         e, ang = fol._rotate_towards3(tuple(ea.tolist()), tuple(eb.tolist()), step)
         e_np, ang_np = fol.rotate_towards(ea, eb, step)
         assert np.array_equal(e, e_np) and ang == ang_np
-        assert np.array_equal(fol._air_relative3(tu, ta, tb, 30.0),
-                              fol.air_relative_command(u, a, b, 30.0))
+        assert np.array_equal(fol._air_relative3(tu, ta, tb, 30.0), _rodrigues(u, a, b, 30.0))
     # the reversed target turns about a normal in both
     e, _ = fol._rotate_towards3((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), 0.1)
     assert np.array_equal(e, fol.rotate_towards([0.0, 0.0, 1.0], [0.0, 0.0, -1.0], 0.1)[0])

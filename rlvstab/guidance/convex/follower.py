@@ -226,7 +226,8 @@ def _rotate_towards3(a, b, max_angle_rad: float) -> tuple:
 
 
 def _air_relative3(u, a, b, speed_min_mps: float) -> tuple:
-    """:func:`air_relative_command` on float tuples."""
+    """:func:`air_relative_command` on float tuples (Rodrigues:
+    ``R u = u cos + (k x u) sin + k (k . u) (1 - cos)``)."""
     na, nb = _norm3(a), _norm3(b)
     if na <= speed_min_mps or nb <= speed_min_mps:
         return u
@@ -302,21 +303,8 @@ def air_relative_command(u_plan, v_plan_mps, v_air_mps, speed_min_mps: float):
     -------
     numpy.ndarray, shape (3,)
     """
-    u = np.asarray(u_plan, dtype=float)
-    a = np.asarray(v_plan_mps, dtype=float)
-    b = np.asarray(v_air_mps, dtype=float)
-    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
-    if na <= speed_min_mps or nb <= speed_min_mps:
-        return u
-    a, b = a / na, b / nb
-    axis = np.cross(a, b)
-    s = float(np.linalg.norm(axis))
-    if s < 1e-12:
-        return u
-    k = axis / s
-    c = float(a @ b)
-    # Rodrigues: R u = u cos + (k x u) sin + k (k . u) (1 - cos)
-    return u * c + np.cross(k, u) * s + k * float(k @ u) * (1.0 - c)
+    vec = [tuple(np.asarray(x, dtype=float).tolist()) for x in (u_plan, v_plan_mps, v_air_mps)]
+    return np.array(_air_relative3(*vec, speed_min_mps))
 
 
 def cap_tilt(e, thrust_n: float, tilt_max_rad: float):
