@@ -28,7 +28,7 @@ from rlvstab.units import G0_MPS2
 from rlvstab.vehicle.angles import aero_angles
 
 __all__ = ["Environment", "TranslationalDynamics", "TranslationalInput", "aero_acceleration",
-           "altitude_fast"]
+           "aero_acceleration_point", "altitude_fast", "translational_rates"]
 
 class Environment:
     """Everything the right-hand side needs besides the state and the held inputs.
@@ -72,6 +72,13 @@ class Environment:
         self.aero_on = aero_on
         self.h_aero_max_m = h_aero_max_m
 
+    def kernel_consts(self) -> tuple:
+        """The constants of :func:`translational_rates`: ``(gm, radius_m, j2, omega, a_m,
+        b_m, h_aero_max_m, s_ref, inv_isp_g0, aero_on)`` (floats and the bool)."""
+        return (float(self.gm), float(self.radius_m), float(self.j2), float(self.omega),
+                float(self.a_m), float(self.b_m), float(self.h_aero_max_m),
+                float(self.s_ref), float(self.inv_isp_g0), bool(self.aero_on))
+
 
 def altitude_fast(x, y, z, a_m, b_m):
     """Height above the ellipsoid along the geocentric radius, m.
@@ -92,17 +99,33 @@ def aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, mass_kg,
     """Aerodynamic acceleration in ECEF, Eqs. (10)-(15) (total-angle-of-attack form).
 
     ``F = -Q S_ref (C_A x_b + C_N n)``, with ``C_A``, ``C_N`` from the table's ``C_D``,
-    ``C_L`` at ``alpha_eff`` (inverse of Eq. 19) and ``n`` the unit crossflow direction.
+    ``C_L`` at ``alpha_eff`` (inverse of Eq. 19) and ``n`` the unit crossflow direction:
+    :func:`aero_acceleration_point` with the models of ``env``.
 
     Returns
     -------
     tuple of float
         Acceleration (m/s^2) in ECEF.
     """
-    h = altitude_fast(x, y, z, env.a_m, env.b_m)
-    if h >= env.h_aero_max_m:
+    return aero_acceleration_point(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, mass_kg,
+                                   env.a_m, env.b_m, env.h_aero_max_m, env.s_ref,
+                                   env.density_sound, (), aero_coefficients, ())
+
+
+def aero_acceleration_point(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, mass_kg, a_m,
+                            b_m, h_aero_max_m, s_ref_m2, density_sound, density_args,
+                            coefficients, coefficient_args):
+    """:func:`aero_acceleration` on plain floats and model functions, Eqs. (10)-(15).
+
+    Each model is called as ``fn(inputs..., *args)``: ``density_sound(h)`` and
+    ``coefficients(alpha_eff, mach)``.  The Python path passes the bound models with empty
+    ``*_args``; the compiled perfect-attitude step (:mod:`rlvstab.missions.
+    translational_kernel`) the same functions' compiled forms with their table arrays.
+    """
+    h = altitude_fast(x, y, z, a_m, b_m)
+    if h >= h_aero_max_m:
         return 0.0, 0.0, 0.0
-    rho, a_snd = env.density_sound(h)
+    rho, a_snd = density_sound(h, *density_args)
     vax = vx - wx
     vay = vy - wy
     vaz = vz - wz
@@ -116,12 +139,12 @@ def aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, mass_kg,
     pz = vaz - u * xbz
     vp = math.sqrt(px * px + py * py + pz * pz)  # crossflow speed
     # alpha_eff of Eq. (14) from the axial and crossflow components (vehicle.angles)
-    cd, cl, _ = aero_coefficients(aero_angles(u, vp, 0.0)[2], v / a_snd)
+    cd, cl, _ = coefficients(aero_angles(u, vp, 0.0)[2], v / a_snd, *coefficient_args)
     ca_ = u / v
     sa_ = vp / v
     c_a = cd * ca_ - cl * sa_
     c_n = cl * ca_ + cd * sa_
-    qs_m = 0.5 * rho * v2 * env.s_ref / mass_kg
+    qs_m = 0.5 * rho * v2 * s_ref_m2 / mass_kg
     ax = -qs_m * c_a * xbx
     ay = -qs_m * c_a * xby
     az = -qs_m * c_a * xbz
@@ -131,6 +154,60 @@ def aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, mass_kg,
         ay -= f * py
         az -= f * pz
     return ax, ay, az
+
+
+def translational_rates(s, thrust, xbx, xby, xbz, wx, wy, wz, grx, gry, grz, m_struct, consts,
+                        density_sound, density_args, coefficients, coefficient_args):
+    """Right-hand side of the perfect-attitude equations (module docstring) on plain floats.
+
+    Eq. (7) in ECEF (J2 gravity of Eq. 5 plus the held residual, Coriolis and centrifugal
+    terms, thrust along ``x_b``, :func:`aero_acceleration_point`) and Eq. (26).
+
+    Parameters
+    ----------
+    s : sequence of float
+        ``(x, y, z, vx, vy, vz, m_prop)``: ECEF position, Earth-relative velocity,
+        propellant mass.
+    thrust, xbx, xby, xbz, wx, wy, wz, grx, gry, grz, m_struct : float
+        The held inputs of :class:`TranslationalInput`, unpacked.
+    consts : tuple
+        :meth:`Environment.kernel_consts`: ``(gm, radius_m, j2, omega, a_m, b_m,
+        h_aero_max_m, s_ref, inv_isp_g0, aero_on)``.
+    density_sound, density_args, coefficients, coefficient_args
+        As for :func:`aero_acceleration_point`.
+
+    Returns
+    -------
+    tuple of float
+        ``(dx, dy, dz, dvx, dvy, dvz, dm_prop)``.
+    """
+    gm, radius_m, j2, w, a_m, b_m, h_max, s_ref, inv_isp_g0, aero_on = consts
+    x, y, z, vx, vy, vz, mprop = s[0], s[1], s[2], s[3], s[4], s[5], s[6]
+    # gravity: J2 analytic (Eq. 5 truncated) + held high-order residual
+    gx, gy, gz = j2_acceleration_ecef(x, y, z, gm, radius_m, j2)
+    ax = gx + grx
+    ay = gy + gry
+    az = gz + grz
+    m = mprop + m_struct
+    # rotating frame terms
+    if w != 0.0:
+        ax += 2.0 * w * vy + w * w * x
+        ay += -2.0 * w * vx + w * w * y
+    # thrust along the body axis (perfect attitude, TVC centred)
+    if thrust != 0.0:
+        tm = thrust / m
+        ax += tm * xbx
+        ay += tm * xby
+        az += tm * xbz
+    # aerodynamics, Eqs. (10)-(15)
+    if aero_on:
+        fx, fy, fz = aero_acceleration_point(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, m,
+                                             a_m, b_m, h_max, s_ref, density_sound,
+                                             density_args, coefficients, coefficient_args)
+        ax += fx
+        ay += fy
+        az += fz
+    return vx, vy, vz, ax, ay, az, -thrust * inv_isp_g0
 
 
 class TranslationalInput(NamedTuple):
@@ -173,38 +250,16 @@ class TranslationalDynamics:
         Constants and models.
     """
 
-    __slots__ = ("env",)
+    __slots__ = ("env", "_consts")
 
     def __init__(self, env: Environment):
         self.env = env
+        self._consts = env.kernel_consts()   # the environment is not changed after set-up
 
     def derivatives(self, t, s, u):
-        """``(dx, dy, dz, dvx, dvy, dvz, dm_prop)``; ``t`` unused (autonomous in ECEF)."""
-        env = self.env
-        x, y, z, vx, vy, vz, mprop = s
+        """``(dx, dy, dz, dvx, dvy, dvz, dm_prop)``; ``t`` unused (autonomous in ECEF):
+        :func:`translational_rates` with the models of the environment."""
         thrust, (xbx, xby, xbz), (wx, wy, wz), (grx, gry, grz), m_struct, coeffs = u
-        # gravity: J2 analytic (Eq. 5 truncated) + held high-order residual
-        gx, gy, gz = j2_acceleration_ecef(x, y, z, env.gm, env.radius_m, env.j2)
-        ax = gx + grx
-        ay = gy + gry
-        az = gz + grz
-        m = mprop + m_struct
-        # rotating frame terms
-        w = env.omega
-        if w != 0.0:
-            ax += 2.0 * w * vy + w * w * x
-            ay += -2.0 * w * vx + w * w * y
-        # thrust along the body axis (perfect attitude, TVC centred)
-        if thrust != 0.0:
-            tm = thrust / m
-            ax += tm * xbx
-            ay += tm * xby
-            az += tm * xbz
-        # aerodynamics, Eqs. (10)-(15)
-        if env.aero_on:
-            fx, fy, fz = aero_acceleration(x, y, z, vx, vy, vz, xbx, xby, xbz, wx, wy, wz, m,
-                                           coeffs, env)
-            ax += fx
-            ay += fy
-            az += fz
-        return vx, vy, vz, ax, ay, az, -thrust * env.inv_isp_g0
+        return translational_rates(s, thrust, xbx, xby, xbz, wx, wy, wz, grx, gry, grz,
+                                   m_struct, self._consts, self.env.density_sound, (), coeffs,
+                                   ())

@@ -13,6 +13,8 @@ import math
 
 from rlvstab.dynamics.translational import TranslationalDynamics, TranslationalInput
 from rlvstab.missions.guidance import translational_step
+from rlvstab.missions.translational_kernel import (compiled_translational_step,
+                                                   count_python_steps, use_compiled)
 
 __all__ = ["PerfectAttitude", "body_axis_e"]
 
@@ -34,16 +36,25 @@ class PerfectAttitude:
     ----------
     setup : FlightSetup
         Models and mission (step ``mission.dt_s``, finer in the terminal window).
+    compiled : bool, optional
+        Use the numba-compiled step (:mod:`rlvstab.missions.translational_kernel`; the
+        same numbers): default when numba is loaded or the process has flown enough Python
+        steps (:func:`~rlvstab.missions.translational_kernel.use_compiled`); ``False``:
+        the Python step; ``True``: the compiled one where numba and the models allow.
     """
 
     name = "perfect"
     state_names = ("x", "y", "z", "vx", "vy", "vz", "propellant")
     refine_terminal_step = True
 
-    def __init__(self, setup):
+    def __init__(self, setup, compiled: bool | None = None):
         self.setup = setup
         self.step_s = setup.mission.dt_s
-        self._f = TranslationalDynamics(setup.env).derivatives
+        dynamics = TranslationalDynamics(setup.env)
+        self._f = dynamics.derivatives
+        if compiled is None:
+            compiled = use_compiled()
+        self._kernel = compiled_translational_step(dynamics) if compiled else None
 
     def m_struct_kg(self, stage_only: bool) -> float:
         """Dry mass plus the payload while attached, kg (Eq. 37)."""
@@ -68,6 +79,8 @@ class PerfectAttitude:
 
     def step(self, t, x, dt, u):
         """One RK4 step of the translational equations."""
+        if self._kernel is not None:
+            return self._kernel(t, x, dt, u)
         return translational_step(self._f, t, x, dt, u)
 
     def interpolate(self, x0, x1, frac, x_e):
@@ -75,5 +88,7 @@ class PerfectAttitude:
         return x_e
 
     def finish(self, record, states, rows):
-        """No extra columns."""
+        """No extra columns (counts the Python steps flown, :func:`use_compiled`)."""
+        if self._kernel is None:
+            count_python_steps(len(record.t))
         return

@@ -51,7 +51,7 @@ from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
 from rlvstab.vehicle.angles import aero_angles
 from rlvstab.vehicle.mass import mass_point
 
-__all__ = ["compiled_booster_step", "numba_available"]
+__all__ = ["compiled_booster_step", "jit_cached", "numba_available", "table_coefficients"]
 
 #: every function the compiled step calls, compiled from these same objects
 _SHARED = (rk4_step, booster_mass_forces_moments, propellant_rate, eci_acceleration,
@@ -108,24 +108,27 @@ def numba_available() -> bool:
     return True
 
 
-def _source_digest() -> str:
-    """SHA-256 of the source files of every compiled function (the disk cache's key)."""
+def _source_digest(functions=None) -> str:
+    """SHA-256 of the source files of every compiled function (the disk cache's key);
+    ``functions`` default: the booster step's."""
     digest = hashlib.sha256()
-    for path in sorted({inspect.getsourcefile(fn) for fn in (*_SHARED, booster_step)}):
+    fns = (*_SHARED, booster_step) if functions is None else functions
+    for path in sorted({inspect.getsourcefile(fn) for fn in fns}):
         digest.update(Path(path).read_bytes())
     return digest.hexdigest()[:16]
 
 
-def _jit_cached(fn):
+def jit_cached(fn, functions=None):
     """``numba.njit(cache=True)(fn)`` with the cache in a directory named after
-    :func:`_source_digest`: numba checks only the compiled function's own file, so an edit
-    of a callee (``mass_point``, ``bilinear_cell``...) gets a new cache, not the old code.
+    :func:`_source_digest` of ``functions`` (every function ``fn`` calls; default the
+    booster step's): numba checks only the compiled function's own file, so an edit of a
+    callee (``mass_point``, ``bilinear_cell``...) gets a new cache, not the old code.
     Falls back to numba's own cache locations where that directory is not writable."""
     import numba
     from numba.core import config
     saved = config.CACHE_DIR
     config.CACHE_DIR = str(Path(__file__).resolve().parent / "__pycache__"
-                           / f"numba-{_source_digest()}")
+                           / f"numba-{_source_digest(functions)}")
     try:
         return numba.njit(cache=True)(fn)
     finally:
@@ -138,13 +141,13 @@ def _compiled():
     from numba.extending import register_jitable
     for fn in (*_SHARED, table_coefficients, booster_rhs):
         register_jitable(fn)
-    return _jit_cached(booster_step)
+    return jit_cached(booster_step)
 
 
 def _compiled_rhs():
     """:func:`booster_rhs` compiled on its own (for the tests)."""
     _compiled()
-    return _jit_cached(booster_rhs)
+    return jit_cached(booster_rhs)
 
 
 def compiled_booster_step(system):

@@ -390,7 +390,11 @@ def translational_step(f, t, s, dt, u):
     The propellant mass is floored at zero (a depleted tank gives no thrust; the loop
     reports it).
     """
-    s1 = _RK4_7(f, t, s, u, dt)
+    return floor_propellant(_RK4_7(f, t, s, u, dt))
+
+
+def floor_propellant(s1):
+    """The state list ``s1`` with its propellant mass (index 6) floored at zero, in place."""
     if not s1[6] > 0.0:
         s1[6] = 0.0
     return s1
