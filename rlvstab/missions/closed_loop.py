@@ -415,7 +415,7 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     ind["control"] = _control_indicators(traj, mission)
     ind["control"]["quality"] = flight_quality(
         traj.columns, traj.time_s, mission.separation_s, alloc.fin_primary_max_rad,
-        vehicle.engine.tvc_max_rad)
+        vehicle.engine.tvc_max_rad, allocation=alloc)
     pad_info = dict(res.pad)
     if mission.pad.mode != "fixed" and pad_given is None:
         pad_info["placement"] = pad_mode

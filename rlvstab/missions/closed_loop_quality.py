@@ -11,6 +11,14 @@ columns a closed-loop CSV holds (so the same function reads a flight back from i
   axis at its gimbal limit (a deflection within 0.5 % of it), and the number of
   limit-to-opposite-limit reversals of one actuator command (pitch fins, yaw fins 3 and 4,
   TVC pitch and yaw) within ``reversal_window_s`` after separation;
+- **allocation margin** (given the allocation and the ``allocation_mode`` column): the
+  fraction of the same recovery time during which, in the pitch or the yaw channel, the
+  mode's *primary* effector sits at its Table-3 authority of that mode (e.g. the TVC at 3
+  deg in mode 5, ``primary_at_authority_pct``: the daisy chain of Eq. 55 then passes the
+  rest of the demand to the secondary), and during which the secondary is at its limit
+  too, or the mode has none (``saturated_pct``: no moment left in that channel).  The
+  at-limit count above compares with the mechanical limits only (a TVC pinned at its
+  mode-5 authority of 3 deg is not at its 15 deg gimbal limit);
 - **touchdown**: the tilt of the body axis from the recovery pad's vertical
   (``tilt_pad_rad``) and the pitch/yaw body rate.
 """
@@ -23,7 +31,7 @@ import numpy as np
 
 from rlvstab.missions.setup import RECOVERY
 
-__all__ = ["ACTUATORS", "flight_quality", "limit_reversals"]
+__all__ = ["ACTUATORS", "allocation_margin", "flight_quality", "limit_reversals"]
 
 #: Actuator columns and the limit each is compared with (``'fin'`` or ``'tvc'``); the pitch
 #: fins 1 and 2 take one command (Sec. IV), so fin 2 is not counted again.
@@ -47,10 +55,67 @@ def limit_reversals(t_s, beta, limit, window_s: float) -> int:
     return int(np.count_nonzero(flip))
 
 
+def _mode_limits(allocation, gimbal_rad: float) -> dict:
+    """``{mode: ((primary kind, its authority), (secondary kind, its limit) or None)}`` of
+    Table 3 as :mod:`rlvstab.control.allocation` applies it (kinds ``'tvc'``, ``'fin'``,
+    ``'thr'``); the modes without a primary (open loop) are left out."""
+    from rlvstab.control.allocation import MODE_EFFECTORS, Mode
+    a = allocation
+    primary = {Mode.TVC: a.tvc_max_rad, Mode.FINS_THRUSTERS: a.fin_primary_max_rad,
+               Mode.THRUSTERS: a.thruster_max, Mode.FINS_TVC: a.fin_primary_max_rad,
+               Mode.TVC_FINS: a.tvc_primary_high_thrust_rad, Mode.BOOSTBACK: gimbal_rad}
+    secondary = {"tvc": a.tvc_max_rad, "fin": a.fin_max_rad, "thr": a.thruster_max}
+    out = {}
+    for mode, (p, s) in MODE_EFFECTORS.items():
+        if p is None:
+            continue
+        out[int(mode)] = ((p, min(primary[mode], gimbal_rad) if p == "tvc" else primary[mode]),
+                          None if s is None else (s, min(secondary[s], gimbal_rad)
+                                                  if s == "tvc" else secondary[s]))
+    return out
+
+
+def allocation_margin(columns, allocation, gimbal_rad: float) -> tuple:
+    """Per sample: ``(primary at its mode's authority, saturated)`` in pitch or yaw (module
+    docstring), two boolean arrays.
+
+    Parameters
+    ----------
+    columns : Mapping
+        ``allocation_mode`` and the actuator columns (``beta_tvc_y_rad``, ``beta_tvc_z_rad``,
+        ``beta_fin_1_rad``, ``beta_fin_3_rad``, ``beta_fin_4_rad``, ``beta_thr_y``,
+        ``beta_thr_z``).
+    allocation : AllocationConfig
+        The authorities of Table 3.
+    gimbal_rad : float
+        The TVC's mechanical limit, rad.
+    """
+    mode = np.asarray(columns["allocation_mode"]).astype(int)
+    col = {name: np.abs(np.asarray(columns[name], float)) for name in (
+        "beta_tvc_y_rad", "beta_tvc_z_rad", "beta_fin_1_rad", "beta_fin_3_rad",
+        "beta_fin_4_rad", "beta_thr_y", "beta_thr_z")}
+    channel = {"pitch": {"tvc": col["beta_tvc_y_rad"], "fin": col["beta_fin_1_rad"],
+                         "thr": col["beta_thr_y"]},
+               "yaw": {"tvc": col["beta_tvc_z_rad"],
+                       "fin": np.maximum(col["beta_fin_3_rad"], col["beta_fin_4_rad"]),
+                       "thr": col["beta_thr_z"]}}
+    at_primary = np.zeros(mode.shape, bool)
+    saturated = np.zeros(mode.shape, bool)
+    for m, ((p, p_lim), sec) in _mode_limits(allocation, gimbal_rad).items():
+        sel = mode == m
+        if not sel.any():
+            continue
+        for eff in channel.values():
+            prim = sel & (eff[p] >= _AT_LIMIT * p_lim)
+            at_primary |= prim
+            saturated |= prim if sec is None else prim & (eff[sec[0]] >= _AT_LIMIT * sec[1])
+    return at_primary, saturated
+
+
 def flight_quality(columns, time_s, separation_s: float, fin_limit_rad: float,
                    tvc_limit_rad: float, *, q_base_first_pa: float = 2000.0,
                    airspeed_min_mps: float = 30.0, settle_s: float = 3.0,
-                   reversal_window_s: float = 1.0) -> dict:
+                   reversal_window_s: float = 1.0, allocation=None) -> dict:
     """Indicators of the module docstring (degrees and percent, JSON-ready).
 
     Parameters
@@ -65,6 +130,9 @@ def flight_quality(columns, time_s, separation_s: float, fin_limit_rad: float,
         Payload separation, s.
     fin_limit_rad, tvc_limit_rad : float
         Fin authority and TVC gimbal limit, rad.
+    allocation : AllocationConfig, optional
+        Table 3's authorities: adds ``primary_at_authority_pct`` and ``saturated_pct``
+        (:func:`allocation_margin`; needs the ``allocation_mode`` and thruster columns).
 
     Returns
     -------
@@ -88,12 +156,17 @@ def flight_quality(columns, time_s, separation_s: float, fin_limit_rad: float,
         at |= np.abs(b) >= _AT_LIMIT * limits[kind]
         reversals += limit_reversals(t[post], b[post], limits[kind], reversal_window_s)
     dt = np.diff(t, append=t[-1])
-    if rec.any():
-        win = rec & (t >= t[rec][0] + settle_s)
-        total = float(np.sum(dt[win]))
-        out["at_limit_pct"] = 100.0 * float(np.sum(dt[win & at])) / total if total else 0.0
-    else:
-        out["at_limit_pct"] = 0.0
+    win = rec & (t >= t[rec][0] + settle_s) if rec.any() else rec
+    total = float(np.sum(dt[win]))
+
+    def pct(mask):
+        return 100.0 * float(np.sum(dt[win & mask])) / total if total else 0.0
+
+    out["at_limit_pct"] = pct(at)
+    if allocation is not None:
+        at_primary, saturated = allocation_margin(columns, allocation, tvc_limit_rad)
+        out["primary_at_authority_pct"] = pct(at_primary)
+        out["saturated_pct"] = pct(saturated)
     out["limit_reversals"] = reversals
     out["touchdown_tilt_deg"] = float(np.degrees(columns["tilt_pad_rad"][-1]))
     out["touchdown_rate_dps"] = float(np.degrees(np.hypot(columns["q_radps"][-1],

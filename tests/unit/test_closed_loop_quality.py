@@ -45,3 +45,32 @@ def test_flight_quality_angles_and_time_at_limits():
     assert math.isclose(q["at_limit_pct"], 100.0 * 10.0 / 97.0, rel_tol=2e-3)
     assert q["limit_reversals"] == 0
     assert math.isclose(q["touchdown_tilt_deg"], math.degrees(0.01))
+
+
+def test_allocation_margin_counts_the_primary_at_its_mode_authority():
+    """Mode 5 (TVC primary, 3 deg in Table 3): a TVC held at 3 deg for 10 s of the 97 s
+    counted is 10 s at its authority and not at the 15-deg gimbal limit; it saturates the
+    channel only for the 4 s the secondary fins are at their 35 deg too.  In mode 4 (fins
+    primary) the same 3 deg of TVC is neither."""
+    from rlvstab.control.allocation import AllocationConfig, Mode
+    n = 3001
+    t, cols = _columns(n, 5.0, np.zeros(n))
+    cols["beta_thr_y"] = np.zeros(n)
+    cols["beta_thr_z"] = np.zeros(n)
+    cols["allocation_mode"] = np.full(n, int(Mode.TVC_FINS))
+    hold = (t >= 320.0) & (t < 330.0)
+    cols["beta_tvc_y_rad"][hold] = -math.radians(3.0)
+    cols["beta_fin_1_rad"][(t >= 326.0) & (t < 330.0)] = math.radians(35.0)
+    alloc = AllocationConfig()
+    q = flight_quality(cols, t, 112.0, alloc.fin_primary_max_rad, math.radians(15.0),
+                       allocation=alloc)
+    assert math.isclose(q["primary_at_authority_pct"], 100.0 * 10.0 / 97.0, rel_tol=2e-3)
+    assert math.isclose(q["saturated_pct"], 100.0 * 4.0 / 97.0, rel_tol=5e-3)
+    assert math.isclose(q["at_limit_pct"], 100.0 * 4.0 / 97.0, rel_tol=5e-3)   # fins only
+    cols["allocation_mode"][:] = int(Mode.FINS_TVC)
+    cols["beta_fin_1_rad"][:] = 0.0
+    q4 = flight_quality(cols, t, 112.0, alloc.fin_primary_max_rad, math.radians(15.0),
+                        allocation=alloc)
+    assert q4["primary_at_authority_pct"] == 0.0 and q4["saturated_pct"] == 0.0
+    assert "primary_at_authority_pct" not in flight_quality(
+        cols, t, 112.0, alloc.fin_primary_max_rad, math.radians(15.0))
