@@ -221,9 +221,9 @@ def drl_csv(drl, tmp_path_factory):
 def _quality(vehicle, tr):
     from rlvstab.control.allocation import AllocationConfig
     from rlvstab.missions.closed_loop_quality import flight_quality
-    return flight_quality(tr.columns, tr.time_s, 112.0,
-                          AllocationConfig.from_vehicle(vehicle).fin_primary_max_rad,
-                          vehicle.engine.tvc_max_rad)
+    alloc = AllocationConfig.from_vehicle(vehicle)
+    return flight_quality(tr.columns, tr.time_s, 112.0, alloc.fin_primary_max_rad,
+                          vehicle.engine.tvc_max_rad, allocation=alloc)
 
 
 @pytest.mark.slow
