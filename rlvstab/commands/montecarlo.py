@@ -69,10 +69,11 @@ def _fmt(x, spec=".3g", unit=""):
     return f"{x:{spec}}{unit}"
 
 
-def _nominal_schedule(vehicle, mission):
-    """The closed loop's gain schedule of a campaign (the iterated design, Sec. IV.A)."""
+def _nominal_schedule(vehicle, mission, store=None):
+    """The closed loop's gain schedule of a campaign (the iterated design, Sec. IV.A),
+    memoised in ``store``."""
     from rlvstab.studies.schedules import iterated_schedule
-    return iterated_schedule(vehicle, mission)[0]
+    return iterated_schedule(vehicle, mission, store=store)[0]
 
 
 def _campaign(args):
@@ -117,6 +118,14 @@ def _check_flags(args) -> None:
 
 
 def run(args) -> int:
+    """Entry point.  The nominal mission's expensive set-up (the recovery pad, the convex
+    law's t_f search and first plan, the closed loop's iterated gain schedule) goes through
+    a :class:`~rlvstab.studies.store.Store` on the disk cache (``$RLVSTAB_CACHE``, as for
+    ``simulate`` and ``report``; ``RLVSTAB_CACHE=off``: computed every time): a campaign
+    after a ``simulate`` or another campaign of the same inputs reads it."""
+    import functools
+
+    from rlvstab.cache import DiskCache
     from rlvstab.campaign import run_campaign
     from rlvstab.campaign.backends import Terminated
     from rlvstab.campaign.run import load_inputs
@@ -126,14 +135,16 @@ def run(args) -> int:
     _check_flags(args)
     campaign, out = _campaign(args)
     inputs = load_inputs(campaign)  # every input file validated before anything is written
+    memo = Store(disk=DiskCache.from_env())
     try:
         result = run_campaign(campaign, args.run_function, out, workers=args.workers,
                               scheduler=args.scheduler, resume=args.resume,
                               progress=not args.quiet,
                               scheduler_timeout_s=args.scheduler_timeout,
                               retry_failed=args.retry_failed,
-                              design_schedule=_nominal_schedule, inputs=inputs,
-                              memo=Store())
+                              design_schedule=functools.partial(_nominal_schedule,
+                                                                store=memo),
+                              inputs=inputs, memo=memo)
     except Terminated:
         print("rlvstab montecarlo: terminated (SIGTERM); continue with --resume",
               file=sys.stderr)

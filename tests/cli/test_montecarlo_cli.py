@@ -190,3 +190,36 @@ def test_workers_end_when_the_parent_is_killed(tmp_path):
     res = _cli("--runs", "60", "--seed", "5", "--out", str(out), "--resume", "--workers", "2",
                "--no-figures", "--quiet", *FAKE)
     assert res.returncode == 0, res.stderr
+
+
+@pytest.mark.parametrize("cache", ["folder", "off"])
+def test_the_nominal_setup_goes_through_the_disk_cache(tmp_path, monkeypatch, cache):
+    """The campaign's memo keeps the persisted kinds (pad, convex first plan, iterated
+    schedule) in ``$RLVSTAB_CACHE`` like ``simulate`` and ``report``: a later campaign of
+    the same inputs reads them instead of searching again; ``off`` keeps them in memory.
+    The closed loop's schedule is designed through the same memo."""
+    import rlvstab.campaign as campaign_pkg
+    from rlvstab.commands import montecarlo as mc
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("RLVSTAB_CACHE", str(folder) if cache == "folder" else "off")
+    seen = {}
+
+    def fake_run_campaign(campaign, run_function, out, **kw):
+        seen.update(kw)
+        raise KeyboardInterrupt       # stop before anything is flown
+
+    monkeypatch.setattr(campaign_pkg, "run_campaign", fake_run_campaign)
+    rc = main(["montecarlo", "--runs", "1", "--workers", "1", "--out", str(tmp_path / "mc"),
+               "--quiet", "--no-figures"])
+    assert rc != 0                    # interrupted, as a Ctrl-C
+    memo = seen["memo"]
+    if cache == "folder":
+        assert memo.disk is not None and memo.disk.folder == folder
+        assert "convex-first-plan" in memo.persist and "schedule-iterated" in memo.persist
+    else:
+        assert memo.disk is None
+    calls = []
+    monkeypatch.setattr("rlvstab.studies.schedules.iterated_schedule",
+                        lambda v, m, store=None: calls.append(store) or ("schedule", None))
+    assert seen["design_schedule"]("vehicle", "mission") == "schedule"
+    assert calls == [memo] and mc._nominal_schedule("v", "m") == "schedule"
