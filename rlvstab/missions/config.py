@@ -88,6 +88,17 @@ class ConvexSettings:
         its turn-rate bound closes linearly from ``turn_rate_rad_s`` to
         ``flare_turn_rate_rad_s`` (``inf``: not)
         (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`); 0 m: off.
+    wind_feedforward_height_m : float
+        The follower's wind feed-forward in the closed loop: below this height the
+        aerodynamic force of the wind (the plans assume still air) is a disturbance the
+        command compensates (full below half the height, ramped in above); 0 m: off
+        (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`).
+    cone_margin_rad : float or None
+        Closed loop: the follower keeps its command this far inside the cone about
+        ``-v_air`` (``None``: the follower's default, 3 deg, as under perfect attitude).
+    terminal_gain_floor_s : float or None
+        Closed loop: the floor of the time to go in the follower's zero-effort gains, s
+        (``None``: the follower's default, 2.5 s, as under perfect attitude).
     corridor_height_m, corridor_radius_m, corridor_half_angle_rad, corridor_speed_mps : float
         The plan's terminal approach corridor: at its nodes below ``corridor_height_m``
         the horizontal offset is within ``corridor_radius_m + z tan(corridor_half_angle_rad)``
@@ -114,6 +125,9 @@ class ConvexSettings:
     flare_height_m: float = 0.0
     flare_tilt_rad: float = 3.0 * DEG
     flare_turn_rate_rad_s: float = math.inf
+    wind_feedforward_height_m: float = 0.0
+    terminal_gain_floor_s: float | None = None
+    cone_margin_rad: float | None = None
     corridor_height_m: float = 0.0
     corridor_radius_m: float = 1.0
     corridor_half_angle_rad: float = 5.0 * DEG
@@ -122,8 +136,13 @@ class ConvexSettings:
     def follower_overrides(self) -> dict:
         """The :class:`~rlvstab.guidance.convex.follower.FollowerSettings` fields these
         settings set."""
-        return dict(flare_height_m=self.flare_height_m, flare_tilt_rad=self.flare_tilt_rad,
-                    flare_turn_rate_radps=self.flare_turn_rate_rad_s)
+        out = dict(flare_height_m=self.flare_height_m, flare_tilt_rad=self.flare_tilt_rad,
+                   flare_turn_rate_radps=self.flare_turn_rate_rad_s,
+                   wind_feedforward_height_m=self.wind_feedforward_height_m)
+        for key in ("terminal_gain_floor_s", "cone_margin_rad"):
+            if getattr(self, key) is not None:
+                out[key] = getattr(self, key)
+        return out
 
     def spec_overrides(self) -> dict:
         """The :class:`~rlvstab.guidance.convex.DescentSpec` fields these settings set."""
@@ -313,6 +332,12 @@ MISSION_SPEC = MappingProxyType({
               default=ConvexSettings.flare_tilt_rad),
         Field("flare_turn_rate_deg_s", hi=180.0, unit="deg/s (absent: the turn rate)",
               default=None, **_POS),
+        Field("wind_feedforward_height_m", lo=0.0, hi=5000.0, unit="m (0: off)",
+              default=ConvexSettings.wind_feedforward_height_m),
+        Field("terminal_gain_floor_s", hi=60.0, unit="s (absent: 2.5 s)", default=None,
+              **_POS),
+        Field("cone_margin_deg", lo=0.0, hi=90.0, hi_open=True, unit="deg (absent: 3 deg)",
+              default=None),
         Field("corridor_height_m", lo=0.0, hi=5000.0, unit="m (0: no corridor)",
               default=ConvexSettings.corridor_height_m),
         Field("corridor_radius_m", lo=0.0, hi=1000.0, unit="m",
@@ -508,6 +533,12 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
                         f"{c['touchdown_speed_mps']:g} exceeds approach_speed_mps = "
                         f"{c['approach_speed_mps']:g}",
                         f"[0, {c['approach_speed_mps']:g}] m/s", c["touchdown_speed_mps"])
+    if c["cone_margin_rad"] is not None and not c["cone_margin_rad"] < c["cone_rad"]:
+        raise bad_value(src, "recovery.convex.cone_margin_deg", f"value "
+                        f"{math.degrees(c['cone_margin_rad']):g} is not below cone_deg = "
+                        f"{math.degrees(c['cone_rad']):g}",
+                        f"[0, {math.degrees(c['cone_rad']):g}) deg",
+                        math.degrees(c["cone_margin_rad"]))
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
     c["thrust_rate_nps"] = 1e3 * c.pop("thrust_rate_kn_s")

@@ -324,3 +324,47 @@ def test_the_flare_closes_the_tilt_cap_towards_the_vertical(first_plan):
     assert np.all(tilt[1:] <= np.maximum(cap[1:], tilt[:-1]) + 1e-9)
     assert h[-1] < 0.5 and tilt[-1] <= cap[-1] + 1e-9     # on the deck: ~ flare_tilt_rad
     assert h.size > 100 and np.all(tilt <= st.terminal_tilt_rad + 1e-9)
+
+
+def _drag_only(alpha, mach):
+    """``(C_D, C_L)`` of a body whose aerodynamic force is a drag along the air flow."""
+    return CD, 0.0
+
+
+def _converged_target(gd, t, r, v, m, wind, sweeps=60):
+    """The follower's target at one state iterated to its fixed point (each guidance
+    update takes one Gauss-Newton step from the command in force)."""
+    for _ in range(sweeps):
+        e, thrust = gd._target(t, r, v, m, wind)
+        gd._e_cmd, gd._thrust_cmd = e, thrust
+    return e, thrust
+
+
+def _drag(r, v_air, m):
+    """The drag-only body's aerodynamic acceleration, m/s^2."""
+    return -0.5 * _air(r[2])[0] * S_REF * CD * np.linalg.norm(v_air) * v_air / m
+
+
+def test_the_wind_feedforward_compensates_the_winds_aerodynamic_force(first_plan):
+    """Below ``wind_feedforward_height_m`` the command on the plan's state makes the thrust
+    plus the aerodynamic acceleration *in the wind* what the plan's thrust gives in still
+    air (the plans assume no wind): the wind's force is taken out, not left to push the
+    stage off the plan.  Without it the wind's force passes through to the stage."""
+    from rlvstab.guidance.convex.follower import FollowerSettings
+    socp, plan, _ = first_plan
+    k = int(np.flatnonzero(plan.r_m[:, 2] < 20.0)[0])      # full feed-forward below 25 m
+    t, r, v, m = float(plan.t_s[k]), plan.r_m[k], plan.v_mps[k], float(plan.m_kg[k])
+    wind = np.array([18.0, -6.0, 0.0])                     # a severe gust at the deck
+    still = plan.u_mps2[k] + _drag(r, v, m)                 # what the plan asks of the stage
+    total = {}
+    for h_ff in (0.0, 50.0):
+        st = FollowerSettings(wind_feedforward_height_m=h_ff)
+        gd = ConvexDescentGuidance(socp, plan, 0.0, _air, lambda M: CD, settings=st,
+                                   coefficients=_drag_only)
+        e, thrust = _converged_target(gd, t, r, v, m, wind)
+        total[h_ff] = thrust / m * e + _drag(r, v - wind, m)
+    push = _drag(r, v - wind, m) - _drag(r, v, m)            # the wind's own force
+    assert np.linalg.norm(push[:2]) > 0.2                   # the case exercises it
+    assert np.linalg.norm(total[50.0] - still) < 0.01 * np.linalg.norm(push)
+    assert np.linalg.norm(total[0.0] - still - push) < 0.05 * np.linalg.norm(push)
+

@@ -138,6 +138,18 @@ class FollowerSettings:
         spec's ``turn_rate_max_radps`` to this on the deck, rad/s (``inf``: not): at
         touchdown the body rate is what the command turns at plus the attitude loop's
         transient, and the loop's TVC authority there is a few degrees.
+    wind_feedforward_height_m : float
+        Below this height the aerodynamic acceleration in the wanted acceleration is that of
+        the plan's direction at the actual position and velocity *in still air* (what the
+        plans assume) instead of in the actual air flow, so the command compensates the
+        wind's aerodynamic force instead of letting it push the stage off the plan (full
+        below half the height, ramped linearly in above it); m, 0: off.  Near the deck
+        Q is a few hundred Pa at most and the gusts' cross-flow is most of the air
+        velocity: in severe gusts the wind's force reached 0.3-0.7 m/s^2 in the last 20 m
+        (closed-loop RTLS, 11-18 m/s of wind), about what the flare's tilt cap leaves
+        (g tan 3 deg ~ 0.5 m/s^2), and the follower's feedback alone let it drift the
+        stage 2-4 m from the pad.  Off here; the missions set it for the closed loop
+        (``docs/convex-guidance.md``, "Gusts at the deck").
     """
 
     replan_period_s: float = 6.0
@@ -163,6 +175,7 @@ class FollowerSettings:
     flare_tilt_rad: float = math.radians(3.0)
     flare_height_m: float = 0.0
     flare_turn_rate_radps: float = math.inf
+    wind_feedforward_height_m: float = 0.0
 
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
@@ -531,6 +544,13 @@ class ConvexDescentGuidance:
         else:
             a_ec, a_ep, jac = direction_response_pair(r2, va, m_kg, e_c, e_p, spec.s_ref_m2,
                                                       self.atmosphere, self.coefficients)
+        if (s.wind_feedforward_height_m > 0.0 and r2 < s.wind_feedforward_height_m
+                and self.coefficients is not None):
+            # the plan assumed still air: the wind's aerodynamic force is a disturbance
+            w_ff = min(1.0, 2.0 * (1.0 - r2 / s.wind_feedforward_height_m))
+            a_still = direction_response_pair(r2, (v0, v1, v2), m_kg, e_p, e_p, spec.s_ref_m2,
+                                              self.atmosphere, self.coefficients)[1]
+            a_ep = tuple(a_ep[i] + w_ff * (a_still[i] - a_ep[i]) for i in range(3))
         res = np.array([u[i] + a_ep[i] + corr[i] - (a_c * e_c[i] + a_ec[i]) for i in range(3)])
         gain = _EYE[3] + jac / a_c
         du = _damped_solve_fast(gain, res, s.inversion_damping).tolist()
