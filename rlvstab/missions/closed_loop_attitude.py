@@ -128,6 +128,7 @@ class ClosedLoopAttitude:
         #: Dynamic pressure above which the convex law's unpowered descent is held base
         #: first into the flow, Pa.
         self.descent_base_first_q_pa = 300.0
+        self.hold_nose_ascending = bool(mission.flip_hold_to_apogee)
         self.shaper = (None if shaper is None
                        else ReferenceShaper(*shaper, dt_s=1.0 / control_rate))
         self.system = booster_6dof(vehicle, env)
@@ -335,6 +336,11 @@ class ClosedLoopAttitude:
                               and (self.boostback_s is None or t >= self.boostback_s[1]))
             if descending and t > self.sep + 1.0 and (pad_run or convex_descent):
                 x_ref = (-u_air[0], -u_air[1], -u_air[2])
+            elif (self.hold_nose_ascending and not descending and phase < RECOVERY
+                  and self.boostback_s is None):
+                # ascending after separation: nose first into the air flow (zero lift)
+                # until the apogee, where Q is least; the flip-over then starts there
+                x_ref = u_air
         bb = self.boostback_s
         if limiter is not None and stage_only and qd > 0.0 and not (
                 self.track_recovery and phase >= RECOVERY) and not (

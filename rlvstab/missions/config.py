@@ -256,6 +256,10 @@ class MissionConfig:
     #: Where data files named by the mission came from when not beside it (one line each,
     #: e.g. the package's ascent profile used by a copied mission file).
     notes: tuple[str, ...] = ()
+    #: Closed loop: after separation the stage is held nose first into the air flow while
+    #: it ascends and the flip-over starts at the apogee, where Q is least
+    #: (``[flip] closed_loop_hold_to_apogee``; missions without a boostback).
+    flip_hold_to_apogee: bool = False
 
     def replace(self, **changes) -> "MissionConfig":
         """Copy with some fields changed (``dataclasses.replace``)."""
@@ -276,7 +280,8 @@ MISSION_SPEC = MappingProxyType({
     "flip": (Field("delay_s", lo=0.0, hi=1000.0, unit="s"),
              Field("rate_deg_s", hi=90.0, unit="deg/s", **_POS),
              Field("end_theta_deg", lo=0.0, hi=270.0, unit="deg (or \"auto\")",
-                   default=float("nan"))),
+                   default=float("nan")),
+             Field("closed_loop_hold_to_apogee", kind="bool", default=False)),
     "boostback": (Field("flip_rate_deg_s", hi=90.0, unit="deg/s", **_POS),
                   Field("theta_deg", lo=0.0, hi=360.0, unit="deg"),
                   Field("psi_deg", lo=-180.0, hi=180.0, unit="deg"),
@@ -496,7 +501,7 @@ def load_mission(name_or_path="drl") -> MissionConfig:
         gravity_update_s=grav["update_s"],
         landing_vz_max_mps=land["vz_max_mps"], landing_vxy_max_mps=land["vxy_max_mps"],
         landing_rxy_max_m=land["rxy_max_m"], landing_contact_m=land["contact_height_m"],
-        notes=notes)
+        notes=notes, flip_hold_to_apogee=bool(flip["closed_loop_hold_to_apogee"]))
 
 
 #: Sub-tables of a mission table, read on their own (``[recovery.convex]``).

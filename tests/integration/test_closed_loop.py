@@ -245,6 +245,28 @@ def test_recovery_flies_base_first_with_actuators_off_their_limits(vehicle, drl,
 
 
 @pytest.mark.slow
+def test_exo_flip_starts_at_the_apogee_without_tumbling(drl, drl_csv):
+    """``[flip] closed_loop_hold_to_apogee`` (drl.toml): while the stage climbs after
+    separation it flies nose first into the air flow (alpha_eff within 5 deg), and the
+    flip-over, started at the apogee (Q ~ 55 Pa), turns it base first with body rates
+    below 30 deg/s (without the hold: a 1 deg/s ramp at Q = 1-2 kPa, the stage tumbled at
+    up to 100 deg/s and the pitch fins slammed between +-35 deg 9 times).  The open-loop
+    instability of the paper's Fig. 8a then lasts until theta passes 90 deg after 190 s
+    (paper: ~200 s)."""
+    tr = drl_csv
+    t = tr.time_s
+    t_re = drl.indicators["events"]["reignition_s"]
+    climbing = (t > 113.0) & (tr["v_vertical_mps"] > 0.0)
+    assert np.degrees(tr["alpha_eff_rad"][climbing]).max() < 5.0
+    exo = (t > 113.0) & (t < t_re)
+    rate = np.degrees(np.hypot(tr["q_radps"][exo], tr["r_radps"][exo]))
+    assert rate.max() < 30.0
+    flip = t[exo][np.degrees(tr["alpha_eff_rad"][exo]) > 90.0]
+    assert flip.size and flip[0] > 190.0
+    assert t[climbing].max() < flip[0]
+
+
+@pytest.mark.slow
 def test_reference_reaches_the_attitude_loop_without_steps(drl_csv):
     """After separation the reference direction fed to the PD law moves at most 20 deg/s
     (the shaper's rate limit) between samples, and the default (convex) guidance's own
@@ -312,10 +334,14 @@ def test_roll_damping_differential_is_tiny(drl):
 
 def _ctv_drag(name):
     """The mission file with the drag-aware CTV (the closed-loop machinery that only the
-    CTV laws use: trim projection, aero-propulsive inversion, terminal tilt cap)."""
+    CTV laws use: trim projection, aero-propulsive inversion, terminal tilt cap), with the
+    exo flip-over the CTV's closed loop was designed and measured on (the 1 deg/s ramp from
+    separation, ``flip_hold_to_apogee`` off).  With the flip held to the apogee its fixed
+    t_f misses in moderate gusts, seed 5 (a time-out 869 m above the pad;
+    docs/closed-loop-design.md, "Exo flip")."""
     from rlvstab.missions import load_mission
     from rlvstab.missions.laws import with_guidance
-    return with_guidance(load_mission(name), "ctv-drag")
+    return with_guidance(load_mission(name), "ctv-drag").replace(flip_hold_to_apogee=False)
 
 
 @pytest.mark.slow
