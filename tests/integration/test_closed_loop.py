@@ -250,9 +250,9 @@ def test_exo_flip_starts_at_the_apogee_without_tumbling(drl, drl_csv):
     separation it flies nose first into the air flow (alpha_eff within 5 deg), and the
     flip-over, started at the apogee (Q ~ 55 Pa), turns it base first with body rates
     below 30 deg/s (without the hold: a 1 deg/s ramp at Q = 1-2 kPa, the stage tumbled at
-    up to 100 deg/s and the pitch fins slammed between +-35 deg 9 times).  The open-loop
-    instability of the paper's Fig. 8a then lasts until theta passes 90 deg after 190 s
-    (paper: ~200 s)."""
+    up to 100 deg/s and the pitch fins slammed between +-35 deg 9 times).  alpha_eff then
+    passes 90 deg after 190 s (measured 205.4 s; the paper's theta passes 90 deg near
+    200 s), after the apogee."""
     tr = drl_csv
     t = tr.time_s
     t_re = drl.indicators["events"]["reignition_s"]
