@@ -142,23 +142,24 @@ def test_the_corridor_is_read_in_si_and_reaches_the_plans(tmp_path):
 @pytest.mark.parametrize("key, new, allowed", [
     ("wind_feedforward_height_m", "wind_feedforward_height_m = -5", "[0, 5000] m"),
     ("terminal_gain_floor_s", "terminal_gain_floor_s = 0", "(0, 60] s"),
-    ("# cone_margin_deg", "cone_margin_deg = -1", "[0, 90) deg"),
-    ("# cone_margin_deg", "cone_margin_deg = 20", "[0, 20) deg"),     # not below kappa
+    ("cone_margin_deg", "cone_margin_deg = -1", "[0, 90) deg"),
+    ("cone_margin_deg", "cone_margin_deg = 20", "[0, 20) deg"),     # not below kappa
 ])
 def test_a_bad_closed_loop_follower_setting_is_one_line_naming_the_key(tmp_path, key, new,
                                                                         allowed):
     line = next(ln for ln in open(load_mission("drl").source).read().splitlines()
                 if ln.startswith(key + " "))
-    assert_one_line_error(_mission_file(tmp_path, **{line: new}),
-                          f"recovery.convex.{key.lstrip('# ')}", allowed)
+    assert_one_line_error(_mission_file(tmp_path, **{line: new}), f"recovery.convex.{key}",
+                          allowed)
 
 
-@pytest.mark.parametrize("mission", ["drl", "rtls"])
-def test_the_closed_loop_follower_settings_reach_the_closed_loop_only(mission, tmp_path):
-    """The wind feed-forward, the zero-effort gains' floor and the (optional) cone margin
-    of the mission file are the closed loop's (``docs/convex-guidance.md``, "Gusts at the
-    deck"); under perfect attitude the follower keeps its defaults, so those flights are
-    unchanged."""
+@pytest.mark.parametrize("mission, margin_deg", [("drl", 4.0), ("rtls", None)])
+def test_the_closed_loop_follower_settings_reach_the_closed_loop_only(mission, margin_deg,
+                                                                      tmp_path):
+    """The wind feed-forward, the zero-effort gains' floor and the cone margin of the
+    mission file are the closed loop's (``docs/convex-guidance.md``, "Gusts at the deck";
+    the RTLS file leaves the margin out: the follower's 3 deg); under perfect attitude the
+    follower keeps its defaults, so those flights are unchanged."""
     from rlvstab.config.loader import load_vehicle
     from rlvstab.guidance.convex.follower import FollowerSettings
     from rlvstab.missions.guidance import RECOVERY_LAWS
@@ -166,7 +167,8 @@ def test_the_closed_loop_follower_settings_reach_the_closed_loop_only(mission, t
     m = load_mission(mission)
     c = m.recovery.convex
     assert (c.wind_feedforward_height_m, c.terminal_gain_floor_s) == (50.0, 4.5)
-    assert c.cone_margin_rad is None                    # absent: the follower's 3 deg
+    margin = None if margin_deg is None else math.radians(margin_deg)
+    assert c.cone_margin_rad == margin
     setup = build_setup(load_vehicle(), m)
     law = RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery)
     assert law.settings == FollowerSettings()
@@ -174,12 +176,5 @@ def test_the_closed_loop_follower_settings_reach_the_closed_loop_only(mission, t
     setup.attitude = "closed-loop"          # as simulate_closed_loop marks its setup
     st = RECOVERY_LAWS[m.recovery.guidance](setup, m.recovery).settings
     assert (st.wind_feedforward_height_m, st.terminal_gain_floor_s) == (50.0, 4.5)
-    assert st.cone_margin_rad == FollowerSettings().cone_margin_rad
-    line = next(ln for ln in open(m.source).read().splitlines()
-                if ln.startswith("# cone_margin_deg"))
-    m5 = load_mission(_mission_file(tmp_path, **{line: "cone_margin_deg = 5"}))
-    assert m5.recovery.convex.cone_margin_rad == math.radians(5.0)
-    setup = build_setup(load_vehicle(), m5)
-    setup.attitude = "closed-loop"
-    assert RECOVERY_LAWS[m5.recovery.guidance](setup, m5.recovery).settings \
-        .cone_margin_rad == math.radians(5.0)
+    assert st.cone_margin_rad == (FollowerSettings().cone_margin_rad if margin is None
+                                  else margin)
