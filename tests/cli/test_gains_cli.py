@@ -36,24 +36,36 @@ def _rows(path):
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory):
-    """One run with a non-default design writing CSV and JSON."""
+    """The default command (closed-loop DRL, w_n = 4 rad/s, zeta = 0.8: the flight the
+    session's other command-line tests store in its cache) writing CSV and JSON."""
     d = tmp_path_factory.mktemp("gains")
-    rc = cli.main(["gains", "--wn", "3", "--zeta", "0.7", "--csv", str(d / "g.csv"),
-                   "--json", str(d / "g.json")])
+    rc = cli.main(["gains", "--csv", str(d / "g.csv"), "--json", str(d / "g.json")])
     assert rc == 0
     return d
 
 
-def test_csv_has_the_issue_columns_and_reproduces_the_pole_placement(written):
-    names, rows = _rows(written / "g.csv")
+@pytest.fixture(scope="module")
+def designed(tmp_path_factory):
+    """A non-default design (w_n = 3 rad/s, zeta = 0.7) on the perfect-attitude flight
+    (the closed loop would fly its own schedule: another closed-loop design)."""
+    d = tmp_path_factory.mktemp("gains-designed")
+    rc = cli.main(["gains", "--wn", "3", "--zeta", "0.7", "--attitude", "perfect",
+                   "--csv", str(d / "g.csv"), "--json", str(d / "g.json")])
+    assert rc == 0
+    return d
+
+
+@pytest.mark.parametrize("case, wn, zeta", [("written", 4.0, 0.8), ("designed", 3.0, 0.7)])
+def test_csv_has_the_issue_columns_and_reproduces_the_pole_placement(request, case, wn, zeta):
+    names, rows = _rows(request.getfixturevalue(case) / "g.csv")
     assert [n for n in REQUIRED if n not in names] == []
     assert len(rows) > 3000                        # the whole 10 Hz schedule, not key times
     mu = np.array([r["mu_alpha_prime"] for r in rows])
     kp = np.array([r["kp"] for r in rows])
     kd = np.array([r["kd"] for r in rows])
-    # Eq. (52): s^2 + kd s + kp - mu' = s^2 + 2 zeta wn s + wn^2 with wn = 3, zeta = 0.7
-    np.testing.assert_allclose(kp, 9.0 + mu, rtol=1e-8, atol=1e-8)
-    np.testing.assert_allclose(kd, 2 * 0.7 * 3.0, rtol=1e-9)
+    # Eq. (52): s^2 + kd s + kp - mu' = s^2 + 2 zeta wn s + wn^2
+    np.testing.assert_allclose(kp, wn * wn + mu, rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(kd, 2 * zeta * wn, rtol=1e-9)
     # Eq. (33) on the written rows
     mua = np.array([r["mu_alpha"] for r in rows])
     muf = np.array([r["mu_f"] for r in rows])
@@ -79,12 +91,15 @@ def test_csv_physics_launch_unstable_tvc_then_open_loop(written):
                                                 rel=1e-6)
 
 
-def test_json_is_the_report_gains_mapping(written):
+def test_json_is_the_report_gains_mapping(written, designed):
+    mine = json.loads((designed / "g.json").read_text())
+    assert mine["wn_radps"] == 3.0 and mine["zeta"] == 0.7
+    assert "drl mission, perfect attitude" in mine["trajectory"]
     doc = json.loads((written / "g.json").read_text())
     for k in ("wn_radps", "zeta", "sigma_d_s", "schedule", "poles", "thresholds", "phases",
               "key_times_s", "phase_minima", "flagged_regions", "trajectory"):
         assert k in doc, k
-    assert doc["wn_radps"] == 3.0 and doc["zeta"] == 0.7 and doc["sigma_d_s"] == 0.2
+    assert doc["wn_radps"] == 4.0 and doc["zeta"] == 0.8 and doc["sigma_d_s"] == 0.2
     assert doc["thresholds"] == {"gain_margin_db": 6.0, "phase_margin_deg": 30.0}
     n = len(doc["schedule"]["t_s"])
     assert len(doc["poles"]["real"]) == n and len(doc["poles"]["real"][0]) == 3
