@@ -32,9 +32,6 @@ itself would only notice an edit of this module).
 from __future__ import annotations
 
 import functools
-import hashlib
-import inspect
-from pathlib import Path
 
 import numpy as np
 
@@ -49,6 +46,8 @@ from rlvstab.sim.engine import rk4_step
 from rlvstab.vehicle.actuators import booster_body_point
 from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
 from rlvstab.vehicle.angles import aero_angles
+from rlvstab.vehicle.compiled import jit_cached as _jit_cached
+from rlvstab.vehicle.compiled import numba_available, source_digest, table_coefficients
 from rlvstab.vehicle.mass import mass_point
 
 __all__ = ["compiled_booster_step", "jit_cached", "numba_available", "table_coefficients"]
@@ -58,15 +57,6 @@ _SHARED = (rk4_step, booster_mass_forces_moments, propellant_rate, eci_accelerat
            euler_rates_diagonal, rigid_body_rates, altitude_fast, grid_density_sound,
            isothermal_top, j2_acceleration_ecef, quat_to_dcm_scalar, booster_body_point,
            bilinear_cell, aero_angles, mass_point)
-
-
-def table_coefficients(alpha_eff_rad, mach, alpha_grid, mach_grid, alpha_inv, mach_inv, cd, cl,
-                       xcp):
-    """:meth:`AeroTable.coefficients` on the table's arrays: the cell found with
-    ``searchsorted(side="right") - 1`` (``bisect_right - 1``), then :func:`bilinear_cell`."""
-    return bilinear_cell(np.searchsorted(alpha_grid, alpha_eff_rad, side="right") - 1,
-                         np.searchsorted(mach_grid, mach, side="right") - 1, alpha_eff_rad,
-                         mach, alpha_grid, mach_grid, alpha_inv, mach_inv, cd, cl, xcp)
 
 
 def booster_rhs(t, x, up):
@@ -99,40 +89,16 @@ def booster_step(t, x, u, p, h):
     return out
 
 
-def numba_available() -> bool:
-    """Whether numba can be imported (the compiled step is then used)."""
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def _source_digest(functions=None) -> str:
-    """SHA-256 of the source files of every compiled function (the disk cache's key);
-    ``functions`` default: the booster step's."""
-    digest = hashlib.sha256()
-    fns = (*_SHARED, booster_step) if functions is None else functions
-    for path in sorted({inspect.getsourcefile(fn) for fn in fns}):
-        digest.update(Path(path).read_bytes())
-    return digest.hexdigest()[:16]
+    """:func:`~rlvstab.vehicle.compiled.source_digest` of ``functions`` (default: the
+    booster step's)."""
+    return source_digest((*_SHARED, booster_step) if functions is None else functions)
 
 
 def jit_cached(fn, functions=None):
-    """``numba.njit(cache=True)(fn)`` with the cache in a directory named after
-    :func:`_source_digest` of ``functions`` (every function ``fn`` calls; default the
-    booster step's): numba checks only the compiled function's own file, so an edit of a
-    callee (``mass_point``, ``bilinear_cell``...) gets a new cache, not the old code.
-    Falls back to numba's own cache locations where that directory is not writable."""
-    import numba
-    from numba.core import config
-    saved = config.CACHE_DIR
-    config.CACHE_DIR = str(Path(__file__).resolve().parent / "__pycache__"
-                           / f"numba-{_source_digest(functions)}")
-    try:
-        return numba.njit(cache=True)(fn)
-    finally:
-        config.CACHE_DIR = saved
+    """:func:`rlvstab.vehicle.compiled.jit_cached` of ``fn`` keyed on ``functions``
+    (default: every function of the booster step)."""
+    return _jit_cached(fn, (*_SHARED, booster_step) if functions is None else functions)
 
 
 @functools.lru_cache(maxsize=1)

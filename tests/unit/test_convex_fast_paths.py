@@ -186,20 +186,6 @@ def test_reused_layout_assembles_scipys_matrices():
     assert all(lay[0] is not None for lay in reused._p_layouts.values())
 
 
-def test_fast_damped_solve_is_damped_solve():
-    """The follower's damped least squares through numpy's solve gufunc directly equals
-    :func:`~rlvstab.guidance.convex.follower.damped_solve` (``numpy.linalg.solve``), for
-    the full gain and the turn-only one (two columns)."""
-    rng = np.random.default_rng(3)
-    for _ in range(500):
-        gain = np.eye(3) + rng.normal(size=(3, 3)) * rng.uniform(0.0, 50.0)
-        rhs = rng.normal(size=3) * rng.uniform(0.1, 30.0)
-        basis = rng.normal(size=(3, 2))
-        for g in (gain, gain @ basis):
-            assert np.array_equal(fol._damped_solve_fast(g, rhs, 0.25),
-                                  fol.damped_solve(g, rhs, 0.25))
-
-
 def test_compiled_node_loops_are_the_numpy_expressions(models, monkeypatch):
     """With the vehicle's table the planner's aerodynamics over the nodes (Eq. 13, the
     nonlinear model and its direction Jacobian) runs compiled once in use

@@ -41,7 +41,8 @@ from rlvstab.vehicle import aerodynamics as _aerodynamics
 from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
 
 __all__ = ["thrust_axis", "alpha_eff_nodes", "aero_acceleration_nodes", "direction_jacobians",
-           "air_nodes", "direction_response", "direction_response_pair", "tangent_basis"]
+           "air_nodes", "direction_response", "direction_response_pair", "response_pair",
+           "tangent_basis"]
 
 #: Smallest ``pi - alpha_eff`` used in the secant ``C_L / sin(alpha_eff)``, rad (the table
 #: is linear between its last two rows, so the ratio is constant below it).
@@ -283,14 +284,20 @@ def direction_jacobians(r, v, u, m, spec, atmosphere, coefficients, wind) -> tup
 
 def tangent_basis(e) -> np.ndarray:
     """Two unit vectors normal to the unit vector ``e`` and to each other, shape (3, 2)."""
-    x, y, z = (float(c) for c in e)
+    t1, t2 = _tangent_pair((float(e[0]), float(e[1]), float(e[2])))
+    return np.array([[t1[0], t2[0]], [t1[1], t2[1]], [t1[2], t2[2]]])
+
+
+def _tangent_pair(e) -> tuple:
+    """The columns of :func:`tangent_basis` as float 3-tuples."""
+    x, y, z = e[0], e[1], e[2]
     if abs(x) < 0.9:   # e x (1, 0, 0)
         t1 = (0.0, z, -y)
     else:              # e x (0, 1, 0)
         t1 = (-z, 0.0, x)
     n = math.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
     a, b, c = t1[0] / n, t1[1] / n, t1[2] / n
-    return np.array([[a, y * c - z * b], [b, z * a - x * c], [c, x * b - y * a]])
+    return (a, b, c), (y * c - z * b, z * a - x * c, x * b - y * a)
 
 
 def direction_response(height_m: float, v_air_mps, mass_kg: float, axes, s_ref_m2: float,
@@ -338,11 +345,13 @@ def direction_response(height_m: float, v_air_mps, mass_kg: float, axes, s_ref_m
     return acc[:k], jac
 
 
-def _direction_acceleration3(e, w, qs_m: float, mach: float, coefficients) -> tuple:
+def _direction_acceleration3(e, w, qs_m: float, mach: float, coefficients,
+                             coefficient_args) -> tuple:
     """:func:`_direction_acceleration` for one body axis ``e`` and flow direction ``w``
     (float 3-tuples), evaluated in numpy's order (``np.linalg.norm`` sums ``x0^2 + x1^2``
     then ``+ x2^2``, the row-wise ``einsum`` ``x0 y0 + x2 y2`` then ``+ x1 y1``), so it
-    gives the vectorised formula's values to the bit."""
+    gives the vectorised formula's values to the bit; ``coefficients(alpha, mach,
+    *coefficient_args)``."""
     n = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
     e0, e1, e2 = e[0] / n, e[1] / n, e[2] / n
     w0, w1, w2 = w
@@ -351,8 +360,8 @@ def _direction_acceleration3(e, w, qs_m: float, mach: float, coefficients) -> tu
     alpha = math.atan2(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), vx)
     a_s = min(alpha, math.pi - EPS_MIN_RAD) if alpha > 0.5 * math.pi \
         else max(alpha, EPS_MIN_RAD)
-    cd = -coefficients(alpha, mach)[0]
-    c_n = coefficients(a_s, mach)[1] / math.sin(a_s)
+    cd = -coefficients(alpha, mach, *coefficient_args)[0]
+    c_n = coefficients(a_s, mach, *coefficient_args)[1] / math.sin(a_s)
     return (qs_m * (cd * w0 + c_n * (e0 - vx * w0)), qs_m * (cd * w1 + c_n * (e1 - vx * w1)),
             qs_m * (cd * w2 + c_n * (e2 - vx * w2)))
 
@@ -361,11 +370,11 @@ def direction_response_pair(height_m: float, v_air_mps, mass_kg: float, e_cmd, e
                             s_ref_m2: float, atmosphere, coefficients,
                             step: float = 1.0e-4) -> tuple:
     """:func:`direction_response` for the two axes ``(e_cmd, e_plan)`` on floats (the
-    follower's per-step call, ``ConvexDescentGuidance._target``).
+    follower's per-step call, :func:`~rlvstab.guidance.convex.follower.follow_target`).
 
     The same expressions (Eq. 13) evaluated on float 3-tuples in numpy's order: the
     results equal :func:`direction_response`'s to the bit at a tenth of its cost
-    (``tests/unit/test_convex_aero.py``).
+    (``tests/unit/test_convex_fast_paths.py``); :func:`response_pair` with the bound models.
 
     Returns
     -------
@@ -373,33 +382,38 @@ def direction_response_pair(height_m: float, v_air_mps, mass_kg: float, e_cmd, e
         The accelerations of ``e_cmd`` and ``e_plan`` (m/s^2) and ``D = d a / d e`` at
         ``e_cmd``, shape (3, 3).
     """
-    va0, va1, va2 = (float(x) for x in v_air_mps)
+    return response_pair(float(height_m), tuple(float(x) for x in v_air_mps), mass_kg,
+                         tuple(float(x) for x in e_cmd), tuple(float(x) for x in e_plan),
+                         s_ref_m2, atmosphere, (), coefficients, (), step)
+
+
+def response_pair(height_m: float, v_air, mass_kg: float, e_cmd, e_plan, s_ref_m2: float,
+                  density_sound, density_args, coefficients, coefficient_args,
+                  step: float) -> tuple:
+    """:func:`direction_response_pair` on float 3-tuples and model functions, called as
+    ``density_sound(h, *density_args)`` and ``coefficients(alpha, mach,
+    *coefficient_args)`` (the Python path: the bound models, empty ``*_args``; the
+    compiled follower command: their compiled forms with the table arrays)."""
+    va0, va1, va2 = v_air
     sp = math.sqrt(va0 * va0 + va1 * va1 + va2 * va2)
-    rho, a_snd = atmosphere(float(height_m))
+    rho, a_snd = density_sound(height_m, *density_args)
     if not (rho > 0.0 and sp > 0.0 and s_ref_m2 > 0.0):
         return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), np.zeros((3, 3))
-    tb = tangent_basis(e_cmd)
-    (t00, t01), (t10, t11), (t20, t21) = tb.tolist()
-    c0, c1, c2 = (float(x) for x in e_cmd)
+    (t00, t10, t20), (t01, t11, t21) = _tangent_pair(e_cmd)
+    c0, c1, c2 = e_cmd
     w = (va0 / sp, va1 / sp, va2 / sp)
     qs_m = 0.5 * rho * sp * sp * s_ref_m2 / mass_kg
     mach = sp / a_snd
     e_1 = (c0 + step * t00, c1 + step * t10, c2 + step * t20)
     e_2 = (c0 + step * t01, c1 + step * t11, c2 + step * t21)
-    kernels = _kernels_for(coefficients)
-    if kernels is not None:
-        acc = kernels[0](np.array([(c0, c1, c2), tuple(e_plan), e_1, e_2]), np.array([w]),
-                         np.array([qs_m]), np.array([mach]), 4,
-                         *coefficients.__self__.kernel_args()).tolist()
-        a_c, a_p, a_1, a_2 = (tuple(x) for x in acc)
-    else:
-        a_c = _direction_acceleration3((c0, c1, c2), w, qs_m, mach, coefficients)
-        a_p = _direction_acceleration3(tuple(float(x) for x in e_plan), w, qs_m, mach,
-                                       coefficients)
-        a_1 = _direction_acceleration3(e_1, w, qs_m, mach, coefficients)
-        a_2 = _direction_acceleration3(e_2, w, qs_m, mach, coefficients)
-    diff = np.array([[(a_1[i] - a_c[i]) / step for i in range(3)],
-                     [(a_2[i] - a_c[i]) / step for i in range(3)]])
+    a_c = _direction_acceleration3(e_cmd, w, qs_m, mach, coefficients, coefficient_args)
+    a_p = _direction_acceleration3(e_plan, w, qs_m, mach, coefficients, coefficient_args)
+    a_1 = _direction_acceleration3(e_1, w, qs_m, mach, coefficients, coefficient_args)
+    a_2 = _direction_acceleration3(e_2, w, qs_m, mach, coefficients, coefficient_args)
+    diff = np.array(((a_1[0] - a_c[0]) / step, (a_1[1] - a_c[1]) / step,
+                     (a_1[2] - a_c[2]) / step, (a_2[0] - a_c[0]) / step,
+                     (a_2[1] - a_c[1]) / step, (a_2[2] - a_c[2]) / step)).reshape(2, 3)
+    tb = np.array((t00, t01, t10, t11, t20, t21)).reshape(3, 2)
     return a_c, a_p, diff.T @ tb.T
 
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rlvstab.guidance.convex.aero import direction_response_pair, tangent_basis
+from rlvstab.guidance.convex.aero import _tangent_pair, response_pair
 from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent, resample_plan
 
 __all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan", "replan", "rotate_towards",
@@ -192,6 +192,7 @@ class _Active:
     plan: DescentPlan
     t0_s: float          # absolute time of the plan's first node
     nodes: tuple = field(default=None, repr=False, compare=False)
+    arrays: tuple = field(default=None, repr=False, compare=False)
 
     def node_lists(self) -> tuple:
         """The plan's node times, ``u``, ``r``, ``v`` as lists of floats and the norms of
@@ -203,6 +204,13 @@ class _Active:
                           [tuple(row) for row in p.v_mps.tolist()],
                           [_norm3(x) for x in u])
         return self.nodes
+
+    def node_arrays(self) -> tuple:
+        """:meth:`node_lists` as float arrays (the compiled command's argument)."""
+        if self.arrays is None:
+            ts, u, r, v, n = self.node_lists()
+            self.arrays = tuple(np.array(x, dtype=float) for x in (ts, u, r, v, n))
+        return self.arrays
 
 
 # ---- 3-vectors as float tuples (the follower's per-step path) ------------------------
@@ -254,7 +262,8 @@ def _air_relative3(u, a, b, speed_min_mps: float) -> tuple:
     c = _dot3(a, b)
     ku, omc = _dot3(k, u), 1.0 - c
     kxu = _cross3(k, u)
-    return tuple(u[i] * c + kxu[i] * s + k[i] * ku * omc for i in range(3))
+    return (u[0] * c + kxu[0] * s + k[0] * ku * omc, u[1] * c + kxu[1] * s + k[1] * ku * omc,
+            u[2] * c + kxu[2] * s + k[2] * ku * omc)
 
 
 def rotate_towards(e_from, e_to, max_angle_rad: float):
@@ -279,12 +288,12 @@ def rotate_towards(e_from, e_to, max_angle_rad: float):
     return math.cos(max_angle_rad) * a + math.sin(max_angle_rad) * perp, max_angle_rad
 
 
-def _into_cone(e, axis, half_angle_rad: float):
+def _into_cone3(e, axis, half_angle_rad: float) -> tuple:
     """Unit direction ``e`` turned into the cone of ``half_angle_rad`` about the unit
-    ``axis`` (along the great circle through both; unchanged when inside)."""
-    if float(e @ axis) >= math.cos(half_angle_rad):
+    ``axis`` (along the great circle through both; unchanged when inside), float tuples."""
+    if _dot3(e, axis) >= math.cos(half_angle_rad):
         return e
-    return rotate_towards(axis, e, half_angle_rad)[0]
+    return _rotate_towards3(axis, e, half_angle_rad)[0]
 
 
 def _flare_bound(bound, deck_bound, height_m: float, flare_height_m: float):
@@ -330,13 +339,18 @@ def cap_tilt(e, thrust_n: float, tilt_max_rad: float):
     (numpy.ndarray, float)
         Unit direction and thrust, N.
     """
-    e = np.asarray(e, dtype=float)
-    up = np.array([0.0, 0.0, 1.0])
-    c = float(e[2])
+    e_new, thrust = _cap_tilt3(tuple(np.asarray(e, dtype=float).tolist()), thrust_n,
+                               tilt_max_rad)
+    return np.array(e_new), thrust
+
+
+def _cap_tilt3(e, thrust_n: float, tilt_max_rad: float) -> tuple:
+    """:func:`cap_tilt` on a float tuple: ``(e, thrust_n)``."""
+    c = e[2]
     if c <= 0.0 or c >= math.cos(tilt_max_rad):
         return e, thrust_n
-    e_new = rotate_towards(up, e, tilt_max_rad)[0]
-    return e_new, thrust_n * c / float(e_new[2])
+    e_new = _rotate_towards3((0.0, 0.0, 1.0), e, tilt_max_rad)[0]
+    return e_new, thrust_n * c / e_new[2]
 
 
 def damped_solve(gain, rhs, damping: float):
@@ -347,27 +361,194 @@ def damped_solve(gain, rhs, damping: float):
     solution shrinks to zero instead of growing without bound (a singular value ``s`` is
     inverted as ``s / (s^2 + damping^2)``, at most ``1 / (2 damping)``).
     """
-    gain = np.asarray(gain, dtype=float)
+    return _damped_lstsq(np.asarray(gain, dtype=float), np.asarray(rhs, dtype=float),
+                         damping)
+
+
+def _damped_lstsq(gain, rhs, damping: float):
+    """:func:`damped_solve` of float arrays: numpy's products and LAPACK solve, which the
+    compiled command (:mod:`~rlvstab.guidance.convex.follower_kernel`) makes through numba
+    (the same BLAS and LAPACK routines: the same floats, checked there on a probe)."""
     normal = gain.T @ gain + damping * damping * np.eye(gain.shape[1])
     return np.linalg.solve(normal, gain.T @ rhs)
 
 
-try:  # numpy.linalg.solve's own gufunc for a vector right-hand side
-    from numpy.linalg import _umath_linalg
-    _SOLVE1 = _umath_linalg.solve1
-except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
-    _SOLVE1 = None
-_EYE = {2: np.eye(2), 3: np.eye(3)}
+# ---- the command on floats: one source for the Python and the compiled path ----------
+def _lerp3(a0, a1, f: float) -> tuple:
+    return (a0[0] + f * (a1[0] - a0[0]), a0[1] + f * (a1[1] - a0[1]),
+            a0[2] + f * (a1[2] - a0[2]))
 
 
-def _damped_solve_fast(gain, rhs, damping: float):
-    """:func:`damped_solve` of a float ``(n, 2 or 3)`` gain without ``numpy.linalg.solve``'s
-    per-call checks: the same LAPACK gufunc on the same normal matrix, which is positive
-    definite for ``damping > 0`` (so the singular-matrix error it guards cannot occur)."""
-    if _SOLVE1 is None or not damping > 0.0:
-        return damped_solve(gain, rhs, damping)
-    normal = gain.T @ gain + damping * damping * _EYE[gain.shape[1]]
-    return _SOLVE1(normal, gain.T @ rhs, signature="dd->d")
+def _blend3(a, b, w: float, wb: float) -> tuple:
+    return (w * a[0] + wb * b[0], w * a[1] + wb * b[1], w * a[2] + wb * b[2])
+
+
+def plan_reference(nodes, t0_s: float, t_s: float, g, has_g: bool, locate) -> tuple:
+    """A plan's ``(u, r, v)`` at ``t_s`` (float 3-tuples).
+
+    ``r, v`` interpolated linearly in time, the thrust acceleration's direction turned at
+    a constant rate along the great circle between the nodes' (at most the plan's
+    turn-rate bound) and its magnitude interpolated linearly (at most the thrust-rate
+    bound).  Past the plan's end the reference descends on at the touchdown velocity with
+    the thrust holding the weight (``-g``, the gravity of the last command; when
+    ``has_g``).  ``nodes``: :meth:`_Active.node_lists` (or its arrays), its first node at
+    the absolute time ``t0_s``; ``locate(ts, t)``: ``bisect_right`` (or numpy's
+    ``searchsorted(side="right")``).
+    """
+    ts, us, rs, vs, ns = nodes
+    t_end = ts[-1]
+    late = t_s - t0_s - t_end
+    if late > 0.0 and has_g:
+        r1, v1 = rs[-1], vs[-1]
+        return ((-g[0], -g[1], -g[2]),
+                (r1[0] + late * v1[0], r1[1] + late * v1[1], r1[2] + late * v1[2]),
+                (v1[0], v1[1], v1[2]))
+    tau = min(max(t_s - t0_s, 0.0), t_end)
+    j = min(max(locate(ts, tau) - 1, 0), len(ts) - 2)
+    f = (tau - ts[j]) / (ts[j + 1] - ts[j])
+    n0, n1 = ns[j], ns[j + 1]
+    if n0 > 0.0 and n1 > 0.0:
+        u0, u1 = us[j], us[j + 1]
+        e0 = (u0[0] / n0, u0[1] / n0, u0[2] / n0)
+        e1 = (u1[0] / n1, u1[1] / n1, u1[2] / n1)
+        ang = math.acos(min(max(_dot3(e0, e1), -1.0), 1.0))
+        mag = n0 + f * (n1 - n0)
+        e = _rotate_towards3(e0, e1, f * ang)[0]
+        u = (mag * e[0], mag * e[1], mag * e[2])
+    else:
+        u = _lerp3(us[j], us[j + 1], f)
+    return u, _lerp3(rs[j], rs[j + 1], f), _lerp3(vs[j], vs[j + 1], f)
+
+
+def blended_reference(t_s: float, g, has_g: bool, plans, blend_s: float, locate) -> tuple:
+    """The active plan's reference (:func:`plan_reference`), blended from the previous
+    one's over ``blend_s`` after the switch; ``plans = (active nodes, its t0, previous
+    nodes, its t0, has_previous, t_switch_s, t_final_s)``."""
+    act, t0, prev, t0_prev, has_prev, t_switch, _ = plans
+    u, rp, vp = plan_reference(act, t0, t_s, g, has_g, locate)
+    if has_prev and t_s < t_switch + blend_s:
+        w = (t_s - t_switch) / blend_s
+        u0, r0, v0 = plan_reference(prev, t0_prev, t_s, g, has_g, locate)
+        wb = 1 - w
+        u, rp, vp = _blend3(u, u0, w, wb), _blend3(rp, r0, w, wb), _blend3(vp, v0, w, wb)
+    return u, rp, vp
+
+
+def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cmd, prm,
+                  density_sound, density_args, coefficients, coefficient_args,
+                  has_coefficients: bool, locate) -> tuple:
+    """Target ``(direction, thrust_n)`` of :meth:`ConvexDescentGuidance._target` on plain
+    floats and model functions (float 3-tuples ``r, v, wind, g``; ``plans`` as for
+    :func:`blended_reference`; ``cmd = (e_cmd, has_e, thrust_cmd, has_thrust, t_cmd)``,
+    the command in force; ``prm``: :meth:`ConvexDescentGuidance.parameters`).  Each model
+    is called as ``fn(inputs..., *args)``: the Python path passes the bound models with
+    empty ``*_args``, the compiled command their compiled forms with the table arrays."""
+    (blend_s, k_pos, k_vel, _, damping, air_relative, gain_floor_s, _, _, _, _, _, ff_height,
+     speed_min, thrust_min, thrust_max, s_ref, _, _, _) = prm
+    e_cmd, has_e, thrust_cmd, has_thrust, _ = cmd
+    u, rp, vp = blended_reference(t_s, g, has_g, plans, blend_s, locate)
+    r0, r1, r2 = r
+    v0, v1, v2 = v
+    w0, w1, w2 = wind
+    va = (v0 - w0, v1 - w1, v2 - w2)
+    if air_relative:
+        u = _air_relative3(u, vp, va, speed_min)
+    if gain_floor_s > 0.0:
+        # zero-effort-miss / zero-effort-velocity gains of the time to go, held from
+        # terminal_gain_floor_s on: the plan ends at a point
+        tau = max(plans[6] - t_s, gain_floor_s)
+        k_pos, k_vel = max(k_pos, 6.0 / (tau * tau)), max(k_vel, 4.0 / tau)
+    nk = -k_pos
+    corr = (nk * (r0 - rp[0]) - k_vel * (v0 - vp[0]), nk * (r1 - rp[1]) - k_vel * (v1 - vp[1]),
+            nk * (r2 - rp[2]) - k_vel * (v2 - vp[2]))
+    u_n = _norm3(u)
+    e_p = (u[0] / u_n, u[1] / u_n, u[2] / u_n) if u_n > 0.0 else (0.0, 0.0, 1.0)
+    e_c = e_cmd if has_e else e_p
+    t_c = thrust_cmd if has_thrust else m_kg * u_n
+    t_c = min(max(t_c, thrust_min), thrust_max)
+    a_c = t_c / m_kg
+    if has_coefficients:
+        a_ec, a_ep, jac = response_pair(r2, va, m_kg, e_c, e_p, s_ref, density_sound,
+                                        density_args, coefficients, coefficient_args, 1.0e-4)
+    else:
+        a_ec = a_ep = (0.0, 0.0, 0.0)
+        jac = np.zeros((3, 3))
+    if ff_height > 0.0 and r2 < ff_height and has_coefficients:
+        # the plan assumed still air: the wind's aerodynamic force is a disturbance
+        w_ff = min(1.0, 2.0 * (1.0 - r2 / ff_height))
+        a_still = response_pair(r2, (v0, v1, v2), m_kg, e_p, e_p, s_ref, density_sound,
+                                density_args, coefficients, coefficient_args, 1.0e-4)[1]
+        a_ep = (a_ep[0] + w_ff * (a_still[0] - a_ep[0]), a_ep[1] + w_ff * (a_still[1] - a_ep[1]),
+                a_ep[2] + w_ff * (a_still[2] - a_ep[2]))
+    res = np.array((u[0] + a_ep[0] + corr[0] - (a_c * e_c[0] + a_ec[0]),
+                    u[1] + a_ep[1] + corr[1] - (a_c * e_c[1] + a_ec[1]),
+                    u[2] + a_ep[2] + corr[2] - (a_c * e_c[2] + a_ec[2])))
+    gain = np.eye(3) + jac / a_c
+    du = _damped_lstsq(gain, res, damping)
+    d0, d1, d2 = float(du[0]), float(du[1]), float(du[2])
+    along = _dot3((d0, d1, d2), e_c)
+    t_new = t_c + m_kg * along
+    if t_new < thrust_min or t_new > thrust_max:
+        # the thrust saturates: turn only (the axial column dropped)
+        t1, t2 = _tangent_pair(e_c)
+        basis = np.array((t1[0], t2[0], t1[1], t2[1], t1[2], t2[2])).reshape(3, 2)
+        du = basis @ _damped_lstsq(gain @ basis, res, damping)
+        d0, d1, d2 = float(du[0]), float(du[1]), float(du[2])
+        along = 0.0
+        t_new = t_c
+    e_t = (e_c[0] + (d0 - along * e_c[0]) / a_c, e_c[1] + (d1 - along * e_c[1]) / a_c,
+           e_c[2] + (d2 - along * e_c[2]) / a_c)
+    n_t = _norm3(e_t)
+    return (e_t[0] / n_t, e_t[1] / n_t, e_t[2] / n_t), t_new
+
+
+def follow_command(t_s: float, r, v, wind, m_kg: float, g, plans, cmd, prm, density_sound,
+                   density_args, coefficients, coefficient_args, has_coefficients: bool,
+                   locate) -> tuple:
+    """:meth:`ConvexDescentGuidance.command` after the re-plan check, on plain floats and
+    model functions (arguments as for :func:`follow_target`).
+
+    Returns
+    -------
+    tuple
+        ``(e, thrust_n, turn_limited, thrust_limited, cone_exceeded)``: the commanded unit
+        direction (float 3-tuple), the thrust and the counters' increments (0 or 1).
+    """
+    (_, _, _, cone_margin, _, _, _, tilt_rad, tilt_height, flare_tilt, flare_height,
+     flare_rate, _, speed_min, thrust_min, thrust_max, _, half_angle, thrust_rate,
+     turn_rate) = prm
+    e_cmd, has_e, thrust_cmd, has_thrust, t_cmd = cmd
+    e_t, thrust_t = follow_target(t_s, r, v, wind, m_kg, g, True, plans, cmd, prm,
+                                  density_sound, density_args, coefficients, coefficient_args,
+                                  has_coefficients, locate)
+    va = (v[0] - wind[0], v[1] - wind[1], v[2] - wind[2])
+    sp = _norm3(va)
+    axis = (-va[0] / sp, -va[1] / sp, -va[2] / sp) if sp > 0.0 else (0.0, 0.0, 1.0)
+    cone = sp > speed_min
+    if cone:  # the plan obeys the cone; its PD correction must too (base first)
+        e_t = _into_cone3(e_t, axis, half_angle - cone_margin)
+    height = r[2]
+    if height < tilt_height:
+        cap = _flare_bound(tilt_rad, flare_tilt, height, flare_height)
+        e_t, thrust_t = _cap_tilt3(e_t, thrust_t, cap)
+    dt = t_s - t_cmd if math.isfinite(t_cmd) else 0.0
+    if not has_e:
+        e_cmd = axis
+    thrust_limited = 0
+    if not has_thrust:                       # ignition
+        thrust = thrust_t
+    else:
+        step = thrust_rate * max(dt, 0.0)
+        thrust = min(max(thrust_t, thrust_cmd - step), thrust_cmd + step)
+        thrust_limited = int(thrust != thrust_t)
+    thrust = min(max(thrust, thrust_min), thrust_max)
+    rate = turn_rate
+    if flare_rate < rate:
+        rate = _flare_bound(rate, flare_rate, height, flare_height)
+    e, turned = _rotate_towards3(e_cmd, e_t, rate * max(dt, 0.0))
+    turn_limited = int(turned < math.acos(min(max(_dot3(e_cmd, e_t), -1.0), 1.0)) - 1e-12)
+    cone_exceeded = int(cone and _dot3(e, axis) < math.cos(half_angle))
+    return e, thrust, turn_limited, thrust_limited, cone_exceeded
 
 
 @dataclass
@@ -429,6 +610,8 @@ class ConvexDescentGuidance:
         self._thrust_cmd: float | None = None
         self._t_cmd = -math.inf
         self._g = None
+        self._prm = self.parameters()
+        self._kernel = None          # the compiled command, False: Python (first command)
 
     @property
     def iterations(self) -> list:
@@ -443,53 +626,34 @@ class ConvexDescentGuidance:
         return self._e_cmd.copy(), float(self._thrust_cmd)
 
     # ---- following --------------------------------------------------------------------
-    def _reference(self, act: _Active, t_s):
-        """The plan's ``(u, r, v)`` at ``t_s``: ``r, v`` interpolated linearly in time, the
-        thrust acceleration's direction turned at a constant rate along the great circle
-        between the nodes' (at most the plan's turn-rate bound) and its magnitude
-        interpolated linearly (at most the thrust-rate bound).  Past the plan's end the
-        reference descends on at the touchdown velocity with the thrust holding the
-        weight (``-g``, the gravity of the last command).  Float tuples (3-vectors)."""
-        ts, us, rs, vs, ns = act.node_lists()
-        t_end = ts[-1]
-        late = t_s - act.t0_s - t_end
-        if late > 0.0 and self._g is not None:
-            g, r1, v1 = self._g.tolist(), rs[-1], vs[-1]
-            return ((-g[0], -g[1], -g[2]),
-                    (r1[0] + late * v1[0], r1[1] + late * v1[1], r1[2] + late * v1[2]), v1)
-        tau = min(max(t_s - act.t0_s, 0.0), t_end)
-        j = min(max(bisect_right(ts, tau) - 1, 0), len(ts) - 2)
-        f = (tau - ts[j]) / (ts[j + 1] - ts[j])
+    def parameters(self) -> tuple:
+        """The settings and spec values the command uses, as one tuple of floats (the
+        argument ``prm`` of :func:`follow_target` and :func:`follow_command`)."""
+        s, spec = self.settings, self.socp.spec
+        return (float(s.blend_s), float(s.k_pos_per_s2), float(s.k_vel_per_s),
+                float(s.cone_margin_rad), float(s.inversion_damping), bool(s.air_relative),
+                float(s.terminal_gain_floor_s), float(s.terminal_tilt_rad),
+                float(s.terminal_tilt_height_m), float(s.flare_tilt_rad),
+                float(s.flare_height_m), float(s.flare_turn_rate_radps),
+                float(s.wind_feedforward_height_m), float(spec.pointing_speed_mps),
+                float(spec.thrust_min_n), float(spec.thrust_max_n), float(spec.s_ref_m2),
+                float(spec.pointing_half_angle_rad), float(spec.thrust_rate_max_nps),
+                float(spec.turn_rate_max_radps))
 
-        def lerp(a):
-            a0, a1 = a[j], a[j + 1]
-            return (a0[0] + f * (a1[0] - a0[0]), a0[1] + f * (a1[1] - a0[1]),
-                    a0[2] + f * (a1[2] - a0[2]))
+    def _plans(self) -> tuple:
+        """``plans`` of :func:`follow_target` on the node lists (the Python path)."""
+        prev = self.previous
+        return (self.active.node_lists(), self.active.t0_s,
+                None if prev is None else prev.node_lists(),
+                0.0 if prev is None else prev.t0_s, prev is not None, self.t_switch_s,
+                self.t_final_s)
 
-        n0, n1 = ns[j], ns[j + 1]
-        if n0 > 0.0 and n1 > 0.0:
-            u0, u1 = us[j], us[j + 1]
-            e0 = (u0[0] / n0, u0[1] / n0, u0[2] / n0)
-            e1 = (u1[0] / n1, u1[1] / n1, u1[2] / n1)
-            ang = math.acos(min(max(_dot3(e0, e1), -1.0), 1.0))
-            mag = n0 + f * (n1 - n0)
-            e = _rotate_towards3(e0, e1, f * ang)[0]
-            u = (mag * e[0], mag * e[1], mag * e[2])
-        else:
-            u = lerp(us)
-        return u, lerp(rs), lerp(vs)
-
-    def _blended_reference(self, t_s):
-        """The active plan's reference, blended from the previous one over ``blend_s``
-        (float tuples, as :meth:`_reference`)."""
-        u, rp, vp = self._reference(self.active, t_s)
-        if self.previous is not None and t_s < self.t_switch_s + self.settings.blend_s:
-            w = (t_s - self.t_switch_s) / self.settings.blend_s
-            u0, r0, v0 = self._reference(self.previous, t_s)
-            wb = 1 - w
-            u, rp, vp = (tuple(w * x + wb * y for x, y in zip(a, b))
-                         for a, b in ((u, u0), (rp, r0), (vp, v0)))
-        return u, rp, vp
+    def _cmd(self) -> tuple:
+        """``cmd`` of :func:`follow_target`: the command in force."""
+        e = self._e_cmd
+        return (None if e is None else tuple(e.tolist()), e is not None,
+                None if self._thrust_cmd is None else float(self._thrust_cmd),
+                self._thrust_cmd is not None, self._t_cmd)
 
     def _target(self, t_s, r, v, m_kg, wind):
         """Target ``(direction, thrust_n)``: the plan's acceleration plus a PD correction.
@@ -510,61 +674,18 @@ class ConvexDescentGuidance:
         thrust change) and across it (a turn by ``du_perp / |u_c|``): the direction never
         comes from a short vector, the thrust's range clips the magnitude only.  Repeated
         at each guidance update from the (rate-limited) command, the steps converge on the
-        nonlinear solution while the plan moves slowly.
+        nonlinear solution while the plan moves slowly.  :func:`follow_target` on this
+        follower's state and models.
         """
-        spec = self.socp.spec
-        u, rp, vp = self._blended_reference(t_s)
-        s = self.settings
-        # float 3-tuples in numpy's order of evaluation (the helpers above): per step the
-        # numpy calls on 3-vectors cost more than the arithmetic
-        r0, r1, r2 = r.tolist()
-        v0, v1, v2 = v.tolist()
-        w0, w1, w2 = wind.tolist()
-        va = (v0 - w0, v1 - w1, v2 - w2)
-        if s.air_relative:
-            u = _air_relative3(u, vp, va, spec.pointing_speed_mps)
-        k_pos, k_vel = s.k_pos_per_s2, s.k_vel_per_s
-        if s.terminal_gain_floor_s > 0.0:
-            # zero-effort-miss / zero-effort-velocity gains of the time to go, held from
-            # terminal_gain_floor_s on: the plan ends at a point
-            tau = max(self.t_final_s - t_s, s.terminal_gain_floor_s)
-            k_pos, k_vel = max(k_pos, 6.0 / (tau * tau)), max(k_vel, 4.0 / tau)
-        nk = -k_pos
-        corr = (nk * (r0 - rp[0]) - k_vel * (v0 - vp[0]), nk * (r1 - rp[1]) - k_vel * (v1 - vp[1]),
-                nk * (r2 - rp[2]) - k_vel * (v2 - vp[2]))
-        u_n = _norm3(u)
-        e_p = (u[0] / u_n, u[1] / u_n, u[2] / u_n) if u_n > 0.0 else (0.0, 0.0, 1.0)
-        e_c = e_p if self._e_cmd is None else tuple(self._e_cmd.tolist())
-        t_c = m_kg * u_n if self._thrust_cmd is None else self._thrust_cmd
-        t_c = min(max(t_c, spec.thrust_min_n), spec.thrust_max_n)
-        a_c = t_c / m_kg
-        if self.coefficients is None:
-            a_ec = a_ep = (0.0, 0.0, 0.0)
-            jac = np.zeros((3, 3))
-        else:
-            a_ec, a_ep, jac = direction_response_pair(r2, va, m_kg, e_c, e_p, spec.s_ref_m2,
-                                                      self.atmosphere, self.coefficients)
-        if (s.wind_feedforward_height_m > 0.0 and r2 < s.wind_feedforward_height_m
-                and self.coefficients is not None):
-            # the plan assumed still air: the wind's aerodynamic force is a disturbance
-            w_ff = min(1.0, 2.0 * (1.0 - r2 / s.wind_feedforward_height_m))
-            a_still = direction_response_pair(r2, (v0, v1, v2), m_kg, e_p, e_p, spec.s_ref_m2,
-                                              self.atmosphere, self.coefficients)[1]
-            a_ep = tuple(a_ep[i] + w_ff * (a_still[i] - a_ep[i]) for i in range(3))
-        res = np.array([u[i] + a_ep[i] + corr[i] - (a_c * e_c[i] + a_ec[i]) for i in range(3)])
-        gain = _EYE[3] + jac / a_c
-        du = _damped_solve_fast(gain, res, s.inversion_damping).tolist()
-        along = _dot3(du, e_c)
-        t_new = t_c + m_kg * along
-        if t_new < spec.thrust_min_n or t_new > spec.thrust_max_n:
-            # the thrust saturates: turn only (the axial column dropped)
-            basis = tangent_basis(e_c)
-            du = (basis @ _damped_solve_fast(gain @ basis, res, s.inversion_damping)).tolist()
-            along = 0.0
-            t_new = t_c
-        e_t = [e_c[i] + (du[i] - along * e_c[i]) / a_c for i in range(3)]
-        n_t = _norm3(e_t)
-        return np.array([e_t[0] / n_t, e_t[1] / n_t, e_t[2] / n_t]), t_new
+        g = self._g
+        e, thrust = follow_target(
+            t_s, tuple(np.asarray(r, dtype=float).tolist()),
+            tuple(np.asarray(v, dtype=float).tolist()),
+            tuple(np.asarray(wind, dtype=float).tolist()), m_kg,
+            (0.0, 0.0, 0.0) if g is None else tuple(g.tolist()), g is not None,
+            self._plans(), self._cmd(), self._prm, self.atmosphere, (), self.coefficients,
+            (), self.coefficients is not None, bisect_right)
+        return np.array(e), thrust
 
     def command(self, t_s: float, r_m, v_mps, m_kg: float, g_mps2, wind_mps=(0.0, 0.0, 0.0)):
         """Thrust acceleration (pad frame, m/s^2) and thrust (N) at ``t_s``.
@@ -580,50 +701,38 @@ class ConvexDescentGuidance:
         direction more than ``kappa`` off the air velocity (a gust turning the flow faster
         than the limit) is counted in ``cone_exceeded``, not turned onto the cone (that
         would step the command: with a 5 deg/s bound, in gusts, by up to 80 deg).
+
+        After the re-plan check this is :func:`follow_command`, run compiled
+        (:mod:`~rlvstab.guidance.convex.follower_kernel`: the same floats) once numba is
+        loaded or the process has given
+        :data:`~rlvstab.guidance.convex.follower_kernel.COMPILE_AFTER_COMMANDS` Python
+        commands, for the vehicle's own table and atmosphere; else in Python.
         """
         r = np.asarray(r_m, dtype=float)
         v = np.asarray(v_mps, dtype=float)
-        wind = np.asarray(wind_mps, dtype=float)
         self._g = np.asarray(g_mps2, dtype=float)
         t_go = self.t_final_s - t_s
         if t_s >= self.t_next_plan_s and t_go > self.settings.replan_min_t_go_s:
             self._replan(t_s, r, v, m_kg, g_mps2, t_go)
-        e_t, thrust_t = self._target(t_s, r, v, m_kg, wind)
-        spec = self.socp.spec
-        v_air = v - wind
-        sp = float(np.linalg.norm(v_air))
-        axis = -v_air / sp if sp > 0.0 else np.array([0.0, 0.0, 1.0])
-        cone = sp > spec.pointing_speed_mps
-        if cone:  # the plan obeys the cone; its PD correction must too (base first)
-            e_t = _into_cone(e_t, axis, spec.pointing_half_angle_rad
-                             - self.settings.cone_margin_rad)
-        st = self.settings
-        if r[2] < st.terminal_tilt_height_m:
-            cap = _flare_bound(st.terminal_tilt_rad, st.flare_tilt_rad, float(r[2]),
-                               st.flare_height_m)
-            e_t, thrust_t = cap_tilt(e_t, thrust_t, cap)
-        dt = t_s - self._t_cmd if math.isfinite(self._t_cmd) else 0.0
-        if self._e_cmd is None:
-            self._e_cmd = axis.copy()
-        if self._thrust_cmd is None:                       # ignition
-            thrust = thrust_t
+        wind = tuple(np.asarray(wind_mps, dtype=float).tolist())
+        rt, vt, gt = tuple(r.tolist()), tuple(v.tolist()), tuple(self._g.tolist())
+        if self._kernel is None:
+            self._kernel = _choose_kernel(self)
+        if self._kernel is False:
+            _PYTHON_COMMANDS["n"] += 1
+            out = follow_command(t_s, rt, vt, wind, m_kg, gt, self._plans(), self._cmd(),
+                                 self._prm, self.atmosphere, (), self.coefficients, (),
+                                 self.coefficients is not None, bisect_right)
         else:
-            step = spec.thrust_rate_max_nps * max(dt, 0.0)
-            thrust = min(max(thrust_t, self._thrust_cmd - step), self._thrust_cmd + step)
-            self.thrust_limited += int(thrust != thrust_t)
-        thrust = min(max(thrust, spec.thrust_min_n), spec.thrust_max_n)
-        rate = spec.turn_rate_max_radps
-        if st.flare_turn_rate_radps < rate:
-            rate = _flare_bound(rate, st.flare_turn_rate_radps, float(r[2]),
-                                st.flare_height_m)
-        e, turned = rotate_towards(self._e_cmd, e_t, rate * max(dt, 0.0))
-        self.turn_limited += int(turned < math.acos(float(np.clip(self._e_cmd @ e_t, -1, 1)))
-                                 - 1e-12)
-        self.cone_exceeded += int(cone and float(e @ axis)
-                                  < math.cos(spec.pointing_half_angle_rad))
-        self._e_cmd, self._thrust_cmd, self._t_cmd = e, thrust, float(t_s)
+            out = self._kernel(self, t_s, rt, vt, wind, m_kg, gt)
+        e, thrust, turn, limited, exceeded = out
+        self.turn_limited += turn
+        self.thrust_limited += limited
+        self.cone_exceeded += exceeded
+        self._e_cmd = np.array(e)
+        self._thrust_cmd, self._t_cmd = thrust, float(t_s)
         self.commands += 1
-        return e * (thrust / m_kg), thrust
+        return self._e_cmd * (thrust / m_kg), thrust
 
     # ---- planning ---------------------------------------------------------------------
     def _start_constraint(self):
@@ -659,6 +768,19 @@ class ConvexDescentGuidance:
         self.active = _Active(plan, float(t_s))
         self.t_switch_s = float(t_s)
         self.t_final_s = float(t_s + plan.t_s[-1])
+
+
+#: Commands this process has given on the Python path (the compiled command waits for
+#: :data:`~rlvstab.guidance.convex.follower_kernel.COMPILE_AFTER_COMMANDS` of them)
+_PYTHON_COMMANDS = {"n": 0}
+
+
+def _choose_kernel(guidance):
+    """The compiled command for ``guidance`` (a callable) or ``False`` (Python):
+    :func:`~rlvstab.guidance.convex.follower_kernel.compiled_command`."""
+    from rlvstab.guidance.convex.follower_kernel import compiled_command
+    kernel = compiled_command(guidance)
+    return False if kernel is None else kernel
 
 
 def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coefficients,
