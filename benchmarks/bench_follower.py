@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""The convex follower's command compiled (issue 12, speed): cost per command and per flight.
+
+1. Per command: the arguments of every command between re-plans of one severe-gust DRL
+   flight (perfect attitude, the default convex law) are recorded, then given again to
+   the Python :func:`~rlvstab.guidance.convex.follower.follow_command` and to the
+   compiled one (:mod:`rlvstab.guidance.convex.follower_kernel`, with the wrapper that
+   packs the follower's state): microseconds per command, best of 5 passes, and whether
+   every output is the same float.
+2. Per flight, in one process: ``--seeds`` severe-gust flights (``rlvstab.campaign.run.
+   MissionRun``, the campaign's own run; pad and first plan memoised), each flown with the
+   Python command and with the compiled one, alternately (A B B A ...: both see the same
+   machine), CPU per flight of each, their ratio, and whether the trajectories are equal
+   column for column.  The Python command is the path every flight took before the
+   kernel (bit-identical to it, checked against the CSVs of the revision before).
+
+Run: ``python benchmarks/bench_follower.py [--mission drl] [--seeds 1-8]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+
+def _seeds(text: str) -> list:
+    if "-" in text:
+        lo, hi = (int(x) for x in text.split("-"))
+        return list(range(lo, hi + 1))
+    return [int(x) for x in text.split(",")]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--mission", default="drl")
+    ap.add_argument("--seeds", default="1-8", help="severe-gust seeds, e.g. 1-8 or 3,5")
+    args = ap.parse_args(argv)
+    import numba  # noqa: F401  (loaded, as in a campaign worker after its first flight)
+
+    from rlvstab.campaign.run import MissionRun
+    from rlvstab.guidance.convex import follower as fol
+    from rlvstab.guidance.convex import follower_kernel as fk
+    from rlvstab.studies.store import Store
+
+    print(f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} CPUs, Python "
+          f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
+          f", load {' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
+    run = MissionRun.prepare(attitude="perfect", mission=args.mission, memo=Store())
+    chosen = fol._choose_kernel
+    run.fly(None, "severe", 1)                     # compile / load the kernels, warm caches
+
+    # 1. per command
+    calls = []
+
+    def recording(guidance):
+        kernel = chosen(guidance)
+
+        def command(gd, *a):
+            calls.append((gd, a, (gd.active, gd.previous, gd.t_switch_s, gd.t_final_s,
+                                  gd._e_cmd, gd._thrust_cmd, gd._t_cmd)))
+            return kernel(gd, *a)
+        return command
+
+    def restore(gd, state):
+        (gd.active, gd.previous, gd.t_switch_s, gd.t_final_s, gd._e_cmd, gd._thrust_cmd,
+         gd._t_cmd) = state
+
+    fol._choose_kernel = recording
+    run.fly(None, "severe", 3)
+    fol._choose_kernel = chosen
+    kernel = fk.compiled_command(calls[0][0])
+    best = {"python": float("inf"), "compiled": float("inf")}
+    outs = {}
+    for _ in range(5):
+        for mode in best:
+            out = []
+            t0 = time.perf_counter()
+            for gd, a, state in calls:
+                restore(gd, state)
+                if mode == "python":
+                    out.append(fol.follow_command(*a, gd._plans(), gd._cmd(), gd._prm,
+                                                  gd.atmosphere, (), gd.coefficients, (),
+                                                  True, fol.bisect_right))
+                else:
+                    out.append(kernel(gd, *a))
+            best[mode] = min(best[mode], time.perf_counter() - t0)
+            outs[mode] = out
+    same = all(np.array_equal(np.array([*x[0], *x[1:]]).view(np.int64),
+                              np.array([*y[0], *y[1:]]).view(np.int64))
+               for x, y in zip(outs["python"], outs["compiled"]))
+    n = len(calls)
+    print(f"per command ({n} commands of severe seed 3, re-plans excluded, the follower's "
+          f"state set back for each): Python {best['python'] / n * 1e6:.1f} us, compiled "
+          f"{best['compiled'] / n * 1e6:.1f} us (ratio {best['compiled'] / best['python']:.3f});"
+          f" outputs bit-identical: {same}", flush=True)
+
+    # 2. per flight, alternately
+    cpu = {"python": [], "compiled": []}
+    identical = 0
+    seeds = _seeds(args.seeds)
+    for i, seed in enumerate(seeds):
+        order = ("python", "compiled") if i % 2 == 0 else ("compiled", "python")
+        flown = {}
+        for mode in order:
+            fol._choose_kernel = (lambda g: False) if mode == "python" else chosen
+            c0 = time.process_time()
+            flown[mode] = run.fly(None, "severe", seed)
+            cpu[mode].append(time.process_time() - c0)
+        fol._choose_kernel = chosen
+        a, b = flown["python"].trajectory, flown["compiled"].trajectory
+        identical += int(a.names == b.names and a.time_s.size == b.time_s.size and all(
+            np.array_equal(a[k], b[k], equal_nan=True) for k in a.names))
+    py, nb = sum(cpu["python"]), sum(cpu["compiled"])
+    print(f"per flight ({args.mission}, severe seeds {args.seeds}, alternately): Python "
+          f"command {py / len(seeds):.3f} s CPU, compiled {nb / len(seeds):.3f} s CPU, ratio "
+          f"{nb / py:.3f} (saved {(py - nb) / len(seeds) * 1e3:.0f} ms per flight); "
+          f"trajectories identical {identical}/{len(seeds)}; load "
+          f"{' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
