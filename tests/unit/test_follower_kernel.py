@@ -142,9 +142,10 @@ def test_compiled_linear_algebra_is_numpys(kernel):
         assert np.array_equal(a, b)
 
 
-def test_other_models_take_the_python_command(setup):
+def test_other_models_take_the_python_command(setup, monkeypatch):
     """A coefficients function that is not an AeroTable's (a user's model) or another
     atmosphere gets no compiled command: the follower stays on the Python path."""
+    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS)
     atm, coef = setup.env.density_sound, setup.stage_coefficients
     assert fk.compiled_command(SimpleNamespace(atmosphere=atm, coefficients=coef)) is not None
     mine = SimpleNamespace(atmosphere=atm, coefficients=lambda a, m: coef(a, m))
@@ -154,18 +155,18 @@ def test_other_models_take_the_python_command(setup):
     assert fk.compiled_command(SimpleNamespace(atmosphere=atm, coefficients=None)) is None
 
 
-def test_compiled_command_waits_for_numba_or_enough_python_commands(monkeypatch):
-    """One flight in a fresh process stays in Python (no numba import for it); a process
-    that has given COMPILE_AFTER_COMMANDS Python commands, or has numba loaded, compiles."""
-    import numba
-    monkeypatch.delitem(sys.modules, "numba")
+def test_compiled_command_waits_for_enough_python_commands(monkeypatch):
+    """The first flight of a process stays in Python, numba loaded or not (loading the
+    compiled command costs more than a flight saves); once the process has given
+    COMPILE_AFTER_COMMANDS Python commands (fewer than one flight's) it compiles."""
+    assert "numba" in sys.modules
     monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", 0)
+    assert not fk.use_compiled()
+    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS - 1)
     assert not fk.use_compiled()
     monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS)
     assert fk.use_compiled()
-    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", 0)
-    monkeypatch.setitem(sys.modules, "numba", numba)
-    assert fk.use_compiled()
+    assert fk.COMPILE_AFTER_COMMANDS < 800        # a severe DRL flight gives ~900
 
 
 def test_whole_severe_flight_is_bit_identical(kernel, monkeypatch):
@@ -173,6 +174,7 @@ def test_whole_severe_flight_is_bit_identical(kernel, monkeypatch):
     Python and with the compiled command: every column of the trajectory is the same
     float, and the compiled flight made its commands compiled."""
     vehicle, mission, store = load_vehicle(), load_mission("drl"), Store()
+    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS)
     calls = {"n": 0}
     chosen = fol._choose_kernel
 

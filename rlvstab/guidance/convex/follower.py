@@ -703,8 +703,8 @@ class ConvexDescentGuidance:
         would step the command: with a 5 deg/s bound, in gusts, by up to 80 deg).
 
         After the re-plan check this is :func:`follow_command`, run compiled
-        (:mod:`~rlvstab.guidance.convex.follower_kernel`: the same floats) once numba is
-        loaded or the process has given
+        (:mod:`~rlvstab.guidance.convex.follower_kernel`: the same floats) once the
+        process has given
         :data:`~rlvstab.guidance.convex.follower_kernel.COMPILE_AFTER_COMMANDS` Python
         commands, for the vehicle's own table and atmosphere; else in Python.
         """

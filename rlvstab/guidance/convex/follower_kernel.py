@@ -26,15 +26,16 @@ libm); its 3x3 products and LAPACK solve are numba's calls of the BLAS/LAPACK ro
 numpy calls, which :func:`linalg_agrees` checks on a probe before the kernel is used.  A
 flight is bit-identical to the Python path (tested on whole flights).  The Python
 command costs about 100 us between re-plans, the compiled one a few: a severe DRL flight
-gives about 900.  The kernel is used once a process has numba loaded or has given
-:data:`COMPILE_AFTER_COMMANDS` Python commands (a campaign worker's second flight), so a
-single perfect-attitude ``rlvstab simulate`` does not pay numba's import.
+gives about 900 (about 0.08 s of CPU per flight).  The kernel is used once a process has
+given :data:`COMPILE_AFTER_COMMANDS` Python commands (from a campaign worker's second
+flight on), whether numba is loaded or not: loading the compiled command and the probe
+from numba's disk cache takes about 0.6 s, more than one flight saves, so a single
+``rlvstab simulate`` (the closed loop's too, which has numba loaded) stays in Python.
 """
 
 from __future__ import annotations
 
 import functools
-import sys
 
 import numpy as np
 
@@ -46,8 +47,9 @@ from rlvstab.vehicle.compiled import jit_cached, numba_available, table_coeffici
 
 __all__ = ["COMPILE_AFTER_COMMANDS", "compiled_command", "linalg_agrees", "use_compiled"]
 
-#: Python commands a process gives before the compiled command is used (numba not loaded)
-COMPILE_AFTER_COMMANDS = 1500
+#: Python commands a process gives before the compiled command is used (one recovery
+#: flight: about 900 in the DRL, 1 100 in the closed-loop DRL)
+COMPILE_AFTER_COMMANDS = 500
 
 #: every function the compiled command calls, compiled from these same objects
 _SHARED = (_fol.follow_command, _fol.follow_target, _fol.blended_reference,
@@ -114,12 +116,9 @@ def linalg_agrees() -> bool:
 
 
 def use_compiled() -> bool:
-    """Whether a new follower should use the compiled command: numba is installed and
-    either already loaded in this process or :data:`COMPILE_AFTER_COMMANDS` Python
-    commands were given."""
-    if "numba" not in sys.modules and _fol._PYTHON_COMMANDS["n"] < COMPILE_AFTER_COMMANDS:
-        return False
-    return numba_available()
+    """Whether a new follower should use the compiled command: this process has given
+    :data:`COMPILE_AFTER_COMMANDS` Python commands and numba is installed."""
+    return _fol._PYTHON_COMMANDS["n"] >= COMPILE_AFTER_COMMANDS and numba_available()
 
 
 def _standard_models(guidance) -> tuple | None:
