@@ -72,6 +72,8 @@ class ConvexSettings:
         Planned descent rate at touchdown, m/s.
     n_nodes : int
         Nodes of the convex subproblem.
+    solver_tolerance : float
+        Clarabel's duality-gap and feasibility tolerances of a subproblem (scaled units).
     t_flight_min_s, t_flight_max_s : float
         Bounds of the time-of-flight search at re-ignition, s.
     lift : bool
@@ -117,6 +119,7 @@ class ConvexSettings:
     approach_speed_mps: float = 3.0
     touchdown_speed_mps: float = 1.0
     n_nodes: int = 40
+    solver_tolerance: float = 1.0e-8
     t_flight_min_s: float = 40.0
     t_flight_max_s: float = 120.0
     lift: bool = True
@@ -322,6 +325,8 @@ MISSION_SPEC = MappingProxyType({
         Field("touchdown_speed_mps", lo=0.0, hi=100.0, unit="m/s",
               default=ConvexSettings.touchdown_speed_mps),
         Field("n_nodes", kind="integer", lo=5, hi=400, default=ConvexSettings.n_nodes),
+        Field("solver_tolerance", hi=1.0e-2, hi_open=True,
+              default=ConvexSettings.solver_tolerance, **_POS),
         Field("t_flight_min_s", hi=1000.0, unit="s", default=ConvexSettings.t_flight_min_s,
               **_POS),
         Field("t_flight_max_s", hi=1000.0, unit="s", default=ConvexSettings.t_flight_max_s,

@@ -94,12 +94,15 @@ class ConvexLaw:
         attitude it is dropped ("Terminal corridor").
     memo : object, optional
         Memo of the first plan (default ``setup.memo``).
+    solver_tolerance : float
+        Clarabel's gap and feasibility tolerances of the subproblems
+        (:class:`~rlvstab.guidance.convex.problem.DescentSOCP`).
     """
 
     def __init__(self, setup, recovery, spec_overrides: dict | None = None, n_nodes: int = 40,
                  t_bounds_s=(40.0, 120.0), lift: bool = True, fine_fraction: float = 0.0,
                  fine_share: float = 0.0, settings: FollowerSettings | None = None,
-                 memo=None):
+                 memo=None, solver_tolerance: float = 1.0e-8):
         env = setup.env
         fields = dict(isp_s=setup.engine.isp_s, thrust_min_n=setup.thrust_min_n,
                       thrust_max_n=setup.thrust_max_n, dry_mass_kg=setup.m_dry_kg,
@@ -114,6 +117,7 @@ class ConvexLaw:
         self.spec = DescentSpec(**fields)
         self.setup = setup
         self.n_nodes = int(n_nodes)
+        self.solver_tolerance = float(solver_tolerance)
         self.grid = touchdown_grid(self.n_nodes, fine_fraction, fine_share)
         self._socp: DescentSOCP | None = None       # built on first use (re-ignition)
         coefficients = setup.stage_coefficients
@@ -142,7 +146,8 @@ class ConvexLaw:
         nothing)."""
         if self._socp is None:
             self._socp = DescentSOCP(self.spec, n_nodes=self.n_nodes,
-                                     node_fractions=self.grid)
+                                     node_fractions=self.grid,
+                                     solver_tolerance=self.solver_tolerance)
         return self._socp
 
     def _problem(self) -> DescentSOCP:

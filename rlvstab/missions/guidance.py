@@ -182,7 +182,8 @@ def _convex_law(setup, recovery):
     c = recovery.convex
     try:
         return ConvexLaw(setup, recovery, spec_overrides=c.spec_overrides(),
-                         n_nodes=c.n_nodes, t_bounds_s=c.t_bounds_s, lift=c.lift)
+                         n_nodes=c.n_nodes, t_bounds_s=c.t_bounds_s, lift=c.lift,
+                         solver_tolerance=c.solver_tolerance)
     except ConfigError as exc:
         if exc.source is not None or exc.key is None:
             raise

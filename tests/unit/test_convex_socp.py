@@ -14,6 +14,7 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
+from rlvstab.errors import ConfigError
 from rlvstab.guidance.convex import DescentSOCP, DescentSpec, linearise, plan_descent
 from rlvstab.guidance.convex.problem import touchdown_grid
 
@@ -118,3 +119,29 @@ def test_assembled_matrices_give_the_modelling_language_optimum(grid):
     e_u = e0 / np.linalg.norm(e0)
     assert math.acos(min(1.0, u0 @ e_u / np.linalg.norm(u0))) <= math.radians(1.0) + 1e-6
     assert 280e3 * (1 - 1e-6) <= m0 * mine["sigma"][0] <= 320e3 * (1 + 1e-6)
+
+
+def test_a_looser_solver_tolerance_gives_the_same_plan_to_that_tolerance():
+    """``solver_tolerance`` (the packaged missions' 1e-6) only stops the interior-point
+    iterations earlier: the optimum of one subproblem is Clarabel's default (1e-8) one to
+    about the tolerance (scaled units), in fewer iterations; a tolerance outside (0, 0.01)
+    is refused."""
+    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
+                       dry_mass_kg=2750.0, s_ref_m2=7.07, touchdown_speed_mps=1.0)
+    r0, v0, m0, tf = [-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0, 80.0
+    tight = DescentSOCP(spec, n_nodes=25)
+    plan = plan_descent(tight, r0, v0, m0, tf, G, _air, lambda mach: 1.2, max_iter=4)
+    ref = {"r": plan.r_m, "v": plan.v_mps, "u": plan.u_mps2, "m": plan.m_kg}
+    lin = linearise(ref, spec, _air, lambda mach: 1.2)
+    kw = dict(r0_m=r0, v0_mps=v0, m0_kg=m0, t_flight_s=tf, g_mps2=G, ref=ref, lin=lin)
+    a = tight.solve(**kw)
+    b = DescentSOCP(spec, n_nodes=25, solver_tolerance=1e-6).solve(**kw)
+    assert a["status"] == b["status"] == "optimal"
+    assert b["solver_iterations"] < a["solver_iterations"]
+    socp = tight
+    for key, scale in (("r", socp.L), ("v", socp.V), ("u", socp.A)):
+        assert np.max(np.abs(a[key] - b[key])) / scale < 1e-4, key
+    assert abs(a["m"][-1] - b["m"][-1]) / m0 < 1e-5      # the fuel objective
+    for bad in (0.0, 0.01, -1e-6):
+        with pytest.raises(ConfigError, match="solver_tolerance"):
+            DescentSOCP(spec, n_nodes=25, solver_tolerance=bad)

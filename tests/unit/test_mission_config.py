@@ -44,6 +44,10 @@ from rlvstab.missions.config import MISSION_SPEC, load_ascent_profile, load_miss
      "a finite number in (0, 90) deg"),
     ("cone_deg = 20.0", "cone_deg = -5", "recovery.convex.cone_deg", "(0, 90) deg"),
     ("n_nodes = 40", "n_nodes = 40.5", "recovery.convex.n_nodes", "an integer in [5, 400]"),
+    ("solver_tolerance = 1e-6", "solver_tolerance = 0.0", "recovery.convex.solver_tolerance",
+     "a finite number in (0, 0.01)"),
+    ("solver_tolerance = 1e-6", "solver_tolerance = 0.1", "recovery.convex.solver_tolerance",
+     "a finite number in (0, 0.01)"),
     ("t_flight_max_s = 120.0", "t_flight_max_s = 30.0", "recovery.convex.t_flight_max_s",
      "(40, 1000] s"),
     ("# q_max_kpa = 45.0", "q_max_kpa = 0", "recovery.convex.q_max_kpa", "(0, 1000] kPa"),
@@ -97,15 +101,19 @@ def test_convex_settings_are_read_in_si_and_reach_the_law(tmp_path):
     m = load_mission(_mission_file(tmp_path, **{
         "cone_deg = 20.0": "cone_deg = 12.5",
         "# q_max_kpa = 45.0": "q_max_kpa = 45", "n_nodes = 40": "n_nodes = 30",
-        "t_flight_min_s = 40.0": "t_flight_min_s = 50"}))
+        "t_flight_min_s = 40.0": "t_flight_min_s = 50",
+        "solver_tolerance = 1e-6": "solver_tolerance = 2e-7"}))
     c = m.recovery.convex
     assert (c.cone_rad, c.q_max_pa, c.n_nodes) == (math.radians(12.5), 45e3, 30)
+    assert load_mission("drl").recovery.convex.solver_tolerance == 1e-6
     assert load_mission("drl").recovery.convex.q_max_pa == math.inf      # absent: none
     vehicle = load_vehicle()
     law = RECOVERY_LAWS[m.recovery.guidance](build_setup(vehicle, m), m.recovery)
     assert law.spec.pointing_half_angle_rad == math.radians(12.5)
     assert law.spec.q_max_pa == 45e3 and law.socp.n == 30
     assert law.t_bounds_s == (50.0, 120.0)
+    st = law.socp.settings                          # Clarabel's, all three tolerances
+    assert st.tol_gap_abs == st.tol_gap_rel == st.tol_feas == 2e-7
     # the vehicle's throttle range, not the file's
     assert (law.spec.thrust_min_n, law.spec.thrust_max_n) == (
         vehicle.engine.thrust_min_n, vehicle.engine.thrust_max_n)

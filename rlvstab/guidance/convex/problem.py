@@ -357,11 +357,17 @@ class DescentSOCP:
     w_smooth : float
         Weight of the smoothing ``sum_k |u_{k+1} - u_k|^2 / h_k`` (scaled units): on the
         DRL's first plan (N = 40) it costs 1-2 % of the recovery propellant.
+    solver_tolerance : float
+        Clarabel's duality-gap (absolute and relative) and feasibility tolerances of a
+        subproblem in scaled units (Clarabel's default 1e-8).  The successive
+        convexification stops on its own criteria (virtual control, trust region), far
+        above 1e-6: tighter subproblems only cost interior-point iterations.
     """
 
     def __init__(self, spec: DescentSpec, n_nodes: int = 40, length_m: float = 1000.0,
                  speed_mps: float = 100.0, w_fuel: float = 100.0, w_virtual: float = 1.0e4,
-                 w_trust: float = 1.0, node_fractions=None, w_smooth: float = 1.0):
+                 w_trust: float = 1.0, node_fractions=None, w_smooth: float = 1.0,
+                 solver_tolerance: float = 1.0e-8):
         if int(n_nodes) < 5:
             raise ConfigError("must be an integer >= 5", key="n_nodes", value=n_nodes)
         self.spec = spec
@@ -395,8 +401,13 @@ class DescentSOCP:
         if spec.corridor_height_m > 0.0:
             self.ic = (self.n_var + np.arange(2 * n)).reshape(2, n)
             self.n_var += 2 * n
+        if not 0.0 < solver_tolerance < 1.0e-2:
+            raise ConfigError("must be in (0, 0.01)", key="solver_tolerance",
+                              value=solver_tolerance)
         self.settings = clarabel.DefaultSettings()
         self.settings.verbose = False
+        tol = float(solver_tolerance)
+        self.settings.tol_gap_abs = self.settings.tol_gap_rel = self.settings.tol_feas = tol
         self._layouts: dict = {}
         self._p_layouts: dict = {}
 
