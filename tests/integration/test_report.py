@@ -453,6 +453,36 @@ def test_landing_judged_with_the_mission_files_criteria():
     assert cl.rows[0][1].status == "fail" and "0.5 m/s vertical" in cl.notes[0]
 
 
+def test_flight_quality_table_marks_each_value_above_its_bound():
+    """The closed-loop section's flight-quality table (issue 13): every indicator of
+    ``indicators["control"]["quality"]`` beside its bound of data/report/flags.toml
+    ``[quality]``, marked 'warn' (a finding of the summary) above it and 'pass' at or
+    below; the primary effector at its Table-3 authority is shown, not judged."""
+    from rlvstab.reporting.sections.closed_loop import report_flags
+    bounds = report_flags()["quality"]
+    res = _only(synthetic_results(mc_runs=0), "closed_loop")
+    cl = res.closed_loop
+    cl.indicators["control"]["quality"] = {
+        "off_base_first_q_deg": 21.5, "off_base_first_airspeed_deg": 21.5,
+        "at_limit_pct": 0.0, "primary_at_authority_pct": 10.4, "saturated_pct": 0.0,
+        "limit_reversals": 9, "touchdown_tilt_deg": 5.2, "touchdown_rate_dps": 1.0}
+    sec = build_report(res).section("closed_loop")
+    table = next(b for b in sec.content if getattr(b, "key", None) == "cl-quality")
+    rows = {r[0]: r for r in table.rows}
+    assert len(rows) == 8
+    status = {label: r[2].status for label, r in rows.items()}
+    assert status["Largest angle off base first while Q > 2 kPa"] == "warn"     # 21.5 > 20
+    assert status["Largest angle off base first above 30 m/s airspeed"] == "pass"  # <= 30
+    assert status["Limit-to-opposite-limit reversals within 1 s"] == "pass"    # 9: < 10
+    assert status["Tilt from the pad's vertical at touchdown"] == "warn"        # 5.2 > 5
+    assert status["Primary effector at its Table-3 authority (recovery)"] is None
+    assert rows["Largest angle off base first while Q > 2 kPa"][3] == \
+        f"≤ {bounds['off_base_first_q_max_deg']:g}"
+    found = sec.findings()
+    assert sum("Largest angle off base first while Q > 2 kPa" in f for f in found) == 1
+    assert not any("Table-3 authority" in f for f in found)
+
+
 def test_mode_labels_follow_the_mode_enum():
     from rlvstab.control.allocation import Mode
     from rlvstab.reporting.sections.closed_loop import MODE_LABELS

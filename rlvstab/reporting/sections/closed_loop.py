@@ -135,6 +135,54 @@ def _facts_table(sec: Section, result, limits: dict, vehicle=None) -> None:
                   ["Quantity", "Unit", "rlvstab", "Paper"], facts, key="cl-facts")
 
 
+#: Flight-quality rows (indicator of ``indicators["control"]["quality"]``, label, unit, its
+#: bound in ``[quality]`` of data/report/flags.toml or None: shown, not judged).
+_QUALITY_ROWS = (
+    ("off_base_first_q_deg", "Largest angle off base first while Q > 2 kPa", "deg",
+     "off_base_first_q_max_deg"),
+    ("off_base_first_airspeed_deg", "Largest angle off base first above 30 m/s airspeed",
+     "deg", "off_base_first_airspeed_max_deg"),
+    ("at_limit_pct", "Fins or TVC at their mechanical limits (recovery)", "%",
+     "at_limit_max_pct"),
+    ("primary_at_authority_pct", "Primary effector at its Table-3 authority (recovery)", "%",
+     None),
+    ("saturated_pct", "No moment left in a channel (primary and secondary at limit)", "%",
+     "saturated_max_pct"),
+    ("limit_reversals", "Limit-to-opposite-limit reversals within 1 s", "-",
+     "limit_reversals_max"),
+    ("touchdown_tilt_deg", "Tilt from the pad's vertical at touchdown", "deg",
+     "touchdown_tilt_max_deg"),
+    ("touchdown_rate_dps", "Pitch/yaw body rate at touchdown", "deg/s",
+     "touchdown_rate_max_dps"),
+)
+
+
+def _quality_table(sec: Section, result) -> None:
+    """What a GNC engineer checks before signing the recovery (base first, actuators off
+    their limits, allocation margin, touchdown attitude), each against its bound."""
+    quality = (result.indicators.get("control") or {}).get("quality") or {}
+    bounds = report_flags().get("quality", {})
+    rows = []
+    for key, label, unit, bound_key in _QUALITY_ROWS:
+        if quality.get(key) is None:
+            continue
+        value = num(quality[key])
+        bound = bounds.get(bound_key) if bound_key else None
+        if bound is None:
+            rows.append([label, unit, Cell(float(f"{value:.3g}")), "–"])
+            continue
+        over = math.isfinite(value) and value > bound
+        rows.append([label, unit, Cell(float(f"{value:.3g}"), "warn" if over else "pass"),
+                     f"≤ {bound:g}"])
+    if rows:
+        sec.table("Closed-loop flight quality: the recovery flown base first, the actuators "
+                  "off their limits and the touchdown attitude, each against its bound "
+                  "(marked when above it; data/report/flags.toml, [quality]).  The primary "
+                  "effector at its Table-3 authority is not a fault: Eq. (55) passes the "
+                  "rest of the demand to the secondary.",
+                  ["Quantity", "Unit", "rlvstab", "Bound"], rows, key="cl-quality")
+
+
 def _mode_table(sec: Section, result) -> None:
     seq = (result.indicators.get("control") or {}).get("mode_sequence") or []
     if not seq:
@@ -184,5 +232,6 @@ def closed_loop_section(result, mission=None, vehicle=None) -> Section | None:
                    lambda: xy_panels(pxy, ncols=2, height_in=2.9), key="cl-xy")
     _specific_figures(sec, result, vehicle)
     _facts_table(sec, result, actuator_limits(vehicle), vehicle)
+    _quality_table(sec, result)
     _mode_table(sec, result)
     return sec
