@@ -13,8 +13,11 @@
    machine), CPU per flight of each, their ratio, and whether the trajectories are equal
    column for column.  The Python command is the path every flight took before the
    kernel (bit-identical to it, checked against the CSVs of the revision before).
+3. ``--closed-loop N``: ``N`` warm closed-loop DRL flights (no wind; the schedule and the
+   closed loop's pad memoised, as in ``bench_flight_loop.py``) with each command,
+   alternately: wall and CPU per flight (issue 13's target: <= 1.5 s wall warm).
 
-Run: ``python benchmarks/bench_follower.py [--mission drl] [--seeds 1-8]``.
+Run: ``python benchmarks/bench_follower.py [--mission drl] [--seeds 1-8] [--closed-loop 3]``.
 """
 
 from __future__ import annotations
@@ -39,6 +42,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mission", default="drl")
     ap.add_argument("--seeds", default="1-8", help="severe-gust seeds, e.g. 1-8 or 3,5")
+    ap.add_argument("--closed-loop", type=int, default=0, metavar="N",
+                    help="warm closed-loop DRL flights per command kind (0: none)")
     args = ap.parse_args(argv)
     import numba  # noqa: F401  (loaded, as in a campaign worker after its first flight)
 
@@ -121,7 +126,42 @@ def main(argv=None) -> int:
           f"{nb / py:.3f} (saved {(py - nb) / len(seeds) * 1e3:.0f} ms per flight); "
           f"trajectories identical {identical}/{len(seeds)}; load "
           f"{' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
+    if args.closed_loop > 0:
+        _closed_loop(args.closed_loop, fol, chosen)
     return 0
+
+
+def _closed_loop(n: int, fol, chosen) -> None:
+    """Warm closed-loop DRL flights (no wind), the Python and the compiled command
+    alternately: wall and CPU per flight, best and median."""
+    import statistics
+
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.studies import Store
+    from rlvstab.studies.schedules import simulate_closed_loop
+    vehicle, store = load_vehicle(), Store()
+    simulate_closed_loop(vehicle, "drl", store=store)             # design (cold)
+    times = {"python": [], "compiled": []}
+    flown = {}
+    for i in range(2 * n):
+        mode = ("python", "compiled")[(i + i // 2) % 2]           # P C C P P C ...
+        fol._choose_kernel = (lambda g: False) if mode == "python" else chosen
+        t0, c0 = time.perf_counter(), time.process_time()
+        flown[mode] = simulate_closed_loop(vehicle, "drl", store=store)
+        times[mode].append((time.perf_counter() - t0, time.process_time() - c0))
+    fol._choose_kernel = chosen
+    a, b = flown["python"].trajectory, flown["compiled"].trajectory
+    same = a.names == b.names and a.time_s.size == b.time_s.size and all(
+        np.array_equal(a[k], b[k], equal_nan=True) for k in a.names)
+    for mode, t in times.items():
+        wall, cpu = zip(*t)
+        print(f"closed-loop DRL warm, {mode} command: wall median {statistics.median(wall):.3f}"
+              f" s, best {min(wall):.3f} s; CPU median {statistics.median(cpu):.3f} s, best "
+              f"{min(cpu):.3f} s ({n} flights)", flush=True)
+    cp = statistics.median(c for _, c in times["compiled"])
+    pp = statistics.median(c for _, c in times["python"])
+    print(f"closed-loop CPU ratio compiled/Python {cp / pp:.3f}; trajectories identical: "
+          f"{same}; load {' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
 
 
 if __name__ == "__main__":
