@@ -43,8 +43,9 @@ import numpy as np
 
 from rlvstab.errors import ConfigError
 
-__all__ = ["GainSchedule", "ScheduleIteration", "check_design", "closed_form_gains",
-           "design_poles", "place_gains", "gain_schedule", "iterate_schedule"]
+__all__ = ["GainSchedule", "IterationSettings", "ScheduleIteration", "check_design",
+           "closed_form_gains", "design_poles", "iteration_settings", "place_gains",
+           "gain_schedule", "iterate_schedule", "schedule_change"]
 
 
 def check_design(wn: float, zeta: float, sigma_d: float = 0.2) -> None:
@@ -286,6 +287,93 @@ class ScheduleIteration:
                 "n_iter": self.n_iter, "final_change": self.final_change}
 
 
+@dataclass(frozen=True)
+class IterationSettings:
+    """Closed-loop schedule iteration (``[iteration]`` of
+    ``rlvstab/data/analysis/gain_design.toml``).
+
+    Parameters
+    ----------
+    c_n_alpha : {'knots', 'difference'}
+        Gradient of C_N in mu_alpha (Eq. 17) for the design:
+        :meth:`~rlvstab.vehicle.aerodynamics.AeroTable.c_n_alpha_knots` (continuous) or
+        :meth:`~rlvstab.vehicle.aerodynamics.AeroTable.c_n_alpha` (the flight's difference).
+    tol : float
+        Convergence threshold of :func:`schedule_change` with ``criterion='stiffness'``.
+    max_iter : int
+        Largest number of closed-loop flights.
+    relaxation : float
+        ``lambda`` of ``mu <- mu + lambda (mu_flown - mu)``, in (0, 1].
+    """
+
+    c_n_alpha: str
+    tol: float
+    max_iter: int
+    relaxation: float
+
+
+def iteration_settings() -> IterationSettings:
+    """The ``[iteration]`` table of ``rlvstab/data/analysis/gain_design.toml``.
+
+    Raises
+    ------
+    ConfigError
+        A value out of its range.
+    """
+    import tomllib
+    from importlib import resources
+
+    path = resources.files("rlvstab") / "data" / "analysis" / "gain_design.toml"
+    d = tomllib.loads(path.read_text(encoding="utf-8"))["iteration"]
+    st = IterationSettings(c_n_alpha=str(d["c_n_alpha"]), tol=float(d["tol"]),
+                           max_iter=int(d["max_iter"]), relaxation=float(d["relaxation"]))
+    if st.c_n_alpha not in ("knots", "difference"):
+        raise ConfigError("c_n_alpha must be 'knots' or 'difference'", source=str(path),
+                          key="c_n_alpha", value=st.c_n_alpha)
+    if not (0.0 < st.relaxation <= 1.0):
+        raise ConfigError("relaxation must be in (0, 1]", source=str(path),
+                          key="relaxation", value=st.relaxation)
+    if not (st.tol > 0) or st.max_iter < 1:
+        raise ConfigError("tol must be > 0 and max_iter >= 1", source=str(path), key="tol",
+                          value=(st.tol, st.max_iter))
+    return st
+
+
+def schedule_change(mu_design, mu_flown, wn: float = 4.0, criterion: str = "stiffness"
+                    ) -> float:
+    """How far a flight's mu_alpha' is from the one its schedule was designed for.
+
+    With the gains of Eq. (52), ``k_p = w_n^2 + mu_design`` and ``k_d = 2 zeta w_n``, the
+    plant of Eq. (50) with ``mu_flown`` closes the loop on ``s^2 + 2 zeta w_n s + w_n^2
+    (1 + e)`` with ``e = (mu_design - mu_flown) / w_n^2``: the designed pair's stiffness is
+    off by ``e``, its natural frequency by about ``e / 2`` and its damping ratio by about
+    ``-e / 2``.
+
+    Parameters
+    ----------
+    mu_design, mu_flown : array_like
+        mu_alpha' (Eq. 33) on the schedule grid, 1/s^2.
+    wn : float
+        Design natural frequency, rad/s.
+    criterion : {'stiffness', 'relative'}
+        ``'stiffness'``: ``max |mu_flown - mu_design| / w_n^2`` (the largest ``|e|``);
+        ``'relative'``: ``max |mu_flown - mu_design| / max |mu_design|`` (scale-free, the
+        former criterion; it depends on the largest |mu| anywhere in the flight).
+
+    Returns
+    -------
+    float
+    """
+    old = np.asarray(mu_design, float)
+    d = np.max(np.abs(np.asarray(mu_flown, float) - old))
+    if criterion == "stiffness":
+        return float(d / (wn * wn))
+    if criterion == "relative":
+        return float(d / max(float(np.max(np.abs(old))), 1e-12))
+    raise ConfigError("criterion must be 'stiffness' or 'relative'", key="criterion",
+                      value=criterion)
+
+
 def _mu_from_output(out, t_ref: np.ndarray) -> np.ndarray:
     """mu_alpha' on ``t_ref`` from a simulator output (array, (t, mu) pair or history)."""
     if hasattr(out, "t_s") and hasattr(out, "mu_alpha_prime"):
@@ -305,14 +393,18 @@ def _mu_from_output(out, t_ref: np.ndarray) -> np.ndarray:
 def iterate_schedule(simulate: Callable[[GainSchedule], Any], t_s, initial_mu,
                      tol: float = 1e-3, max_iter: int = 10, wn: float = 4.0,
                      zeta: float = 0.8, sigma_d: float = 0.2,
-                     verify_points: int = 0) -> ScheduleIteration:
+                     verify_points: int = 0, *, criterion: str = "relative",
+                     relaxation: float = 1.0) -> ScheduleIteration:
     """Iterate gain design and closed-loop simulation until mu_alpha'(t) converges.
 
-    Each iteration designs a schedule from the current mu history, runs
-    ``simulate(schedule)`` and measures the relative change of mu_alpha' on the schedule's
-    time grid: ``max|mu_new - mu_old| / max(max|mu_old|, 1e-12)``.  Stops when it is
-    ``<= tol`` or after ``max_iter`` simulations, and returns the schedule redesigned from the
-    last history.
+    Each iteration designs a schedule (Eq. 52) from the current mu history ``mu``, runs
+    ``simulate(schedule)`` and measures :func:`schedule_change` between ``mu`` and the
+    flight's ``mu_new`` on the schedule's time grid (``criterion='relative'``:
+    ``max|mu_new - mu| / max|mu|``; ``'stiffness'``: ``max|mu_new - mu| / w_n^2``).  Stops
+    when it is ``<= tol`` or after ``max_iter`` simulations; otherwise the next design
+    history is ``mu + relaxation (mu_new - mu)`` (the first flight's history is taken
+    whole: the initial mu is the perfect-attitude flight's).  Returns the schedule
+    redesigned from the last flight's history.
 
     Parameters
     ----------
@@ -332,6 +424,10 @@ def iterate_schedule(simulate: Callable[[GainSchedule], Any], t_s, initial_mu,
         Design parameters (see :func:`gain_schedule`).
     verify_points : int
         python-control check points for each design (default 0: closed form only).
+    criterion : {'relative', 'stiffness'}
+        See :func:`schedule_change`.
+    relaxation : float
+        In (0, 1]; 1 is plain substitution.
 
     Returns
     -------
@@ -346,13 +442,19 @@ def iterate_schedule(simulate: Callable[[GainSchedule], Any], t_s, initial_mu,
     mu = np.asarray(initial_mu, float).ravel()
     changes: list[float] = []
     out = None
-    for _ in range(int(max_iter)):
+    if not (0.0 < relaxation <= 1.0):
+        raise ConfigError(f"relaxation must be in (0, 1], got {relaxation!r}",
+                          key="relaxation", value=relaxation)
+    for k in range(int(max_iter)):
         sched = gain_schedule(t, mu, wn, zeta, sigma_d, verify_points=verify_points)
         out = simulate(sched)
         mu_new = _mu_from_output(out, t)
-        change = float(np.max(np.abs(mu_new - mu)) / max(float(np.max(np.abs(mu))), 1e-12))
+        change = schedule_change(mu, mu_new, wn, criterion)
         changes.append(change)
-        mu = mu_new
+        if change <= tol or k == 0 or relaxation == 1.0:
+            mu = mu_new
+        else:
+            mu = mu + relaxation * (mu_new - mu)
         if change <= tol:
             break
     sched = gain_schedule(t, mu, wn, zeta, sigma_d, verify_points=verify_points)

@@ -20,7 +20,12 @@ from __future__ import annotations
 import numpy as np
 
 from rlvstab.analysis.effectiveness import effectiveness_history
-from rlvstab.analysis.gains import check_design, gain_schedule, iterate_schedule
+from rlvstab.analysis.gains import (
+    check_design,
+    gain_schedule,
+    iterate_schedule,
+    iteration_settings,
+)
 from rlvstab.errors import ConfigError
 from rlvstab.missions import closed_loop as _closed_loop
 from rlvstab.missions.closed_loop_attitude import recovery_law_name
@@ -46,8 +51,18 @@ def _inputs(vehicle, mission):
     return vehicle, mission
 
 
-def mu_alpha_history(vehicle, result):
+def mu_alpha_history(vehicle, result, c_n_alpha: str = "difference"):
     """mu_alpha' (Eq. 33) along a mission result (perfect or closed loop), fins undeflected.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    result : MissionResult
+    c_n_alpha : {'difference', 'knots'}
+        dC_N/dalpha of Eq. (17): the flight's +-0.25 deg difference
+        (:meth:`~rlvstab.vehicle.aerodynamics.AeroTable.c_n_alpha`) or the continuous knot
+        slopes (:meth:`~rlvstab.vehicle.aerodynamics.AeroTable.c_n_alpha_knots`, the
+        closed-loop iteration's; ``rlvstab/data/analysis/gain_design.toml``).
 
     Returns
     -------
@@ -58,8 +73,14 @@ def mu_alpha_history(vehicle, result):
     cols["t_s"] = tr.time_s
     stage = tr["configuration"] > 0.5
     ae, ma = tr["alpha_eff_rad"], tr["mach"]
-    cna = np.where(stage, vehicle.aero.first_stage.c_n_alpha(ae, ma),
-                   vehicle.aero.full_vehicle.c_n_alpha(ae, ma))
+    if c_n_alpha == "knots":
+        fs, fv = vehicle.aero.first_stage.c_n_alpha_knots, vehicle.aero.full_vehicle.c_n_alpha_knots
+    elif c_n_alpha == "difference":
+        fs, fv = vehicle.aero.first_stage.c_n_alpha, vehicle.aero.full_vehicle.c_n_alpha
+    else:
+        raise ConfigError("c_n_alpha must be 'difference' or 'knots'", key="c_n_alpha",
+                          value=c_n_alpha)
+    cna = np.where(stage, fs(ae, ma), fv(ae, ma))
     return effectiveness_history(cols, vehicle, cna)
 
 
@@ -120,7 +141,7 @@ def default_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
     return store.get("schedule-perfect", args, lambda: _design_on_perfect(*args, store))
 
 
-def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, store):
+def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, settings, store):
     s0 = default_schedule(vehicle, mission, wn, zeta, sigma_d, store=store)
 
     pad_schedule = s0 if _pad_from_design(mission) else None
@@ -129,22 +150,32 @@ def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, store):
         res = _closed_loop.simulate_closed_loop(vehicle, mission, schedule=sched,
                                                 sigma_d_s=sigma_d, store=store,
                                                 pad_schedule=pad_schedule)
-        return _knots(res, mu_alpha_history(vehicle, res).mu_alpha_prime)
+        return _knots(res, mu_alpha_history(vehicle, res, settings.c_n_alpha).mu_alpha_prime)
 
     it = iterate_schedule(simulate, s0.t_s, s0.mu_alpha_prime, tol=tol, max_iter=max_iter,
-                          wn=wn, zeta=zeta, sigma_d=sigma_d)
+                          wn=wn, zeta=zeta, sigma_d=sigma_d, criterion="stiffness",
+                          relaxation=settings.relaxation)
     return it.schedule, it
 
 
 def iterated_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
-                      sigma_d: float = 0.2, tol: float = 1e-3, max_iter: int = 6, *,
-                      store: Store | None = None):
+                      sigma_d: float = 0.2, tol: float | None = None,
+                      max_iter: int | None = None, *, store: Store | None = None):
     """Gain schedule iterated on the closed loop (Sec. IV.A: "obtained in an iterative
     manner"), starting from :func:`default_schedule`.
 
-    Each iteration designs the schedule from the last closed-loop ``mu_alpha'`` history
-    (:func:`mu_alpha_history`, undeflected fins) and flies the closed loop with it
-    (:func:`rlvstab.analysis.gains.iterate_schedule`).
+    Each iteration designs the schedule (Eq. 52) from the last closed-loop ``mu_alpha'``
+    history (:func:`mu_alpha_history`, undeflected fins, with the continuous
+    ``C_N_alpha`` of the knot slopes) and flies the closed loop with it
+    (:func:`rlvstab.analysis.gains.iterate_schedule`), until the mu_alpha' the flown
+    schedule was designed for is within ``tol w_n^2`` of the flight's everywhere
+    (:func:`rlvstab.analysis.gains.schedule_change`, ``'stiffness'``: the designed pair's
+    stiffness within ``tol``).  Settings: ``rlvstab/data/analysis/gain_design.toml``.
+
+    Parameters
+    ----------
+    tol, max_iter : float, int, optional
+        Default: the data file's.
 
     Returns
     -------
@@ -152,8 +183,10 @@ def iterated_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
     """
     vehicle, mission = _inputs(vehicle, mission)
     store = store if store is not None else Store()
-    args = (vehicle, mission, float(wn), float(zeta), float(sigma_d), float(tol),
-            int(max_iter))
+    st = iteration_settings()
+    args = (vehicle, mission, float(wn), float(zeta), float(sigma_d),
+            float(st.tol if tol is None else tol),
+            int(st.max_iter if max_iter is None else max_iter), st)
     return store.get("schedule-iterated", args, lambda: _iterate(*args, store))
 
 

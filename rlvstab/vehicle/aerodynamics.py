@@ -233,6 +233,59 @@ class AeroTable:
         d = (np.asarray(self.c_n(hi, mach)) - np.asarray(self.c_n(lo, mach))) / (hi - lo)
         return float(d) if np.ndim(d) == 0 else d
 
+    def c_n_alpha_knots(self, alpha_eff_rad, mach):
+        """Continuous normal-load gradient dC_N/dalpha for linear design, per rad (Eq. 19).
+
+        The table's C_N (Eq. 19 at the grid points) is a sampling of a smooth curve; the
+        slope of its piecewise-linear interpolant, which :meth:`c_n_alpha` differences over
+        +-0.25 deg, jumps at every alpha knot.  Here the slope is estimated at each knot
+        ``a_i`` by the three-point formula (exact for a quadratic C_N, also on an uneven
+        grid)::
+
+            C_N'(a_i) = (h_+ s_- + h_- s_+) / (h_- + h_+),
+
+        with ``s_-, s_+`` the slopes and ``h_-, h_+`` the widths of the intervals on either
+        side, and the slope of the end interval at 0 and pi (second-order there because
+        C_N is odd about both ends in the pitch plane); between knots, and in Mach, the
+        knot slopes are interpolated bilinearly, so the gradient is continuous in alpha
+        and Mach.  Used for the gain design of Eq. (52) (mu_alpha of Eq. 17); the flight
+        paths do not call it.
+
+        Parameters
+        ----------
+        alpha_eff_rad, mach : float or array_like
+            Effective angle of attack (rad, clamped to [0, pi]) and Mach number (clamped
+            to the table range).
+
+        Returns
+        -------
+        float or ndarray
+            dC_N/dalpha, 1/rad; a float for scalar input.
+        """
+        a_tab, m_tab = self.alpha_rad, self.mach
+        cd, cl = self.cd, self.cl
+        ca, sa = np.cos(a_tab)[:, None], np.sin(a_tab)[:, None]
+        cn = cl * ca + cd * sa                                    # (n_a, n_m), Eq. (19)
+        h = np.diff(a_tab)[:, None]
+        s = np.diff(cn, axis=0) / h                               # interval slopes
+        knot = np.empty_like(cn)
+        knot[0], knot[-1] = s[0], s[-1]
+        knot[1:-1] = (h[1:] * s[:-1] + h[:-1] * s[1:]) / (h[:-1] + h[1:])
+        a, m = np.broadcast_arrays(np.asarray(alpha_eff_rad, dtype=float),
+                                   np.asarray(mach, dtype=float))
+        ac = np.clip(a, a_tab[0], a_tab[-1])
+        i = np.clip(np.searchsorted(a_tab, ac, side="right") - 1, 0, a_tab.size - 2)
+        ta = (ac - a_tab[i]) / (a_tab[i + 1] - a_tab[i])
+        if m_tab.size == 1:
+            d = knot[i, 0] * (1 - ta) + knot[i + 1, 0] * ta
+        else:
+            mc = np.clip(m, m_tab[0], m_tab[-1])
+            j = np.clip(np.searchsorted(m_tab, mc, side="right") - 1, 0, m_tab.size - 2)
+            tm = (mc - m_tab[j]) / (m_tab[j + 1] - m_tab[j])
+            d = (knot[i, j] * (1 - ta) * (1 - tm) + knot[i, j + 1] * (1 - ta) * tm
+                 + knot[i + 1, j] * ta * (1 - tm) + knot[i + 1, j + 1] * ta * tm)
+        return float(d) if np.ndim(d) == 0 else d
+
 
 class AeroTables(NamedTuple):
     """The two configurations' tables (paper Figs. 2 and 3)."""

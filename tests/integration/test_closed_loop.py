@@ -357,17 +357,24 @@ def _ctv_drag(name):
 
 @pytest.mark.slow
 def test_gain_iteration_converges(vehicle, drl):
-    """Sec. IV.A: design -> closed loop -> redesign converges, on the drag-aware CTV's
-    closed loop.  On the default (convex) closed loop it does not yet within the 6
-    iterations (relative changes of mu_alpha' 0.74 ... 0.09, at 306-312 s; issue 13)."""
+    """Sec. IV.A: design -> closed loop -> redesign converges on the default (convex)
+    closed-loop DRL and on the drag-aware CTV's, within the data file's max_iter: the
+    mu_alpha' the flown schedule was designed for is within tol w_n^2 of the flight's
+    everywhere (the designed pair's stiffness within tol, Eq. 52), with the continuous
+    C_N_alpha of the knot slopes.  With the +-0.25 deg difference of the table the convex
+    DRL's changes were 0.68, 0.27, 0.30, 0.31, 0.21, 0.26 (relative; issue 13)."""
+    from rlvstab.analysis.gains import iteration_settings
     from rlvstab.studies.schedules import iterated_schedule
-    sched, it = iterated_schedule(vehicle, _ctv_drag("drl"), store=STORE)
-    assert it.converged and it.final_change < 1e-3
-    # the converged design reproduces the requested poles on the closed-loop mu history
-    p = sched.closed_loop_poles()
-    wn = np.abs(p[:, 0])
-    assert np.allclose(wn, 4.0, rtol=1e-9)
-    assert np.allclose(-p[:, 0].real / wn, 0.8, rtol=1e-9)
+    st = iteration_settings()
+    for mission in ("drl", _ctv_drag("drl")):
+        sched, it = iterated_schedule(vehicle, mission, store=STORE)
+        assert it.converged and it.final_change <= st.tol, (mission, it.changes)
+        assert it.n_iter <= st.max_iter
+        # the converged design reproduces the requested poles on the closed-loop mu history
+        p = sched.closed_loop_poles()
+        wn = np.abs(p[:, 0])
+        assert np.allclose(wn, 4.0, rtol=1e-9)
+        assert np.allclose(-p[:, 0].real / wn, 0.8, rtol=1e-9)
     assert drl.meta["wn"] == 4.0
 
 

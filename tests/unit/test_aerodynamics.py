@@ -379,3 +379,50 @@ def test_reconstruction_script_reproduces_the_shipped_tables(tmp_path):
         mod.write_csv(out, *tabs[name])
         assert out.read_bytes() == (AERO_DIR / fname).read_bytes(), (
             f"{fname} is stale: rerun scripts/reconstruct_aero.py")
+
+
+# ---- continuous C_N_alpha for the gain design (AeroTable.c_n_alpha_knots) ---------------
+def _table_from_cn(cn, alpha_deg, mach=(0.5, 2.0), scale=(1.0, 1.5)):
+    """Table whose C_N (Eq. 19) at the knots is ``cn(alpha) * scale[j]`` in Mach column j:
+    C_D = C_N sin(a), C_L = C_N cos(a) give C_L cos(a) + C_D sin(a) = C_N."""
+    a = np.radians(np.asarray(alpha_deg, float))
+    c = np.outer(cn(a), scale)
+    return AeroTable(alpha_rad=a, mach=np.asarray(mach, float), cd=c * np.sin(a)[:, None],
+                     cl=c * np.cos(a)[:, None], xcp_m=np.ones_like(c))
+
+
+# the shipped first-stage grid near 180 deg: 2.5 deg steps, then 1 deg from 170 deg
+_UNEVEN_DEG = np.concatenate([np.arange(0.0, 170.0, 2.5), np.arange(170.0, 181.0, 1.0)])
+
+
+def test_c_n_alpha_knots_is_exact_for_a_quadratic_normal_force():
+    """Three-point knot slopes are exact for a quadratic C_N, also on an uneven grid, and
+    their linear interpolation is then the exact (linear) derivative between the knots."""
+    p = (0.3, -1.2, 0.4)                                   # C_N = p0 + p1 a + p2 a^2
+    t = _table_from_cn(lambda a: p[0] + p[1] * a + p[2] * a * a, _UNEVEN_DEG)
+    a = np.radians(np.linspace(2.5, 179.0, 2001))          # inside the end cells excluded
+    for j, m in enumerate((0.5, 2.0)):
+        exact = (p[1] + 2.0 * p[2] * a) * (1.0, 1.5)[j]
+        np.testing.assert_allclose(t.c_n_alpha_knots(a, m), exact, rtol=0, atol=1e-12)
+    # bilinear in Mach between the columns (the scale is 1 at 0.5 and 1.5 at 2.0)
+    a0 = math.radians(100.0)
+    assert t.c_n_alpha_knots(a0, 1.25) == pytest.approx(1.25 * (p[1] + 2 * p[2] * a0), abs=1e-12)
+    assert type(t.c_n_alpha_knots(a0, 1.25)) is float
+
+
+def test_c_n_alpha_knots_is_continuous_where_the_difference_jumps():
+    """C_N = sin(2a): at a knot the +-0.25 deg difference of the piecewise-linear table
+    jumps by the change of the interval slopes; the knot slope has no jump and is within
+    the three-point formula's truncation error (h_- h_+ max|C_N'''| / 6) of 2 cos(2a)."""
+    t = _table_from_cn(lambda a: np.sin(2.0 * a), _UNEVEN_DEG)
+    eps = 1e-9
+    for knot_deg in (167.5, 170.0, 100.0):
+        k = math.radians(knot_deg)
+        left, right = t.c_n_alpha_knots(np.array([k - eps, k + eps]), 0.5)
+        assert abs(right - left) < 1e-6
+        dl, dr = t.c_n_alpha(np.array([k - math.radians(0.3), k + math.radians(0.3)]), 0.5)
+        assert abs(dr - dl) > 100 * abs(right - left)      # the difference does jump
+    a = np.radians(_UNEVEN_DEG[1:-1])
+    h = np.radians(2.5)
+    np.testing.assert_allclose(t.c_n_alpha_knots(a, 0.5), 2.0 * np.cos(2.0 * a), rtol=0,
+                               atol=h * h * 8.0 / 6.0)

@@ -148,3 +148,44 @@ def test_roll_damping_and_controller_hold():
     assert a[0] == pytest.approx(18.0 * 0.1) and a[2] == pytest.approx(0.05)
     d = c.command(0.1, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 18.0, 6.4, 16.0, 6.4)
     assert d[0] != a[0]
+
+
+def test_schedule_change_is_the_stiffness_error_of_the_designed_pair():
+    """Gains designed for mu_d (Eq. 52) on a plant with mu_f: the closed-loop pair is
+    s^2 + k_d s + (k_p - mu_f) = s^2 + 2 zeta wn s + wn^2 (1 + e), e = (mu_d - mu_f)/wn^2;
+    schedule_change('stiffness') is max |e|."""
+    wn, zeta = 4.0, 0.8
+    mu_d = np.array([3.0, 20.0, -5.0])
+    mu_f = np.array([3.5, 18.4, -5.0])
+    kp, kd = gains.closed_form_gains(mu_d, wn, zeta)
+    stiffness = kp - mu_f                                  # constant term of the char. poly
+    e = np.max(np.abs(stiffness / wn**2 - 1.0))
+    assert gains.schedule_change(mu_d, mu_f, wn) == pytest.approx(e) == pytest.approx(1.6 / 16)
+    assert gains.schedule_change(mu_d, mu_f, wn, "relative") == pytest.approx(1.6 / 20.0)
+    with pytest.raises(ConfigError):
+        gains.schedule_change(mu_d, mu_f, wn, "rms")
+
+
+def test_iterate_schedule_relaxation_and_stiffness_criterion():
+    """Toy closed loop mu_f = 2 - 1.5 mu (a period-2 oscillation that plain substitution
+    amplifies: |slope| > 1); under-relaxation by 0.5 contracts (factor 0.25) to 0.8."""
+    t = np.linspace(0.0, 1.0, 5)
+
+    def simulate(sched):
+        return sched.t_s, 2.0 - 1.5 * sched.mu_alpha_prime
+
+    plain = gains.iterate_schedule(simulate, t, np.ones_like(t), tol=1e-6, max_iter=12,
+                                   criterion="stiffness")
+    assert not plain.converged
+    relaxed = gains.iterate_schedule(simulate, t, np.ones_like(t), tol=1e-6, max_iter=20,
+                                     criterion="stiffness", relaxation=0.5)
+    assert relaxed.converged
+    np.testing.assert_allclose(relaxed.schedule.mu_alpha_prime, 0.8, atol=1e-5 * 16)
+    with pytest.raises(ConfigError):
+        gains.iterate_schedule(simulate, t, np.ones_like(t), relaxation=0.0)
+
+
+def test_iteration_settings_from_the_data_file():
+    st = gains.iteration_settings()
+    assert st.c_n_alpha in ("knots", "difference")
+    assert st.tol > 0 and st.max_iter >= 1 and 0 < st.relaxation <= 1
