@@ -4,8 +4,9 @@ Design-time analysis (Sec. IV.A) that the flight itself must not depend on: the 
 placement of :mod:`rlvstab.analysis.gains` on a trajectory's ``mu_alpha'`` history
 (:mod:`rlvstab.analysis.effectiveness`), designed once on the perfect-attitude flight
 (:func:`default_schedule`) or iterated on the closed loop (:func:`iterated_schedule`:
-design, fly, redesign on the closed-loop history, ...; 5 iterations to a relative change
-< 1e-4 for the DRL).  :func:`simulate_closed_loop` takes the arguments of
+design, fly, redesign on the closed-loop history, ... until the designed stiffness holds
+on the flight to 3 %: 5 flights for the DRL, 3 for the RTLS; settings in
+``rlvstab/data/analysis/gain_design.toml``).  :func:`simulate_closed_loop` takes the arguments of
 :func:`rlvstab.missions.closed_loop.simulate_closed_loop` with ``schedule='iterated'``
 (default) or ``'perfect'`` and designs the schedule before flying.
 
