@@ -244,24 +244,18 @@ def test_recovery_flies_base_first_with_actuators_off_their_limits(vehicle, drl,
     assert q["touchdown_tilt_deg"] <= 5.0 and q["touchdown_rate_dps"] <= 5.0
 
 
-@pytest.fixture(scope="module")
-def drl_held(vehicle):
-    """The closed-loop DRL with ``[flip] closed_loop_hold_to_apogee = true`` (the schedule
-    designed on the perfect-attitude flight: one closed-loop flight, not the iteration)."""
-    from rlvstab.missions import load_mission
-    from rlvstab.studies.schedules import simulate_closed_loop
-    mission = load_mission("drl").replace(flip_hold_to_apogee=True)
-    return simulate_closed_loop(vehicle, mission, schedule="perfect", store=STORE)
-
-
 @pytest.mark.slow
-def test_exo_flip_held_to_the_apogee_does_not_tumble(drl_held):
+def test_exo_flip_held_to_the_apogee_does_not_tumble(drl):
     """With the flip held to the apogee, while the stage climbs after separation it flies
     nose first into the air flow (alpha_eff within 5 deg), and the flip-over, started at
     the apogee (Q ~ 55 Pa), turns it base first with body rates below 30 deg/s (with the
     packaged 1 deg/s ramp from 115 s, at Q = 1-2 kPa, the stage tumbles at up to 100 deg/s
     and the pitch fins slam between +-35 deg 9 times); alpha_eff passes 90 deg after 190 s
-    (measured 205.4 s; the paper's theta passes 90 deg near 200 s).  It still lands."""
+    (measured 205.4 s; the paper's theta passes 90 deg near 200 s).  It still lands.  The
+    packaged DRL holds it (``[flip] closed_loop_hold_to_apogee = true``)."""
+    from rlvstab.missions import load_mission
+    assert load_mission("drl").flip_hold_to_apogee
+    drl_held = drl
     tr = drl_held.trajectory
     t = tr.time_s
     t_re = drl_held.indicators["events"]["reignition_s"]
@@ -349,10 +343,10 @@ def _ctv_drag(name):
     exo flip-over the CTV's closed loop was designed and measured on (the 1 deg/s ramp from
     separation, ``flip_hold_to_apogee`` off).  With the flip held to the apogee its fixed
     t_f misses in moderate gusts, seed 5 (a time-out 869 m above the pad;
-    docs/closed-loop-design.md, "Exo flip"), so the packaged file keeps it off."""
+    docs/closed-loop-design.md, "Exo flip"), so its tests keep the ramp."""
     from rlvstab.missions import load_mission
     from rlvstab.missions.laws import with_guidance
-    return with_guidance(load_mission(name), "ctv-drag")
+    return with_guidance(load_mission(name), "ctv-drag").replace(flip_hold_to_apogee=False)
 
 
 @pytest.mark.slow
