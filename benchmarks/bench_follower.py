@@ -50,13 +50,14 @@ def main(argv=None) -> int:
     from rlvstab.campaign.run import MissionRun
     from rlvstab.guidance.convex import follower as fol
     from rlvstab.guidance.convex import follower_kernel as fk
+    from rlvstab.missions import convex_law as cl
     from rlvstab.studies.store import Store
 
     print(f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} CPUs, Python "
           f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
           f", load {' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
     run = MissionRun.prepare(attitude="perfect", mission=args.mission, memo=Store())
-    chosen = fol._choose_kernel
+    chosen = cl._compiled_command
     run.fly(None, "severe", 1)                     # compile / load the kernels, warm caches
 
     # 1. per command
@@ -75,9 +76,9 @@ def main(argv=None) -> int:
         (gd.active, gd.previous, gd.t_switch_s, gd.t_final_s, gd._e_cmd, gd._thrust_cmd,
          gd._t_cmd) = state
 
-    fol._choose_kernel = recording
+    cl._compiled_command = recording
     run.fly(None, "severe", 3)
-    fol._choose_kernel = chosen
+    cl._compiled_command = chosen
     kernel = fk.compiled_command(calls[0][0])
     best = {"python": float("inf"), "compiled": float("inf")}
     outs = {}
@@ -112,11 +113,11 @@ def main(argv=None) -> int:
         order = ("python", "compiled") if i % 2 == 0 else ("compiled", "python")
         flown = {}
         for mode in order:
-            fol._choose_kernel = (lambda g: False) if mode == "python" else chosen
+            cl._compiled_command = (lambda g: None) if mode == "python" else chosen
             c0 = time.process_time()
             flown[mode] = run.fly(None, "severe", seed)
             cpu[mode].append(time.process_time() - c0)
-        fol._choose_kernel = chosen
+        cl._compiled_command = chosen
         a, b = flown["python"].trajectory, flown["compiled"].trajectory
         identical += int(a.names == b.names and a.time_s.size == b.time_s.size and all(
             np.array_equal(a[k], b[k], equal_nan=True) for k in a.names))
@@ -127,11 +128,11 @@ def main(argv=None) -> int:
           f"trajectories identical {identical}/{len(seeds)}; load "
           f"{' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
     if args.closed_loop > 0:
-        _closed_loop(args.closed_loop, fol, chosen)
+        _closed_loop(args.closed_loop, cl, chosen)
     return 0
 
 
-def _closed_loop(n: int, fol, chosen) -> None:
+def _closed_loop(n: int, cl, chosen) -> None:
     """Warm closed-loop DRL flights (no wind), the Python and the compiled command
     alternately: wall and CPU per flight, best and median."""
     import statistics
@@ -145,11 +146,11 @@ def _closed_loop(n: int, fol, chosen) -> None:
     flown = {}
     for i in range(2 * n):
         mode = ("python", "compiled")[(i + i // 2) % 2]           # P C C P P C ...
-        fol._choose_kernel = (lambda g: False) if mode == "python" else chosen
+        cl._compiled_command = (lambda g: None) if mode == "python" else chosen
         t0, c0 = time.perf_counter(), time.process_time()
         flown[mode] = simulate_closed_loop(vehicle, "drl", store=store)
         times[mode].append((time.perf_counter() - t0, time.process_time() - c0))
-    fol._choose_kernel = chosen
+    cl._compiled_command = chosen
     a, b = flown["python"].trajectory, flown["compiled"].trajectory
     same = a.names == b.names and a.time_s.size == b.time_s.size and all(
         np.array_equal(a[k], b[k], equal_nan=True) for k in a.names)

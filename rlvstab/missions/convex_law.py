@@ -228,7 +228,8 @@ class ConvexLaw:
         self.first_plan = plan
         self.follower = ConvexDescentGuidance(self._problem(), plan, t, self.atmosphere,
                                               self.cd_of_mach, settings=self.settings,
-                                              coefficients=self.coefficients)
+                                              coefficients=self.coefficients,
+                                              compile_command=_compiled_command)
         self.t_final_s = self.follower.t_final_s
         self.status = "following"
 
@@ -268,3 +269,9 @@ class ConvexLaw:
                        thrust_limited=f.thrust_limited, cone_exceeded=f.cone_exceeded)
         return out
 
+
+def _compiled_command(guidance):
+    """The follower's compiled command for ``guidance``, or ``None``
+    (:func:`rlvstab.guidance.convex.follower_kernel.compiled_command`; imported on use)."""
+    from rlvstab.guidance.convex.follower_kernel import compiled_command
+    return compiled_command(guidance)

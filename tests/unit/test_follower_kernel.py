@@ -176,11 +176,11 @@ def test_whole_severe_flight_is_bit_identical(kernel, monkeypatch):
     vehicle, mission, store = load_vehicle(), load_mission("drl"), Store()
     monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS)
     calls = {"n": 0}
-    chosen = fol._choose_kernel
+    chosen = fk.compiled_command
 
     def counted(guidance):
         k = chosen(guidance)
-        assert k is not False
+        assert k is not None
 
         def run(*a):
             calls["n"] += 1
@@ -188,8 +188,9 @@ def test_whole_severe_flight_is_bit_identical(kernel, monkeypatch):
         return run
 
     flown = []
-    for choose in (lambda g: False, counted):
-        monkeypatch.setattr(fol, "_choose_kernel", choose)
+    from rlvstab.missions import convex_law
+    for choose in (lambda g: None, counted):
+        monkeypatch.setattr(convex_law, "_compiled_command", choose)
         flown.append(simulate_mission(vehicle, mission, wind="severe", seed=3, store=store))
     a, b = (r.trajectory for r in flown)
     assert calls["n"] > 500

@@ -581,6 +581,12 @@ class ConvexDescentGuidance:
     initial_axis : array_like, optional
         Body axis (unit, pad frame) when the first command is given; default ``-v_air``
         then (base first: the flip-over ends base first at the re-ignition altitude).
+    compile_command : callable, optional
+        ``compile_command(guidance) -> kernel or None``, asked once, at the first command:
+        the compiled form of :func:`follow_command` to use for this guidance, ``None``: the
+        Python path (e.g.
+        :func:`~rlvstab.guidance.convex.follower_kernel.compiled_command`, which the
+        mission's convex law passes; default: the Python path).
     """
 
     socp: object
@@ -591,6 +597,7 @@ class ConvexDescentGuidance:
     settings: FollowerSettings = field(default_factory=FollowerSettings)
     coefficients: object = None
     initial_axis: object = None
+    compile_command: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         self.active = _Active(self.first_plan, float(self.t_start_s))
@@ -702,11 +709,11 @@ class ConvexDescentGuidance:
         than the limit) is counted in ``cone_exceeded``, not turned onto the cone (that
         would step the command: with a 5 deg/s bound, in gusts, by up to 80 deg).
 
-        After the re-plan check this is :func:`follow_command`, run compiled
-        (:mod:`~rlvstab.guidance.convex.follower_kernel`: the same floats) once the
-        process has given
+        After the re-plan check this is :func:`follow_command`, run compiled (the same
+        floats) when ``compile_command`` gives a kernel for this guidance (the mission's
+        law: once the process has given
         :data:`~rlvstab.guidance.convex.follower_kernel.COMPILE_AFTER_COMMANDS` Python
-        commands, for the vehicle's own table and atmosphere; else in Python.
+        commands, for the vehicle's own table and atmosphere); else in Python.
         """
         r = np.asarray(r_m, dtype=float)
         v = np.asarray(v_mps, dtype=float)
@@ -717,7 +724,8 @@ class ConvexDescentGuidance:
         wind = tuple(np.asarray(wind_mps, dtype=float).tolist())
         rt, vt, gt = tuple(r.tolist()), tuple(v.tolist()), tuple(self._g.tolist())
         if self._kernel is None:
-            self._kernel = _choose_kernel(self)
+            kernel = self.compile_command(self) if self.compile_command else None
+            self._kernel = False if kernel is None else kernel
         if self._kernel is False:
             _PYTHON_COMMANDS["n"] += 1
             out = follow_command(t_s, rt, vt, wind, m_kg, gt, self._plans(), self._cmd(),
@@ -774,13 +782,6 @@ class ConvexDescentGuidance:
 #: :data:`~rlvstab.guidance.convex.follower_kernel.COMPILE_AFTER_COMMANDS` of them)
 _PYTHON_COMMANDS = {"n": 0}
 
-
-def _choose_kernel(guidance):
-    """The compiled command for ``guidance`` (a callable) or ``False`` (Python):
-    :func:`~rlvstab.guidance.convex.follower_kernel.compiled_command`."""
-    from rlvstab.guidance.convex.follower_kernel import compiled_command
-    kernel = compiled_command(guidance)
-    return False if kernel is None else kernel
 
 
 def replan(socp, ref, r, v, m_kg, t_go, g_mps2, atmosphere, cd_of_mach, coefficients,
