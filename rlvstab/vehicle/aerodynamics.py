@@ -149,6 +149,23 @@ class AeroTable:
         return self._kernel_args
 
     # ---- vectorised ----------------------------------------------------------------------
+    def _interpolate(self, tables, alpha_eff_rad, mach) -> list:
+        """Bilinear interpolation of each ``(n_a, n_m)`` array of ``tables`` (on the grid
+        of the fast path, a single Mach column duplicated) at the broadcast points,
+        alpha_eff and Mach clamped to the table range."""
+        a, m = np.broadcast_arrays(np.asarray(alpha_eff_rad, dtype=float),
+                                   np.asarray(mach, dtype=float))
+        a_tab = self._a_np
+        m_tab = self._m_np
+        ac = np.clip(a, a_tab[0], a_tab[-1])
+        mc = np.clip(m, m_tab[0], m_tab[-1])
+        i = np.clip(np.searchsorted(a_tab, ac, side="right") - 1, 0, a_tab.size - 2)
+        j = np.clip(np.searchsorted(m_tab, mc, side="right") - 1, 0, m_tab.size - 2)
+        ta = (ac - a_tab[i]) / (a_tab[i + 1] - a_tab[i])
+        tm = (mc - m_tab[j]) / (m_tab[j + 1] - m_tab[j])
+        return [t[i, j] * (1 - ta) * (1 - tm) + t[i, j + 1] * (1 - ta) * tm
+                + t[i + 1, j] * ta * (1 - tm) + t[i + 1, j + 1] * ta * tm for t in tables]
+
     def coefficients_array(self, alpha_eff_rad, mach):
         """Vectorised :meth:`coefficients` (broadcasting arrays).
 
@@ -164,20 +181,7 @@ class AeroTable:
         cd, cl, xcp_m : ndarray
             Arrays of the broadcast shape.
         """
-        a, m = np.broadcast_arrays(np.asarray(alpha_eff_rad, dtype=float),
-                                   np.asarray(mach, dtype=float))
-        a_tab = self._a_np
-        m_tab = self._m_np
-        ac = np.clip(a, a_tab[0], a_tab[-1])
-        mc = np.clip(m, m_tab[0], m_tab[-1])
-        i = np.clip(np.searchsorted(a_tab, ac, side="right") - 1, 0, a_tab.size - 2)
-        j = np.clip(np.searchsorted(m_tab, mc, side="right") - 1, 0, m_tab.size - 2)
-        ta = (ac - a_tab[i]) / (a_tab[i + 1] - a_tab[i])
-        tm = (mc - m_tab[j]) / (m_tab[j + 1] - m_tab[j])
-        out = []
-        for t in self._cube:
-            out.append(t[i, j] * (1 - ta) * (1 - tm) + t[i, j + 1] * (1 - ta) * tm
-                       + t[i + 1, j] * ta * (1 - tm) + t[i + 1, j + 1] * ta * tm)
+        out = self._interpolate(self._cube, alpha_eff_rad, mach)
         return out[0], out[1], out[2]
 
     def c_n(self, alpha_eff_rad, mach):
@@ -262,8 +266,8 @@ class AeroTable:
         float or ndarray
             dC_N/dalpha, 1/rad; a float for scalar input.
         """
-        a_tab, m_tab = self.alpha_rad, self.mach
-        cd, cl = self.cd, self.cl
+        a_tab = self._a_np
+        cd, cl = self._cube[0], self._cube[1]
         ca, sa = np.cos(a_tab)[:, None], np.sin(a_tab)[:, None]
         cn = cl * ca + cd * sa                                    # (n_a, n_m), Eq. (19)
         h = np.diff(a_tab)[:, None]
@@ -271,19 +275,7 @@ class AeroTable:
         knot = np.empty_like(cn)
         knot[0], knot[-1] = s[0], s[-1]
         knot[1:-1] = (h[1:] * s[:-1] + h[:-1] * s[1:]) / (h[:-1] + h[1:])
-        a, m = np.broadcast_arrays(np.asarray(alpha_eff_rad, dtype=float),
-                                   np.asarray(mach, dtype=float))
-        ac = np.clip(a, a_tab[0], a_tab[-1])
-        i = np.clip(np.searchsorted(a_tab, ac, side="right") - 1, 0, a_tab.size - 2)
-        ta = (ac - a_tab[i]) / (a_tab[i + 1] - a_tab[i])
-        if m_tab.size == 1:
-            d = knot[i, 0] * (1 - ta) + knot[i + 1, 0] * ta
-        else:
-            mc = np.clip(m, m_tab[0], m_tab[-1])
-            j = np.clip(np.searchsorted(m_tab, mc, side="right") - 1, 0, m_tab.size - 2)
-            tm = (mc - m_tab[j]) / (m_tab[j + 1] - m_tab[j])
-            d = (knot[i, j] * (1 - ta) * (1 - tm) + knot[i, j + 1] * (1 - ta) * tm
-                 + knot[i + 1, j] * ta * (1 - tm) + knot[i + 1, j + 1] * ta * tm)
+        d = self._interpolate((knot,), alpha_eff_rad, mach)[0]
         return float(d) if np.ndim(d) == 0 else d
 
 
