@@ -273,19 +273,9 @@ def rotate_towards(e_from, e_to, max_angle_rad: float):
     reversed target turns about any axis normal to ``e_from``.  Returns ``(e, angle)``:
     the new direction and the angle turned (rad).
     """
-    a = np.asarray(e_from, dtype=float)
-    b = np.asarray(e_to, dtype=float)
-    c = float(np.clip(a @ b, -1.0, 1.0))
-    ang = math.acos(c)
-    if ang <= max_angle_rad:
-        return b.copy(), ang
-    perp = b - c * a
-    n = float(np.linalg.norm(perp))
-    if n < 1e-12:  # reversed: any normal
-        perp = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
-        n = float(np.linalg.norm(perp))
-    perp = perp / n
-    return math.cos(max_angle_rad) * a + math.sin(max_angle_rad) * perp, max_angle_rad
+    e, angle = _rotate_towards3(tuple(np.asarray(e_from, dtype=float).tolist()),
+                                tuple(np.asarray(e_to, dtype=float).tolist()), max_angle_rad)
+    return np.array(e), angle
 
 
 def _into_cone3(e, axis, half_angle_rad: float) -> tuple:
