@@ -47,7 +47,7 @@ from rlvstab.vehicle.actuators import booster_body_point
 from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
 from rlvstab.vehicle.angles import aero_angles
 from rlvstab.vehicle.compiled import jit_cached as _jit_cached
-from rlvstab.vehicle.compiled import numba_available, source_digest, table_coefficients
+from rlvstab.vehicle.compiled import numba_available, table_coefficients
 from rlvstab.vehicle.mass import mass_point
 
 __all__ = ["compiled_booster_step", "jit_cached", "numba_available", "table_coefficients"]
@@ -87,12 +87,6 @@ def booster_step(t, x, u, p, h):
     for i in range(len(y)):
         out[i] = y[i]
     return out
-
-
-def _source_digest(functions=None) -> str:
-    """:func:`~rlvstab.vehicle.compiled.source_digest` of ``functions`` (default: the
-    booster step's)."""
-    return source_digest((*_SHARED, booster_step) if functions is None else functions)
 
 
 def jit_cached(fn, functions=None):
