@@ -495,6 +495,6 @@ def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_
                                   trim_margin=trim_margin, burn_recovery=burn_recovery,
                                   slew_rate=slew_rate, ap_blend=ap_blend, tilt_cap=tilt_cap,
                                   store=store, shaper=shaper)
-    guidance = MissionGuidance(setup, burn_recovery, True, theta_end, 0.0)
+    guidance = MissionGuidance(setup, burn_recovery, True, theta_end, 0.0, closed_loop=True)
     return fly_mission(setup, guidance, attitude, attitude.initial_state(vehicle), 0.0,
                        terminal_hold_s=terminal_hold_s)

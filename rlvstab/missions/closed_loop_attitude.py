@@ -38,6 +38,7 @@ from rlvstab.dynamics.translational import altitude_fast
 from rlvstab.errors import ConfigError
 from rlvstab.frames import quat_to_dcm_scalar
 from rlvstab.guidance.ctv import thrust_direction_angles
+from rlvstab.guidance.flip import boostback_schedule
 from rlvstab.missions.setup import RECOVERY
 from rlvstab.sim.engine import unrolled_rk4_step
 from rlvstab.vehicle.angles import aero_angles
@@ -73,16 +74,19 @@ def control_rate_hz(mission, rate_hz):
 
 def boostback_window(mission):
     """RTLS: ``(t_flip, t_burn_end)``, the window of the allocation mode 6 (the guidance's
-    own schedule: the fast flip at the boostback flip rate from the ascent's MECO pitch to
-    the boostback pitch, then the burn); ``None`` for a mission without a boostback.
+    own closed-loop schedule, :func:`rlvstab.guidance.flip.boostback_schedule`: the fast
+    flip from the ascent's MECO pitch to the boostback pitch, then the burn, or with
+    ``[boostback] closed_loop_flip_rate_deg_s`` the burn from the start of the flip);
+    ``None`` for a mission without a boostback.
     """
     bb = mission.boostback
     if bb is None:
         return None
     t0 = mission.separation_s + mission.flip_delay_s
     theta_sep = mission.ascent.reference(mission.meco_s)[0]
-    t1 = t0 + abs(bb.theta_rad - theta_sep) / bb.flip_rate_radps
-    return (t0, t1 + bb.duration_s)
+    sched = boostback_schedule(t0, theta_sep, bb.theta_rad, bb.flip_rate(True),
+                               bb.duration_s, bb.burn_in_flip(True))
+    return (sched[0], sched[3])
 
 
 def recovery_law_name(recovery):
@@ -181,6 +185,15 @@ class ClosedLoopAttitude:
         self.mode = None
         self.held = (0.0,) * 8         # ty, tz, f1..f4, hy, hz (open-loop mode)
         self.boostback_s = boostback_window(mission)
+        # the burn in the flip: the shaper's rate (and acceleration, in proportion) raised
+        # to the flip's rate over the boostback window, if it is faster
+        self._shaper_limits = self._bb_shaper_limits = None
+        bb = mission.boostback
+        if self.shaper is not None and bb is not None and bb.burn_in_flip(True):
+            sh = self.shaper
+            self._shaper_limits = (sh.rate_max, sh.acc_max)
+            k = max(1.0, bb.flip_rate(True) / sh.rate_max)
+            self._bb_shaper_limits = (k * sh.rate_max, k * sh.acc_max)
 
     # ------------------------------------------------------------------ plant
     def initial_state(self, vehicle):
@@ -380,6 +393,9 @@ class ClosedLoopAttitude:
                 x_ref = turn_towards(up_l, x_ref, tilt_cap[1])
                 thrust_app = t_vert / self.cos_tilt_cap
         if self.shaper is not None and stage_only:
+            if self._bb_shaper_limits is not None:
+                self.shaper.rate_max, self.shaper.acc_max = (
+                    self._bb_shaper_limits if bb[0] <= t < bb[1] else self._shaper_limits)
             x_ref, _ = self.shaper.update(x_ref)
         if self.rate_limit is not None:
             if self.x_cmd is None:
@@ -425,7 +441,7 @@ class ClosedLoopAttitude:
         rate and in the boostback mode 6 at the boostback flip rate)."""
         slew = self.slew_rate
         if mode == Mode.BOOSTBACK:
-            slew = self.mission.boostback.flip_rate_radps
+            slew = self.mission.boostback.flip_rate(True)
         elif mode not in (Mode.FINS_THRUSTERS, Mode.THRUSTERS):
             slew = None
         if slew is None:

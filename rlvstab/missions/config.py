@@ -45,6 +45,19 @@ class Boostback:
     psi_rad: float
     thrust_n: float
     duration_s: float
+    #: Closed loop: the burn starts with the fast flip, flown at this rate on the engine's
+    #: TVC (``[boostback] closed_loop_flip_rate_deg_s``), rad/s; NaN (absent): the flip at
+    #: ``flip_rate_radps`` with the engine off, the burn after it (perfect attitude always).
+    closed_loop_flip_rate_radps: float = float("nan")
+
+    def burn_in_flip(self, closed_loop: bool) -> bool:
+        """Whether the burn starts with the flip (closed loop with the key given)."""
+        return bool(closed_loop) and math.isfinite(self.closed_loop_flip_rate_radps)
+
+    def flip_rate(self, closed_loop: bool) -> float:
+        """The fast flip's rate of the attitude mode, rad/s."""
+        return (self.closed_loop_flip_rate_radps if self.burn_in_flip(closed_loop)
+                else self.flip_rate_radps)
 
 
 @dataclass(frozen=True)
@@ -289,7 +302,9 @@ MISSION_SPEC = MappingProxyType({
                   Field("theta_deg", lo=0.0, hi=360.0, unit="deg"),
                   Field("psi_deg", lo=-180.0, hi=180.0, unit="deg"),
                   Field("thrust_n", hi=1e8, unit="N", **_POS),
-                  Field("duration_s", hi=1000.0, unit="s", **_POS)),
+                  Field("duration_s", hi=1000.0, unit="s", **_POS),
+                  Field("closed_loop_flip_rate_deg_s", hi=90.0, unit="deg/s",
+                        default=float("nan"), **_POS)),
     "recovery": (Field("ignition_altitude_m", hi=200e3, unit="m", **_POS),
                  Field("t_final_s", hi=5000.0, unit="s", **_POS),
                  # CTV gains of Eq. (47); default: the energy-optimal pair (6, -2)
@@ -589,7 +604,8 @@ def _boostback(b: dict | None) -> Boostback | None:
     if b is None:
         return None
     return Boostback(flip_rate_radps=b["flip_rate_rad_s"], theta_rad=b["theta_rad"],
-                     psi_rad=b["psi_rad"], thrust_n=b["thrust_n"], duration_s=b["duration_s"])
+                     psi_rad=b["psi_rad"], thrust_n=b["thrust_n"], duration_s=b["duration_s"],
+                     closed_loop_flip_rate_radps=b["closed_loop_flip_rate_rad_s"])
 
 
 def _pad(p: dict, src: str) -> Pad:

@@ -37,7 +37,7 @@ from rlvstab.guidance.ctv import (
     ctv_acceleration_xyz,
     thrust_direction_angles,
 )
-from rlvstab.guidance.flip import flip_pitch
+from rlvstab.guidance.flip import boostback_schedule, flip_pitch
 from rlvstab.missions.setup import BOOSTBACK, COAST, EXO, LAUNCH, RECOVERY, TERMINAL
 from rlvstab.sim.engine import unrolled_rk4_step
 from rlvstab.vehicle.propulsion import clamp_thrust
@@ -215,15 +215,20 @@ class MissionGuidance:
     law : object, optional
         Recovery law (``acceleration(...)``, ``applied(...)``); default: the mission's
         ``recovery.guidance`` from :data:`RECOVERY_LAWS`.
+    closed_loop : bool
+        The attitude is flown in closed loop: an RTLS whose ``[boostback]
+        closed_loop_flip_rate_deg_s`` is given starts its burn with the fast flip, flown at
+        that rate (:func:`rlvstab.guidance.flip.boostback_schedule`).
     """
 
     def __init__(self, setup, burn_recovery: bool, burn_boostback: bool,
-                 flip_end_theta: float, t_start: float, law=None):
+                 flip_end_theta: float, t_start: float, law=None, closed_loop: bool = False):
         m = setup.mission
         self.s = setup
         self.m = m
         self.burn_recovery = burn_recovery
         self.burn_boostback = burn_boostback
+        self.closed_loop = bool(closed_loop)
         self.flip_end = flip_end_theta
         self.phase = LAUNCH if t_start < m.meco_s else EXO
         self.theta_sep = None
@@ -253,16 +258,22 @@ class MissionGuidance:
         if bb is None:
             return flip_pitch(t, t0, self.theta_sep, self.flip_end, m.flip_rate_radps), \
                 self.psi_sep, 0.0, EXO
+        rate = bb.flip_rate(self.closed_loop)
         if self.bb_times is None:
-            t1 = t0 + abs(bb.theta_rad - self.theta_sep) / bb.flip_rate_radps
-            self.bb_times = (t0, t1, t1 + bb.duration_s)
-        t0, t1, t2 = self.bb_times
+            self.bb_times = boostback_schedule(t0, self.theta_sep, bb.theta_rad, rate,
+                                               bb.duration_s,
+                                               bb.burn_in_flip(self.closed_loop))
+        t0, t_burn, t1, t2 = self.bb_times
+        if t < t2 and t >= t_burn:
+            thrust = bb.thrust_n if self.burn_boostback else 0.0
+            if t >= t1:
+                return bb.theta_rad, bb.psi_rad, thrust, BOOSTBACK
+            # the burn started with the flip (closed loop): the flip's ramp on the TVC
+            return flip_pitch(t, t0, self.theta_sep, bb.theta_rad, rate), self.psi_sep, \
+                thrust, BOOSTBACK
         if t < t1:
-            return flip_pitch(t, t0, self.theta_sep, bb.theta_rad, bb.flip_rate_radps), \
+            return flip_pitch(t, t0, self.theta_sep, bb.theta_rad, rate), \
                 self.psi_sep, 0.0, EXO
-        if t < t2:
-            return bb.theta_rad, bb.psi_rad, (bb.thrust_n if self.burn_boostback else 0.0), \
-                BOOSTBACK
         return flip_pitch(t, t2, bb.theta_rad, self.flip_end, m.flip_rate_radps), bb.psi_rad, \
             0.0, EXO
 

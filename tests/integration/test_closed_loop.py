@@ -431,10 +431,25 @@ def rtls():
     return simulate_closed_loop(None, "rtls", schedule="perfect", store=STORE)
 
 
+@pytest.fixture(scope="module")
+def rtls_csv(rtls, tmp_path_factory):
+    """The closed-loop RTLS read back from its CSV (what a user gets from ``simulate``)."""
+    from rlvstab.sim.trajectory import Trajectory
+    path = rtls.trajectory.to_csv(tmp_path_factory.mktemp("cl") / "rtls.csv")
+    return Trajectory.from_csv(path)
+
+
+def _flip_end_s(tr):
+    """End of the guidance's fast flip: its pitch command reaches the boostback attitude."""
+    burn = tr["phase"] == 3                      # BOOSTBACK phase of the guidance
+    at = burn & (np.abs(tr["theta_ref_rad"] - math.pi) < 1e-9)
+    return tr.time_s[at][0]
+
+
 @pytest.mark.slow
 def test_rtls_boostback_is_flown_in_the_boostback_mode_on_the_tvc(rtls):
     """Mode 6 (extension of Table 3) from the fast flip to the end of the 600 kN burn: the
-    burn holds its direction within 2 deg after its first 2 s (Table 3's modes 2/3 left
+    burn holds its direction within 2 deg from 2 s after the flip (Table 3's modes 2/3 left
     the TVC unused: 27 deg off at 140 s), then the Table-3 sequence resumes."""
     tr = rtls.trajectory
     seq = [m["code"] for m in rtls.indicators["control"]["mode_sequence"]]
@@ -444,7 +459,49 @@ def test_rtls_boostback_is_flown_in_the_boostback_mode_on_the_tvc(rtls):
     t = tr.time_s
     burn = tr["phase"] == 3                      # BOOSTBACK phase of the guidance
     assert np.all(tr["allocation_mode"][burn] == Mode.BOOSTBACK)
-    late = burn & (t > t[burn][0] + 2.0)
+    late = burn & (t > _flip_end_s(tr) + 2.0)
     err = np.degrees(np.hypot(tr["e_pitch_rad"][late], tr["e_yaw_rad"][late]))
     assert np.max(err) < 2.0
     assert np.all(tr["beta_fin_1_rad"][tr["allocation_mode"] == Mode.BOOSTBACK] == 0.0)
+
+
+@pytest.mark.slow
+def test_rtls_boostback_flip_is_flown_on_the_burn_tvc_without_tumbling(vehicle, rtls,
+                                                                         rtls_csv):
+    """``[boostback] closed_loop_flip_rate_deg_s = 25``: the 600 kN burn (30 s, the same
+    propellant) starts with the fast flip, which the engine's TVC flies at 25 deg/s (with
+    the engine off the thrusters could not hold the 10 deg/s flip at Q = 1.5 kPa and the
+    stage tumbled: pitch rates to 143 deg/s, about three turns, docs/closed-loop-design.md).
+    On the CSV: one pitch-over of ~155 deg at most 40 deg/s (measured 32.4 deg/s: the
+    aerodynamic moment, up to 1.6 rad/s^2 at alpha 55 deg, pushes the body ahead of its
+    reference), alpha_eff rising monotonically from nose first, at most 5 deg past the
+    boostback attitude (measured 3), the TVC within 10 deg of its 15 (measured 4.1 deg),
+    the thrusters never at their limit in mode 6; it lands by issue 13's criteria."""
+    tr = rtls_csv
+    t = tr.time_s
+    burn = tr["phase"] == 3
+    t_b0, t_b1 = t[burn][0], t[burn][-1]
+    t_flip = 112.0 + 3.0                                  # separation + [flip] delay_s
+    assert t_flip <= t_b0 <= t_flip + 0.2 and t_b1 - t_b0 == pytest.approx(30.0, abs=0.2)
+    assert np.all(tr["thrust_n"][burn] == pytest.approx(600.0e3))
+    window = (t > 112.5) & (t <= t_b1 + 1.0)
+    rate = np.degrees(np.hypot(tr["q_radps"][window], tr["r_radps"][window]))
+    assert rate.max() < 40.0
+    # one pitch-over, no turn: the pitch (unwrapped) spans the flip's 155 deg and stops
+    # within 5 deg past the boostback attitude (180 deg)
+    theta = np.degrees(np.unwrap(tr["theta_rad"][window]))
+    assert theta.max() - 180.0 < 5.0 and theta.max() - theta.min() < 165.0
+    flip = (t >= t_b0) & (t <= _flip_end_s(tr) + 1.0)
+    alpha = np.degrees(tr["alpha_eff_rad"][flip])
+    assert alpha[0] < 5.0 and alpha.max() > 140.0 and np.diff(alpha).min() > -0.5
+    mode6 = tr["allocation_mode"] == Mode.BOOSTBACK
+    tvc = np.degrees(np.hypot(tr["beta_tvc_y_rad"][mode6], tr["beta_tvc_z_rad"][mode6]))
+    assert tvc.max() < 10.0
+    thr = np.maximum(np.abs(tr["beta_thr_y"][mode6]), np.abs(tr["beta_thr_z"][mode6]))
+    assert thr.max() < 0.99
+    ind = rtls.indicators
+    rec, q = ind["recovery"], _quality(vehicle, tr)
+    assert ind["landed"] and abs(rec["touchdown_vz_mps"]) <= 2.0
+    assert rec["touchdown_vxy_mps"] <= 1.0 and rec["touchdown_rxy_m"] <= 1.0
+    assert rec["propellant_margin_pct"] > 0.0
+    assert q["touchdown_tilt_deg"] <= 5.0 and q["touchdown_rate_dps"] <= 5.0
