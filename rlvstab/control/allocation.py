@@ -34,7 +34,12 @@ The sequence is one-way (0 -> 1 -> 2 -> 3 -> {4, 5}, with 1 -> 6 -> 2 for an RTL
 4 <-> 5 alternate.  Mode 6 is not in the paper: Table 3 has no effector for the boostback,
 whose fast flip (10 deg/s) and 600 kN burn at Q < 1 kPa are beyond the fins and, by two
 orders of magnitude, the cold-gas thrusters (``docs/closed-loop-design.md``); the engine's
-TVC is the primary (its gimbal limit), the thrusters take the rest.  Hysteresis:
+TVC is the primary (its gimbal limit), the thrusters take the rest.  With the engine off
+through the flip (the paper's sequence) only the thrusters act there and the stage
+weathervanes; the closed-loop RTLS therefore starts the burn with the flip
+(``[boostback] closed_loop_flip_rate_deg_s``), so the TVC has the authority over the whole
+mode (``docs/closed-loop-design.md``, "RTLS: the boostback flip on the burn's TVC").
+Hysteresis:
 the drop of |mu_f| is detected below ``mu_f_low_per_s2`` and its recovery only above
 ``mu_f_recover_per_s2`` (> low), so noise around one threshold cannot chatter between 2/3
 and 4; within the final stage the high-thrust mode is entered at ``thrust >=
