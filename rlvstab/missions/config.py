@@ -114,6 +114,12 @@ class ConvexSettings:
     terminal_gain_floor_s : float or None
         Closed loop: the floor of the time to go in the follower's zero-effort gains, s
         (``None``: the follower's default, 2.5 s, as under perfect attitude).
+    air_relative_q_low_pa, air_relative_q_high_pa : float
+        Closed loop: the follower's air-relative turn of the plan's thrust is faded in
+        linearly with the dynamic pressure from ``air_relative_q_low_pa`` (none of it) to
+        ``air_relative_q_high_pa`` (all of it), Pa; ``air_relative_q_high_pa`` 0: the
+        whole turn at every dynamic pressure, as under perfect attitude
+        (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`).
     corridor_height_m, corridor_radius_m, corridor_half_angle_rad, corridor_speed_mps : float
         The plan's terminal approach corridor: at its nodes below ``corridor_height_m``
         the horizontal offset is within ``corridor_radius_m + z tan(corridor_half_angle_rad)``
@@ -144,6 +150,8 @@ class ConvexSettings:
     wind_feedforward_height_m: float = 0.0
     terminal_gain_floor_s: float | None = None
     cone_margin_rad: float | None = None
+    air_relative_q_low_pa: float = 0.0
+    air_relative_q_high_pa: float = 0.0
     corridor_height_m: float = 0.0
     corridor_radius_m: float = 1.0
     corridor_half_angle_rad: float = 5.0 * DEG
@@ -154,7 +162,9 @@ class ConvexSettings:
         settings set."""
         out = dict(flare_height_m=self.flare_height_m, flare_tilt_rad=self.flare_tilt_rad,
                    flare_turn_rate_radps=self.flare_turn_rate_rad_s,
-                   wind_feedforward_height_m=self.wind_feedforward_height_m)
+                   wind_feedforward_height_m=self.wind_feedforward_height_m,
+                   air_relative_q_low_pa=self.air_relative_q_low_pa,
+                   air_relative_q_high_pa=self.air_relative_q_high_pa)
         for key in ("terminal_gain_floor_s", "cone_margin_rad"):
             if getattr(self, key) is not None:
                 out[key] = getattr(self, key)
@@ -363,6 +373,10 @@ MISSION_SPEC = MappingProxyType({
               **_POS),
         Field("cone_margin_deg", lo=0.0, hi=90.0, hi_open=True, unit="deg (absent: 3 deg)",
               default=None),
+        Field("air_relative_q_min_kpa", lo=0.0, hi=1000.0, unit="kPa",
+              default=ConvexSettings.air_relative_q_low_pa),
+        Field("air_relative_q_full_kpa", lo=0.0, hi=1000.0, unit="kPa (0: no fade)",
+              default=ConvexSettings.air_relative_q_high_pa),
         Field("corridor_height_m", lo=0.0, hi=5000.0, unit="m (0: no corridor)",
               default=ConvexSettings.corridor_height_m),
         Field("corridor_radius_m", lo=0.0, hi=1000.0, unit="m",
@@ -564,6 +578,12 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
                         f"{math.degrees(c['cone_rad']):g}",
                         f"[0, {math.degrees(c['cone_rad']):g}) deg",
                         math.degrees(c["cone_margin_rad"]))
+    q_low_kpa, q_high_kpa = c.pop("air_relative_q_min_kpa"), c.pop("air_relative_q_full_kpa")
+    if q_high_kpa > 0.0 and not q_low_kpa < q_high_kpa:
+        raise bad_value(src, "recovery.convex.air_relative_q_full_kpa", f"value "
+                        f"{q_high_kpa:g} is not above air_relative_q_min_kpa = {q_low_kpa:g}",
+                        f"0 (no fade) or ({q_low_kpa:g}, 1000] kPa", q_high_kpa)
+    c["air_relative_q_low_pa"], c["air_relative_q_high_pa"] = 1e3 * q_low_kpa, 1e3 * q_high_kpa
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
     c["thrust_rate_nps"] = 1e3 * c.pop("thrust_rate_kn_s")

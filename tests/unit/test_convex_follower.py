@@ -368,3 +368,40 @@ def test_the_wind_feedforward_compensates_the_winds_aerodynamic_force(first_plan
     assert np.linalg.norm(total[50.0] - still) < 0.01 * np.linalg.norm(push)
     assert np.linalg.norm(total[0.0] - still - push) < 0.05 * np.linalg.norm(push)
 
+
+
+def test_air_relative_turn_fades_with_the_dynamic_pressure(first_plan):
+    """The air-relative turn of the plan's thrust keeps the plan's angle to the flow, for
+    the lift; faded with the dynamic pressure (``air_relative_q_low_pa`` ->
+    ``air_relative_q_high_pa``), the command below the fade is the one without the turn
+    (the thrust not turned with a gust where the lift is small), above it the one with the
+    whole turn, and in between the turn's angle is the fade's fraction of it, about the
+    same axis."""
+    from rlvstab.guidance.convex.follower import FollowerSettings, _air_relative3
+    socp, plan, _ = first_plan
+    sp = np.linalg.norm(plan.v_mps, axis=1)
+    k = int(np.flatnonzero((sp > 60.0) & (plan.r_m[:, 2] > 500.0))[-1])
+    t, r, v, m = float(plan.t_s[k]), plan.r_m[k], plan.v_mps[k], float(plan.m_kg[k])
+    wind = np.array([12.0, -9.0, 0.0])                      # turns the flow by ~9 deg
+    q_pa = 0.5 * _air(r[2])[0] * float(np.sum((v - wind) ** 2))
+
+    def target(**kw):
+        gd = ConvexDescentGuidance(socp, plan, 0.0, _air, lambda M: CD,
+                                   settings=FollowerSettings(**kw), coefficients=_drag_only)
+        return _converged_target(gd, t, r, v, m, wind)
+
+    full, none = target(), target(air_relative=False)
+    assert math.degrees(angle_off_axis(full[0], none[0])) > 2.0    # the case exercises it
+    below = target(air_relative_q_low_pa=2.0 * q_pa, air_relative_q_high_pa=3.0 * q_pa)
+    above = target(air_relative_q_low_pa=q_pa / 3.0, air_relative_q_high_pa=q_pa / 2.0)
+    assert np.allclose(below[0], none[0], atol=1e-12) and below[1] == pytest.approx(none[1])
+    assert np.allclose(above[0], full[0], atol=1e-12) and above[1] == pytest.approx(full[1])
+    # the partial turn on the plan's velocity itself: along the great circle to the flow
+    vp, va = tuple(v.tolist()), tuple((v - wind).tolist())
+    whole = np.array(_air_relative3(vp, vp, va, 30.0, 1.0))
+    part = np.array(_air_relative3(vp, vp, va, 30.0, 0.25))
+    flow = angle_off_axis(v, v - wind)
+    assert angle_off_axis(whole, v - wind) < 1e-7
+    assert angle_off_axis(part, v) == pytest.approx(0.25 * flow, rel=1e-7)
+    assert angle_off_axis(part, v - wind) == pytest.approx(0.75 * flow, rel=1e-7)
+    assert np.linalg.norm(part) == pytest.approx(np.linalg.norm(v), rel=1e-12)

@@ -144,6 +144,8 @@ def test_the_corridor_is_read_in_si_and_reaches_the_plans(tmp_path):
     ("terminal_gain_floor_s", "terminal_gain_floor_s = 0", "(0, 60] s"),
     ("cone_margin_deg", "cone_margin_deg = -1", "[0, 90) deg"),
     ("cone_margin_deg", "cone_margin_deg = 20", "[0, 20) deg"),     # not below kappa
+    ("air_relative_q_min_kpa", "air_relative_q_min_kpa = -0.5", "[0, 1000] kPa"),
+    ("air_relative_q_full_kpa", "air_relative_q_full_kpa = 0.4", "0 (no fade) or (0.5, 1000]"),
 ])
 def test_a_bad_closed_loop_follower_setting_is_one_line_naming_the_key(tmp_path, key, new,
                                                                         allowed):
@@ -153,13 +155,14 @@ def test_a_bad_closed_loop_follower_setting_is_one_line_naming_the_key(tmp_path,
                           allowed)
 
 
-@pytest.mark.parametrize("mission, margin_deg", [("drl", 4.0), ("rtls", None)])
+@pytest.mark.parametrize("mission, margin_deg", [("drl", 5.0), ("rtls", 5.0)])
 def test_the_closed_loop_follower_settings_reach_the_closed_loop_only(mission, margin_deg,
                                                                       tmp_path):
-    """The wind feed-forward, the zero-effort gains' floor and the cone margin of the
-    mission file are the closed loop's (``docs/convex-guidance.md``, "Gusts at the deck";
-    the RTLS file leaves the margin out: the follower's 3 deg); under perfect attitude the
-    follower keeps its defaults, so those flights are unchanged."""
+    """The wind feed-forward, the zero-effort gains' floor, the cone margin and the
+    air-relative fade of the mission file are the closed loop's (``docs/convex-guidance.md``,
+    "Gusts at the deck" and "Air-relative fade"; both files keep the command 5 deg inside
+    the cone, the follower's default 3 deg); under perfect attitude the follower keeps its
+    defaults, so those flights are unchanged."""
     from rlvstab.config.loader import load_vehicle
     from rlvstab.guidance.convex.follower import FollowerSettings
     from rlvstab.missions.guidance import RECOVERY_LAWS
@@ -178,3 +181,5 @@ def test_the_closed_loop_follower_settings_reach_the_closed_loop_only(mission, m
     assert (st.wind_feedforward_height_m, st.terminal_gain_floor_s) == (50.0, 4.5)
     assert st.cone_margin_rad == (FollowerSettings().cone_margin_rad if margin is None
                                   else margin)
+    assert (st.air_relative_q_low_pa, st.air_relative_q_high_pa) == (500.0, 2000.0)
+    assert (c.air_relative_q_low_pa, c.air_relative_q_high_pa) == (500.0, 2000.0)

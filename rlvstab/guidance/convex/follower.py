@@ -105,6 +105,20 @@ class FollowerSettings:
         deviates from it.  Following the plan's inertial direction turns a flight-path
         error into an angle-of-attack error, whose lift (many times the engine floor's
         thrust base first at high Q) drives the path further off.
+    air_relative_q_low_pa, air_relative_q_high_pa : float
+        The air-relative turn is faded in linearly with the dynamic pressure of the actual
+        air velocity, from none of it at ``air_relative_q_low_pa`` to all of it at
+        ``air_relative_q_high_pa``, Pa (``air_relative_q_high_pa`` 0: the whole turn at
+        every dynamic pressure).  The turn is for the lift: its lateral response to the
+        body angle, ``Q S C_L_alpha`` (C_L_alpha ~1.5 /rad base first, S 7.07 m^2), is
+        about 21 kN/rad at 2 kPa against the 100-170 kN of thrust that the turn tilts.
+        Below that, in the last kilometre, a gust of 6-7 m/s across a 30 m/s descent
+        turned the flow by about 13 deg and the command with it: about 2 m/s^2 of thrust
+        pushed the stage downwind, off its plan (closed-loop DRL, severe seeds 15 and 18:
+        5 m off the plan at 60 m height, touchdown 5.8-7.4 m off the pad).  Measured in
+        the closed loop (severe seeds 1-20 and no wind, one gain schedule): with the fade
+        0.5-2 kPa DRL 21 and RTLS 20 of 21 land by issue 13's criteria, against 17 and 16
+        without (``docs/convex-guidance.md``, "Air-relative fade").
     terminal_gain_floor_s : float
         Near touchdown the PD gains rise to the zero-effort-miss / zero-effort-velocity
         gains ``6 / t_go^2`` and ``4 / t_go`` of the plan's time to go (the optimal
@@ -176,6 +190,8 @@ class FollowerSettings:
     flare_height_m: float = 0.0
     flare_turn_rate_radps: float = math.inf
     wind_feedforward_height_m: float = 0.0
+    air_relative_q_low_pa: float = 0.0
+    air_relative_q_high_pa: float = 0.0
 
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
@@ -246,11 +262,12 @@ def _rotate_towards3(a, b, max_angle_rad: float) -> tuple:
             cm * a[2] + sm * perp[2]), max_angle_rad
 
 
-def _air_relative3(u, a, b, speed_min_mps: float) -> tuple:
+def _air_relative3(u, a, b, speed_min_mps: float, weight: float) -> tuple:
     """:func:`air_relative_command` on float tuples (Rodrigues:
-    ``R u = u cos + (k x u) sin + k (k . u) (1 - cos)``)."""
+    ``R u = u cos + (k x u) sin + k (k . u) (1 - cos)``), the rotation's angle scaled by
+    ``weight`` in [0, 1] (1: the whole rotation)."""
     na, nb = _norm3(a), _norm3(b)
-    if na <= speed_min_mps or nb <= speed_min_mps:
+    if na <= speed_min_mps or nb <= speed_min_mps or weight <= 0.0:
         return u
     a = (a[0] / na, a[1] / na, a[2] / na)
     b = (b[0] / nb, b[1] / nb, b[2] / nb)
@@ -260,6 +277,9 @@ def _air_relative3(u, a, b, speed_min_mps: float) -> tuple:
         return u
     k = (axis[0] / s, axis[1] / s, axis[2] / s)
     c = _dot3(a, b)
+    if weight < 1.0:
+        angle = weight * math.atan2(s, c)
+        s, c = math.sin(angle), math.cos(angle)
     ku, omc = _dot3(k, u), 1.0 - c
     kxu = _cross3(k, u)
     return (u[0] * c + kxu[0] * s + k[0] * ku * omc, u[1] * c + kxu[1] * s + k[1] * ku * omc,
@@ -316,7 +336,7 @@ def air_relative_command(u_plan, v_plan_mps, v_air_mps, speed_min_mps: float):
     numpy.ndarray, shape (3,)
     """
     vec = [tuple(np.asarray(x, dtype=float).tolist()) for x in (u_plan, v_plan_mps, v_air_mps)]
-    return np.array(_air_relative3(*vec, speed_min_mps))
+    return np.array(_air_relative3(*vec, speed_min_mps, 1.0))
 
 
 def cap_tilt(e, thrust_n: float, tilt_max_rad: float):
@@ -434,7 +454,7 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
     is called as ``fn(inputs..., *args)``: the Python path passes the bound models with
     empty ``*_args``, the compiled command their compiled forms with the table arrays."""
     (blend_s, k_pos, k_vel, _, damping, air_relative, gain_floor_s, _, _, _, _, _, ff_height,
-     speed_min, thrust_min, thrust_max, s_ref, _, _, _) = prm
+     speed_min, thrust_min, thrust_max, s_ref, _, _, _, q_low, q_high) = prm
     e_cmd, has_e, thrust_cmd, has_thrust, _ = cmd
     u, rp, vp = blended_reference(t_s, g, has_g, plans, blend_s, locate)
     r0, r1, r2 = r
@@ -442,7 +462,14 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
     w0, w1, w2 = wind
     va = (v0 - w0, v1 - w1, v2 - w2)
     if air_relative:
-        u = _air_relative3(u, vp, va, speed_min)
+        weight = 1.0
+        if q_high > 0.0:
+            # the turn keeps the plan's angle to the flow where the lift matters; at low
+            # dynamic pressure it only turns the thrust with the gusts (faded out)
+            rho = density_sound(r2, *density_args)[0]
+            q_pa = 0.5 * rho * _dot3(va, va)
+            weight = min(max((q_pa - q_low) / (q_high - q_low), 0.0), 1.0)
+        u = _air_relative3(u, vp, va, speed_min, weight)
     if gain_floor_s > 0.0:
         # zero-effort-miss / zero-effort-velocity gains of the time to go, held from
         # terminal_gain_floor_s on: the plan ends at a point
@@ -506,7 +533,7 @@ def follow_command(t_s: float, r, v, wind, m_kg: float, g, plans, cmd, prm, dens
     """
     (_, _, _, cone_margin, _, _, _, tilt_rad, tilt_height, flare_tilt, flare_height,
      flare_rate, _, speed_min, thrust_min, thrust_max, _, half_angle, thrust_rate,
-     turn_rate) = prm
+     turn_rate, _, _) = prm
     e_cmd, has_e, thrust_cmd, has_thrust, t_cmd = cmd
     e_t, thrust_t = follow_target(t_s, r, v, wind, m_kg, g, True, plans, cmd, prm,
                                   density_sound, density_args, coefficients, coefficient_args,
@@ -635,7 +662,8 @@ class ConvexDescentGuidance:
                 float(s.wind_feedforward_height_m), float(spec.pointing_speed_mps),
                 float(spec.thrust_min_n), float(spec.thrust_max_n), float(spec.s_ref_m2),
                 float(spec.pointing_half_angle_rad), float(spec.thrust_rate_max_nps),
-                float(spec.turn_rate_max_radps))
+                float(spec.turn_rate_max_radps), float(s.air_relative_q_low_pa),
+                float(s.air_relative_q_high_pa))
 
     def _plans(self) -> tuple:
         """``plans`` of :func:`follow_target` on the node lists (the Python path)."""
