@@ -63,7 +63,7 @@ def test_float_vector_helpers_are_numpys_expressions():
         e, ang = fol._rotate_towards3(tuple(ea.tolist()), tuple(eb.tolist()), step)
         e_np, ang_np = fol.rotate_towards(ea, eb, step)
         assert np.array_equal(e, e_np) and ang == ang_np
-        assert np.array_equal(fol._air_relative3(tu, ta, tb, 30.0), _rodrigues(u, a, b, 30.0))
+        assert np.array_equal(fol._air_relative3(tu, ta, tb, 30.0, 1.0), _rodrigues(u, a, b, 30.0))
     # the reversed target turns about a normal in both
     e, _ = fol._rotate_towards3((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), 0.1)
     assert np.array_equal(e, fol.rotate_towards([0.0, 0.0, 1.0], [0.0, 0.0, -1.0], 0.1)[0])
