@@ -23,8 +23,8 @@ if TYPE_CHECKING:
     from rlvstab.missions.results import MissionResult
     from rlvstab.studies.store import Store
 
-__all__ = ["ATTITUDES", "GUIDANCES", "fly", "flight_key", "closed_loop_available", "guidance_of",
-           "resolve_inputs", "with_guidance"]
+__all__ = ["ATTITUDES", "GUIDANCES", "fly", "flight_key", "canonical_options",
+           "closed_loop_available", "guidance_of", "resolve_inputs", "with_guidance"]
 
 #: Attitude modes a mission can be flown in.
 ATTITUDES = ("perfect", "closed-loop")
@@ -62,11 +62,40 @@ def _simulate(vehicle, mission, attitude: str, wind, seed, options: Mapping, sto
                             store=store, **options)
 
 
+def _simulator(attitude: str):
+    if attitude == "closed-loop":
+        from rlvstab.studies.schedules import simulate_closed_loop
+        return simulate_closed_loop
+    from rlvstab.missions import simulate_mission
+    return simulate_mission
+
+
+def canonical_options(attitude: str, options: Mapping[str, Any] | None) -> dict:
+    """``options`` without the numeric entries equal to the simulator's own defaults (e.g.
+    ``{"wn": 4.0, "zeta": 0.8}`` of the closed loop is ``{}``): the same flight has one
+    memo and disk key whoever asks for it (the report's closed-loop stage passes its
+    design, the validation blocks do not)."""
+    import inspect
+    opts = dict(options or {})
+    try:
+        params = inspect.signature(_simulator(attitude)).parameters
+    except (TypeError, ValueError):
+        return opts
+    for name in list(opts):
+        p, v = params.get(name), opts[name]
+        if (p is not None and isinstance(p.default, float) and isinstance(v, (int, float))
+                and not isinstance(v, bool) and float(v) == p.default):
+            del opts[name]
+    return opts
+
+
 def flight_key(disk: DiskCache, vehicle: Vehicle, mission: MissionConfig,
                attitude: str = "perfect", wind: str = "none", seed: int | None = None,
                options: Mapping[str, Any] | None = None) -> str:
-    """The disk-cache key of the flight :func:`fly` stores for these (loaded) inputs."""
-    return disk.key("mission", vehicle, mission, attitude, wind, seed, dict(options or {}))
+    """The disk-cache key of the flight :func:`fly` stores for these (loaded) inputs
+    (``options`` as :func:`canonical_options` gives them)."""
+    return disk.key("mission", vehicle, mission, attitude, wind, seed,
+                    canonical_options(attitude, options))
 
 
 def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
@@ -84,7 +113,8 @@ def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
         Perfect attitude (Sec. V.A: attitude = command, moments cancelled) or the
         attitude dynamics with PD control, allocation and actuators (Sec. V.B).
     options : mapping, optional
-        Keyword arguments of the simulator (e.g. ``wn``, ``zeta`` of the closed loop).
+        Keyword arguments of the simulator (e.g. ``wn``, ``zeta`` of the closed loop);
+        those equal to its defaults are dropped (:func:`canonical_options`).
     store : Store, optional
         In-process memo owned by the caller (keyed on the content of every input).
     disk : DiskCache, optional
@@ -109,7 +139,7 @@ def fly(vehicle: Vehicle | None = None, mission: str | MissionConfig = "drl",
                           f"{', '.join(ATTITUDES)}", key="--attitude", value=attitude)
     vehicle, mission = resolve_inputs(vehicle, mission)
     mission = with_guidance(mission, guidance)
-    opts = dict(options or {})
+    opts = canonical_options(attitude, options)
 
     def compute():
         if disk is None or not isinstance(wind, str):

@@ -31,7 +31,6 @@ from rlvstab.errors import ConfigError
 from rlvstab.missions import closed_loop as _closed_loop
 from rlvstab.missions.closed_loop_attitude import recovery_law_name
 from rlvstab.missions.config import MissionConfig, load_mission
-from rlvstab.missions.runner import simulate_mission
 from rlvstab.studies.store import Store
 
 __all__ = [
@@ -111,7 +110,10 @@ def _pad_from_design(mission) -> bool:
 
 
 def _design_on_perfect(vehicle, mission, wn, zeta, sigma_d, store):
-    res = simulate_mission(vehicle, mission, store=store)
+    # the flight of rlvstab.studies.flights.fly (the store's memo and disk cache): the
+    # report's mission stage has flown it already
+    from rlvstab.studies.flights import fly
+    res = fly(vehicle, mission, store=store, disk=None if store is None else store.disk)
     t, mu = _knots(res, mu_alpha_history(vehicle, res).mu_alpha_prime)
     return gain_schedule(t, mu, wn, zeta, sigma_d, verify_points=8)
 

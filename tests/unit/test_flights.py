@@ -65,3 +65,45 @@ def test_store_on_a_disk_cache_shares_the_persisted_kinds(tmp_path):
     b.get("trim-limits", (1,), compute(2.0))
     assert calls == [{"lat": 0.5}, None, 1.0, 2.0]
     assert pickle.loads(pickle.dumps(a)).disk is None and a.disk is disk
+
+
+def test_options_at_the_simulators_defaults_give_the_same_flight_key(tmp_path):
+    """The report's closed-loop stage passes its design (w_n = 4, zeta = 0.8, the
+    defaults), the validation blocks pass none: one key, one flight for both."""
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions import load_mission
+    disk, v, m = DiskCache(tmp_path), load_vehicle(), load_mission("drl")
+    assert flights.canonical_options("closed-loop", {"wn": 4.0, "zeta": 0.8}) == {}
+    assert flights.canonical_options("closed-loop", {"wn": 4, "sigma_d_s": 0.2}) == {}
+    assert flights.canonical_options("closed-loop", {"wn": 5.0, "zeta": 0.8}) == {"wn": 5.0}
+    assert flights.canonical_options("perfect", {"pad": None}) == {"pad": None}
+    design = flights.flight_key(disk, v, m, "closed-loop", options={"wn": 4.0, "zeta": 0.8})
+    assert design == flights.flight_key(disk, v, m, "closed-loop")
+    assert design != flights.flight_key(disk, v, m, "closed-loop", options={"wn": 5.0})
+
+
+def test_the_schedule_design_takes_the_memos_perfect_flight(monkeypatch):
+    """default_schedule designs on the perfect-attitude flight of studies.flights.fly (the
+    store's memo): a flight the caller flew already is not flown again."""
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.missions import load_mission
+    from rlvstab.studies import schedules
+    flown, used = [], []
+
+    class Flight:
+        pass
+
+    def fake_simulate(vehicle, mission, attitude, wind, seed, options, store=None):
+        flown.append(attitude)
+        return Flight()
+
+    def fake_history(vehicle, result, c_n_alpha="difference"):
+        used.append(result)
+        raise RuntimeError("designed")
+    monkeypatch.setattr(flights, "_simulate", fake_simulate)
+    monkeypatch.setattr(schedules, "mu_alpha_history", fake_history)
+    store, v, m = Store(), load_vehicle(), load_mission("drl")
+    first = flights.fly(v, m, store=store)
+    with pytest.raises(RuntimeError, match="designed"):
+        schedules.default_schedule(v, m, store=store)
+    assert flown == ["perfect"] and used == [first]
