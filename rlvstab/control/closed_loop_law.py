@@ -179,42 +179,48 @@ class ReferenceShaper:
         if self.x is None:
             self.x = tuple(x_g)
             return self.x, self.w
-        x, w = self.x, self.w
+        # the components written out (no generators): the same operations in the same
+        # order as the vector form of the docstring, a third of the time (the closed
+        # loop's hot path)
+        x0, x1, x2 = self.x
+        w0, w1, w2 = self.w
+        g0, g1, g2 = x_g
         wn2, c2 = self.wn * self.wn, 2.0 * self.zeta * self.wn
-        h = self.h
+        h, acc_max, rate_max = self.h, self.acc_max, self.rate_max
+        sqrt, atan2 = math.sqrt, math.atan2
         for _ in range(self.n_sub):
-            ax = (x[1] * x_g[2] - x[2] * x_g[1], x[2] * x_g[0] - x[0] * x_g[2],
-                  x[0] * x_g[1] - x[1] * x_g[0])
-            sn = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
-            cs = x[0] * x_g[0] + x[1] * x_g[1] + x[2] * x_g[2]
-            ang = math.atan2(sn, cs)
+            a0, a1, a2 = x1 * g2 - x2 * g1, x2 * g0 - x0 * g2, x0 * g1 - x1 * g0
+            sn = sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+            cs = x0 * g0 + x1 * g1 + x2 * g2
+            ang = atan2(sn, cs)
             if sn < 1e-12:
                 # reversed: about x x (-x_z, 0, x_x), a turn in the pad's x-z plane
-                ax = ((x[0] * x[1], -(x[0] * x[0] + x[2] * x[2]), x[1] * x[2]) if cs < 0.0
-                      else (0.0, 0.0, 0.0))
-                sn = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]) or 1.0
+                if cs < 0.0:
+                    a0, a1, a2 = x0 * x1, -(x0 * x0 + x2 * x2), x1 * x2
+                else:
+                    a0, a1, a2 = 0.0, 0.0, 0.0
+                sn = sqrt(a0 * a0 + a1 * a1 + a2 * a2) or 1.0
             k = ang / sn
-            acc = tuple(wn2 * k * ax[i] - c2 * w[i] for i in range(3))
-            na = math.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
-            if na > self.acc_max:
-                acc = tuple(a * self.acc_max / na for a in acc)
-            w = tuple(w[i] + h * acc[i] for i in range(3))
-            nw = math.sqrt(w[0] ** 2 + w[1] ** 2 + w[2] ** 2)
-            if nw > self.rate_max:
-                w = tuple(v * self.rate_max / nw for v in w)
-                nw = self.rate_max
+            e0, e1, e2 = wn2 * k * a0 - c2 * w0, wn2 * k * a1 - c2 * w1, wn2 * k * a2 - c2 * w2
+            na = sqrt(e0 ** 2 + e1 ** 2 + e2 ** 2)
+            if na > acc_max:
+                e0, e1, e2 = e0 * acc_max / na, e1 * acc_max / na, e2 * acc_max / na
+            w0, w1, w2 = w0 + h * e0, w1 + h * e1, w2 + h * e2
+            nw = sqrt(w0 ** 2 + w1 ** 2 + w2 ** 2)
+            if nw > rate_max:
+                w0, w1, w2 = w0 * rate_max / nw, w1 * rate_max / nw, w2 * rate_max / nw
+                nw = rate_max
             if nw > 0.0:
                 # exact rotation of x about w / |w| by |w| h (Rodrigues, w normal to x)
                 cr, sr = math.cos(nw * h), math.sin(nw * h) / nw
-                wx = (w[1] * x[2] - w[2] * x[1], w[2] * x[0] - w[0] * x[2],
-                      w[0] * x[1] - w[1] * x[0])
-                x = tuple(cr * x[i] + sr * wx[i] for i in range(3))
-                n = 1.0 / math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
-                x = (x[0] * n, x[1] * n, x[2] * n)
-                d = w[0] * x[0] + w[1] * x[1] + w[2] * x[2]
-                w = (w[0] - d * x[0], w[1] - d * x[1], w[2] - d * x[2])
-        self.x, self.w = x, w
-        return x, w
+                v0, v1, v2 = w1 * x2 - w2 * x1, w2 * x0 - w0 * x2, w0 * x1 - w1 * x0
+                x0, x1, x2 = cr * x0 + sr * v0, cr * x1 + sr * v1, cr * x2 + sr * v2
+                n = 1.0 / sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+                x0, x1, x2 = x0 * n, x1 * n, x2 * n
+                d = w0 * x0 + w1 * x1 + w2 * x2
+                w0, w1, w2 = w0 - d * x0, w1 - d * x1, w2 - d * x2
+        self.x, self.w = (x0, x1, x2), (w0, w1, w2)
+        return self.x, self.w
 
 
 _SLOT = {"tvc": 0, "fin": 1, "thr": 2}

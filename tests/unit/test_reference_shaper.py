@@ -79,3 +79,61 @@ def test_reversed_command_turns_in_the_pad_plane():
 def test_invalid_parameters_are_rejected():
     with pytest.raises(ValueError):
         ReferenceShaper(0.0, 1.0, 1.0, 1.0, DT)
+
+
+def _update_vector_form(sh, x_g):
+    """ReferenceShaper.update as it was written before the components were (the vector
+    form of its docstring): the reference of the bitwise test below."""
+    if sh.x is None:
+        sh.x = tuple(x_g)
+        return sh.x, sh.w
+    x, w = sh.x, sh.w
+    wn2, c2 = sh.wn * sh.wn, 2.0 * sh.zeta * sh.wn
+    h = sh.h
+    for _ in range(sh.n_sub):
+        ax = (x[1] * x_g[2] - x[2] * x_g[1], x[2] * x_g[0] - x[0] * x_g[2],
+              x[0] * x_g[1] - x[1] * x_g[0])
+        sn = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
+        cs = x[0] * x_g[0] + x[1] * x_g[1] + x[2] * x_g[2]
+        ang = math.atan2(sn, cs)
+        if sn < 1e-12:
+            ax = ((x[0] * x[1], -(x[0] * x[0] + x[2] * x[2]), x[1] * x[2]) if cs < 0.0
+                  else (0.0, 0.0, 0.0))
+            sn = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]) or 1.0
+        k = ang / sn
+        acc = tuple(wn2 * k * ax[i] - c2 * w[i] for i in range(3))
+        na = math.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
+        if na > sh.acc_max:
+            acc = tuple(a * sh.acc_max / na for a in acc)
+        w = tuple(w[i] + h * acc[i] for i in range(3))
+        nw = math.sqrt(w[0] ** 2 + w[1] ** 2 + w[2] ** 2)
+        if nw > sh.rate_max:
+            w = tuple(v * sh.rate_max / nw for v in w)
+            nw = sh.rate_max
+        if nw > 0.0:
+            cr, sr = math.cos(nw * h), math.sin(nw * h) / nw
+            wx = (w[1] * x[2] - w[2] * x[1], w[2] * x[0] - w[0] * x[2],
+                  w[0] * x[1] - w[1] * x[0])
+            x = tuple(cr * x[i] + sr * wx[i] for i in range(3))
+            n = 1.0 / math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+            x = (x[0] * n, x[1] * n, x[2] * n)
+            d = w[0] * x[0] + w[1] * x[1] + w[2] * x[2]
+            w = (w[0] - d * x[0], w[1] - d * x[1], w[2] - d * x[2])
+    sh.x, sh.w = x, w
+    return x, w
+
+
+def test_update_is_bitwise_the_vector_form():
+    """The component-wise update (the closed loop's hot path) gives the floats of the
+    vector form, through rate and acceleration limits, reversed and repeated commands."""
+    import random
+    rng = random.Random(7)
+    args = (2.5, 0.9, math.radians(20.0), math.radians(60.0), DT)
+    fast, ref = ReferenceShaper(*args), ReferenceShaper(*args)
+    cmds = [direction_l(rng.uniform(-1.6, 1.6), rng.uniform(-3.2, 3.2)) for _ in range(300)]
+    cmds[50:53] = [tuple(-c for c in cmds[49])] * 3        # reversed, then held
+    cmds[120:125] = [cmds[119]] * 5                        # settled: tiny rates
+    for x_g in cmds:
+        a, b = fast.update(x_g), _update_vector_form(ref, x_g)
+        assert [v.hex() for v in (*a[0], *a[1])] == [v.hex() for v in (*b[0], *b[1])]
+        assert fast.x == ref.x and fast.w == ref.w
