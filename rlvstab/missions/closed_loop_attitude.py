@@ -332,8 +332,10 @@ class ClosedLoopAttitude:
         u_air = None
         if stage_only and qd > 0.0:
             vn = 1.0 / math.sqrt(v2)
-            u_air = tuple((ub * axes_l[0][i] + vb * axes_l[1][i] + wb * axes_l[2][i]) * vn
-                          for i in range(3))
+            bx, by, bz = axes_l
+            u_air = ((ub * bx[0] + vb * by[0] + wb * bz[0]) * vn,
+                     (ub * bx[1] + vb * by[1] + wb * bz[1]) * vn,
+                     (ub * bx[2] + vb * by[2] + wb * bz[2]) * vn)
             up = self.up_pad_e
             descending = se[3] * up[0] + se[4] * up[1] + se[5] * up[2] < 0.0
             # held base first into the air flow, descending after separation: the pad run
