@@ -5,8 +5,8 @@ Run: ``python benchmarks/bench_report.py [--repeat 3]``: the time to draw the fi
 (matplotlib -> SVG), to render the HTML (jinja2) and to typeset the PDF (weasyprint), best
 of N, with the machine description.  ``--real``: the default ``rlvstab report`` in a fresh
 process with an empty temporary ``$RLVSTAB_CACHE`` (cold), then twice again with that
-cache (warm), wall times and their ratio in one run (targets: cold <= 45 s, warm <= 5 s),
-with the cold run's stage lines.  ``--tree DIR`` (repeatable): the same for the rlvstab
+cache (warm), wall times and their ratio in one run (targets: cold <= 60 s, issue 13; warm
+<= 5 s), with the cold run's stage lines.  ``--tree DIR`` (repeatable): the same for the rlvstab
 sources in each folder (``PYTHONPATH=DIR``; e.g. a worktree of an earlier commit), one
 after the other in one run; ``--guidance LAW``: ``rlvstab report --guidance LAW``;
 ``--cold-only``: no warm runs.  Results go to ``benchmarks/RESULTS.md`` by hand.

@@ -40,9 +40,12 @@ def test_second_identical_simulate_reads_the_cache_same_output(tmp_path, monkeyp
     cache = tmp_path / "cache"
     monkeypatch.setenv("RLVSTAB_CACHE", str(cache))
     cold = _simulate(capsys, tmp_path / "cold", *argv)
-    assert len(flown) == 1 and len(list(cache.iterdir())) == 1
+    # the closed loop's schedule is designed on the perfect-attitude flight, which it asks
+    # of the same function (studies.flights.fly) within the command's memo
+    expected = ["closed-loop", "perfect"] if "closed-loop" in argv else ["perfect"]
+    assert flown == expected and len(list(cache.iterdir())) == 1
     warm = _simulate(capsys, tmp_path / "warm", *argv)
-    assert len(flown) == 1                      # not flown again
+    assert flown == expected                    # not flown again
     assert warm == cold                         # table, JSON and CSV byte for byte
 
 
