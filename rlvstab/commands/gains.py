@@ -46,13 +46,15 @@ def add_arguments(p):
                    help="trajectory to schedule on (default: the closed loop, as the paper's "
                         "Fig. 8)")
     p.add_argument("--iterate", action="store_true",
-                   help="iterate design -> closed-loop simulation -> redesign until "
-                        "mu_alpha' converges (needs the closed-loop simulator)")
-    p.add_argument("--max-iter", type=int, default=5, dest="max_iter",
-                   help="closed-loop simulations at most with --iterate (default 5)")
-    p.add_argument("--tol", type=float, default=0.02,
-                   help="convergence threshold of --iterate on max|d mu_alpha'| / "
-                        "max|mu_alpha'| (default 0.02)")
+                   help="iterate design -> closed-loop simulation -> redesign until the "
+                        "schedule's mu_alpha' is the flight's (the iteration the closed-loop "
+                        "flights are flown with; needs the closed-loop simulator)")
+    p.add_argument("--max-iter", type=int, default=None, dest="max_iter",
+                   help="closed-loop simulations at most with --iterate (default: "
+                        "rlvstab/data/analysis/gain_design.toml, 6)")
+    p.add_argument("--tol", type=float, default=None,
+                   help="convergence threshold of --iterate on max|mu_flown - mu_design| / "
+                        "w_n^2 (default: rlvstab/data/analysis/gain_design.toml, 0.03)")
     p.add_argument("--gm-min", type=float, default=6.0, dest="gm_min",
                    help="gain-margin flag threshold, dB (default 6)")
     p.add_argument("--pm-min", type=float, default=30.0, dest="pm_min",
@@ -167,6 +169,10 @@ def run(args) -> int:
         raise ConfigError(f"must be >= 0, got {args.verify}", source="--verify",
                           value=args.verify)
     if args.iterate:
+        from rlvstab.analysis.gains import iteration_settings
+        st = iteration_settings()
+        args.tol = st.tol if args.tol is None else args.tol
+        args.max_iter = st.max_iter if args.max_iter is None else args.max_iter
         if not (math.isfinite(args.tol) and args.tol > 0):
             raise ConfigError(f"must be a finite number > 0, got {args.tol!r}", source="--tol",
                               value=args.tol)
@@ -198,10 +204,10 @@ def run(args) -> int:
     else:
         print("python-control check: off (closed form; --verify N to check N points)")
     if ga.iterations:
-        ch = ", ".join(f"{it['relative_change_mu_alpha_prime']:.3g}" for it in ga.iterations)
-        print(f"iterations: {len(ga.iterations)} closed-loop simulation(s), relative change of "
-              f"mu_alpha' per iteration: {ch}; final change "
-              f"{ga.iterations[-1]['relative_change_mu_alpha_prime']:.3g}, "
+        ch = ", ".join(f"{it['stiffness_error_wn2']:.3g}" for it in ga.iterations)
+        print(f"iterations: {len(ga.iterations)} closed-loop simulation(s), stiffness error "
+              f"max|mu_flown - mu_design| / w_n^2 per iteration: {ch}; final "
+              f"{ga.iterations[-1]['stiffness_error_wn2']:.3g}, "
               f"{'converged' if ga.converged else 'NOT converged'} (tol {args.tol:g})")
     print()
     print(format_table(ga))

@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Union
 
-from rlvstab.analysis.gain_study import GainsAnalysis, analyse, trajectory_columns
+from rlvstab.analysis.gain_study import GainsAnalysis, analyse
 from rlvstab.errors import ConfigError
 from rlvstab.studies import flights
 
@@ -95,42 +95,34 @@ def outcome_text(res: MissionResult) -> str:
     return f"outcome: {outcome}, {'landed' if landed else 'NOT landed'}"
 
 
-class _ClosedLoopHistory:
-    """What the ``simulate`` callback of :func:`iterate_schedule` returns."""
-
-    def __init__(self, result, vehicle):
-        from rlvstab.analysis.effectiveness import (
-            c_n_alpha_history,
-            effectiveness_history,
-        )
-        self.result = result
-        cols = trajectory_columns(result.trajectory)
-        h = effectiveness_history(cols, vehicle, c_n_alpha_history(cols, vehicle))
-        self.t_s, self.mu_alpha_prime = h.t_s, h.mu_alpha_prime
-
-
 def iterate(vehicle: Vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8,
-            sigma_d: float = 0.2, tol: float = 0.02, max_iter: int = 5,
+            sigma_d: float = 0.2, tol: float | None = None, max_iter: int | None = None,
             gm_min_db: float = 6.0, pm_min_deg: float = 30.0, verify_points: int = 0,
             progress: Callable[[int, Any], None] | None = None, *,
             store: Store | None = None, disk: Disk = "env",
             guidance: str | None = None) -> GainsAnalysis:
     """Design -> closed-loop simulation -> redesign (Sec. IV.A) from the perfect-attitude
-    schedule, with :func:`rlvstab.analysis.gains.iterate_schedule`.
+    schedule: the iteration the closed-loop flights of ``simulate``, ``report`` and
+    ``montecarlo`` are flown with (:func:`rlvstab.studies.schedules.iterated_schedule`:
+    the knot-slope C_N_alpha, the designed pair's stiffness error ``max |mu_flown -
+    mu_design| / w_n^2`` as the test; ``tol`` and ``max_iter`` default to
+    ``rlvstab/data/analysis/gain_design.toml``'s).
 
-    The analysis returned is that of the last closed-loop trajectory with the schedule
-    redesigned on it; ``iterations`` lists the relative change of mu_alpha' after each
-    simulation.  Each closed-loop flight goes through :func:`rlvstab.studies.flights.fly`
-    (memoised in ``store`` and on ``disk``, keyed on the schedule it flies).
+    The analysis returned is that of the closed-loop flight flown with the schedule the
+    iteration ends on, designed again on it; ``iterations`` lists the stiffness error
+    after each simulation.  The flight goes through :func:`rlvstab.studies.flights.fly`
+    (memoised in ``store`` and on ``disk``).
 
     Raises
     ------
     ConfigError
         The closed-loop simulator is not available, or bad tolerances.
     """
-    from rlvstab.analysis.gains import check_design, iterate_schedule
+    from rlvstab.analysis.gains import check_design
     from rlvstab.cache import DiskCache
     from rlvstab.missions import load_mission
+    from rlvstab.studies.schedules import iterated_schedule
+    from rlvstab.studies.store import Store
 
     check_design(wn, zeta, sigma_d)
     if not flights.closed_loop_available():
@@ -139,29 +131,18 @@ def iterate(vehicle: Vehicle, mission: str, wn: float = 4.0, zeta: float = 0.8,
                           "available in this installation", source="--iterate")
     if disk == "env":
         disk = DiskCache.from_env()
-    base, _ = load_result(vehicle, mission, "perfect", store=store, disk=disk,
-                          guidance=guidance)
     m = flights.with_guidance(load_mission(mission), guidance)
-    h0 = _ClosedLoopHistory(base, vehicle)      # the perfect-attitude mu_alpha'
-    count = [0]
-
-    def simulate(schedule):
-        count[0] += 1
-        res = flights.fly(vehicle, m, attitude="closed-loop", store=store, disk=disk,
-                          options={"schedule": schedule, "wn": wn, "zeta": zeta,
-                                   "sigma_d_s": sigma_d})
-        if progress:
-            progress(count[0], res)
-        return _ClosedLoopHistory(res, vehicle)
-
-    it = iterate_schedule(simulate, h0.t_s, h0.mu_alpha_prime, tol=tol, max_iter=max_iter,
-                          wn=wn, zeta=zeta, sigma_d=sigma_d, verify_points=0)
-    last = it.last_output.result
+    store = store if store is not None else Store(disk=disk)
+    schedule, it = iterated_schedule(vehicle, m, wn, zeta, sigma_d, tol, max_iter,
+                                     store=store, progress=progress)
+    last = flights.fly(vehicle, m, attitude="closed-loop", store=store, disk=disk,
+                       options={"schedule": schedule, "wn": wn, "zeta": zeta,
+                                "sigma_d_s": sigma_d})
     ga = analyse(vehicle, last, wn, zeta, sigma_d, gm_min_db, pm_min_deg, verify_points,
                  trajectory=f"{trajectory_text(m, 'closed-loop')}, after {it.n_iter} design "
                             f"iteration(s) from the perfect-attitude schedule, "
                             f"{outcome_text(last)}")
-    ga.iterations = [{"iteration": i + 1, "relative_change_mu_alpha_prime": c}
+    ga.iterations = [{"iteration": i + 1, "stiffness_error_wn2": c}
                      for i, c in enumerate(it.changes)]
     ga.converged = bool(it.converged)
     return ga

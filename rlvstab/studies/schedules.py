@@ -144,15 +144,20 @@ def default_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
     return store.get("schedule-perfect", args, lambda: _design_on_perfect(*args, store))
 
 
-def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, settings, store):
+def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, settings, store,
+             progress=None):
     s0 = default_schedule(vehicle, mission, wn, zeta, sigma_d, store=store)
 
     pad_schedule = s0 if _pad_from_design(mission) else None
+    count = [0]
 
     def simulate(sched):
         res = _closed_loop.simulate_closed_loop(vehicle, mission, schedule=sched,
                                                 sigma_d_s=sigma_d, store=store,
                                                 pad_schedule=pad_schedule)
+        count[0] += 1
+        if progress is not None:
+            progress(count[0], res)
         return _knots(res, mu_alpha_history(vehicle, res, settings.c_n_alpha).mu_alpha_prime)
 
     it = iterate_schedule(simulate, s0.t_s, s0.mu_alpha_prime, tol=tol, max_iter=max_iter,
@@ -163,7 +168,8 @@ def _iterate(vehicle, mission, wn, zeta, sigma_d, tol, max_iter, settings, store
 
 def iterated_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
                       sigma_d: float = 0.2, tol: float | None = None,
-                      max_iter: int | None = None, *, store: Store | None = None):
+                      max_iter: int | None = None, *, store: Store | None = None,
+                      progress=None):
     """Gain schedule iterated on the closed loop (Sec. IV.A: "obtained in an iterative
     manner"), starting from :func:`default_schedule`.
 
@@ -179,6 +185,9 @@ def iterated_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
     ----------
     tol, max_iter : float, int, optional
         Default: the data file's.
+    progress : callable, optional
+        ``progress(k, result)`` after the k-th closed-loop flight (not called when the
+        schedule comes from the store).
 
     Returns
     -------
@@ -190,7 +199,8 @@ def iterated_schedule(vehicle, mission, wn: float = 4.0, zeta: float = 0.8,
     args = (vehicle, mission, float(wn), float(zeta), float(sigma_d),
             float(st.tol if tol is None else tol),
             int(st.max_iter if max_iter is None else max_iter), st)
-    return store.get("schedule-iterated", args, lambda: _iterate(*args, store))
+    return store.get("schedule-iterated", args,
+                     lambda: _iterate(*args, store, progress=progress))
 
 
 def resolve_schedule(vehicle, mission, schedule=None, wn: float = 4.0, zeta: float = 0.8,

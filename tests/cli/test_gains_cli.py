@@ -206,7 +206,7 @@ def test_iterate_reports_iterations_and_change(capsys, tmp_path):
     assert "1 closed-loop simulation" in line
     doc = json.loads((tmp_path / "i.json").read_text())
     assert len(doc["iterations"]) == 1 and doc["converged"] is (rc == 0)
-    assert doc["iterations"][0]["relative_change_mu_alpha_prime"] >= 0
+    assert doc["iterations"][0]["stiffness_error_wn2"] >= 0
     assert "closed-loop attitude" in doc["trajectory"]
     assert "after 1 design iteration" in doc["trajectory"]
 
