@@ -17,7 +17,6 @@ import time
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.commands.common import add_guidance_argument
 from rlvstab.errors import ConfigError
-from rlvstab.reporting import pipeline
 
 NAME = "report"
 HELP = "run the analyses and write the stability report (HTML and PDF)"
@@ -58,8 +57,9 @@ def add_arguments(p):
     add_vehicle_argument(p)
 
 
-def options_from_args(args) -> pipeline.ReportOptions:
+def options_from_args(args):
     """Checked :class:`~rlvstab.reporting.pipeline.ReportOptions` of the arguments."""
+    from rlvstab.reporting import pipeline  # not at start-up: every command imports this
     if not args.wn > 0:
         raise ConfigError(f"must be > 0 rad/s, got {args.wn}", source="--wn", value=args.wn)
     if not args.zeta > 0:
@@ -96,6 +96,7 @@ class _Progress:
 def _cached_document(ctx, formats):
     """``(key, hit)``: the document cache key and the cached ``{"files", "failed"}``
     (None: off, a miss, or the inputs stage failed)."""
+    from rlvstab.reporting import pipeline
     from rlvstab.reporting.results import ReportInputs
     if ctx.disk is None or not isinstance(ctx.results.inputs, ReportInputs):
         return None, None
@@ -108,6 +109,7 @@ def _cached_document(ctx, formats):
 
 def _render(ctx, stages, formats, out_dir, progress, failures: dict) -> tuple:
     """Run the stages after the inputs, assemble and render: ``(files, failed names)``."""
+    from rlvstab.reporting import pipeline
     from rlvstab.reporting.render import render_files
     failures.update(pipeline.run_stages(ctx, stages, lambda st: progress.start(st.name),
                                         progress.end))
@@ -123,6 +125,7 @@ def run(args) -> int:
     """Entry point: run the stages (or take the cached report), write the report, exit 1
     if any stage failed."""
     from rlvstab.commands.outputs import check_output_path
+    from rlvstab.reporting import pipeline
     from rlvstab.reporting.render import write_files
     options = options_from_args(args)
     formats = ("html", "pdf") if args.format == "both" else (args.format,)
