@@ -81,7 +81,8 @@ def _summary(rows: list, show_all: bool) -> None:
     main_pid = rows[0]["pid"] if rows else None
     pids = sorted({r["pid"] for r in rows},
                   key=lambda p: (p != main_pid, min(r["t0"] for r in rows if r["pid"] == p)))
-    top = ("stage", "block", "ahead", "figures", "assemble", "html", "pdf")
+    # the figures drawn ahead are inside the validation stage: not counted twice
+    top = ("stage", "block", "ahead", "assemble", "html", "pdf")
     for p in pids:
         print(f"process {p}{' (main)' if p == main_pid else ''}:")
         for r in sorted((r for r in rows if r["pid"] == p), key=lambda r: r["t0"]):
@@ -97,7 +98,9 @@ def _summary(rows: list, show_all: bool) -> None:
         for r in rows:
             if r["pid"] == p and r["kind"] in top:
                 cpu[r["kind"]] += r["cpu"]
+        ahead = sum(r["cpu"] for r in rows if r["pid"] == p and r["kind"] == "figures")
         print(f"  {p}: " + ", ".join(f"{k} {v:.1f}" for k, v in cpu.items())
+              + (f" (of which figures drawn ahead {ahead:.1f})" if ahead else "")
               + f"; total {sum(cpu.values()):.1f}")
     last = max((r["t1"] for r in rows if r["pid"] != main_pid), default=0.0)
     end = max(r["t1"] for r in rows)
