@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rlvstab.config.follower import follower_defaults
 from rlvstab.guidance.convex.aero import _tangent_pair, response_pair
 from rlvstab.guidance.convex.scvx import DescentPlan, plan_descent, resample_plan
 
@@ -39,9 +40,17 @@ __all__ = ["FollowerSettings", "ConvexDescentGuidance", "shift_plan", "replan", 
            "damped_solve", "air_relative_command", "cap_tilt"]
 
 
+#: The follower's default settings: ``rlvstab/data/guidance/follower.toml`` (the numbers live
+#: there; :func:`rlvstab.config.follower.follower_defaults` validates them)
+_D = follower_defaults()
+
+
 @dataclass(frozen=True)
 class FollowerSettings:
     """Re-planning and tracking settings.
+
+    Defaults: ``rlvstab/data/guidance/follower.toml`` (every flight under perfect attitude,
+    and the closed loop's, whose terminal settings the missions set in ``[recovery.convex]``).
 
     Attributes
     ----------
@@ -166,32 +175,32 @@ class FollowerSettings:
         (``docs/convex-guidance.md``, "Gusts at the deck").
     """
 
-    replan_period_s: float = 6.0
-    replan_fraction: float = 0.25
-    replan_min_period_s: float = 2.0
-    replan_min_t_go_s: float = 3.0
-    blend_s: float = 1.0
-    k_pos_per_s2: float = 0.0625
-    k_vel_per_s: float = 0.5
-    cone_margin_rad: float = math.radians(3.0)
-    inversion_damping: float = 0.25
-    start_hold_s: float = 0.1
-    max_iter: int = 4
-    accept_defect_mps: float = 0.5
-    fallback_defect_mps: float = 3.0
-    t_go_factors: tuple = (1.0, 1.08, 0.93, 1.17, 0.86)
-    retry_max_iter: int = 15
-    retry_factors: int = 3
-    air_relative: bool = True
-    terminal_gain_floor_s: float = 2.5
-    terminal_tilt_rad: float = math.radians(25.0)
-    terminal_tilt_height_m: float = 500.0
-    flare_tilt_rad: float = math.radians(3.0)
-    flare_height_m: float = 0.0
-    flare_turn_rate_radps: float = math.inf
-    wind_feedforward_height_m: float = 0.0
-    air_relative_q_low_pa: float = 0.0
-    air_relative_q_high_pa: float = 0.0
+    replan_period_s: float = _D["replan_period_s"]
+    replan_fraction: float = _D["replan_fraction"]
+    replan_min_period_s: float = _D["replan_min_period_s"]
+    replan_min_t_go_s: float = _D["replan_min_t_go_s"]
+    blend_s: float = _D["blend_s"]
+    k_pos_per_s2: float = _D["k_pos_per_s2"]
+    k_vel_per_s: float = _D["k_vel_per_s"]
+    cone_margin_rad: float = _D["cone_margin_rad"]
+    inversion_damping: float = _D["inversion_damping"]
+    start_hold_s: float = _D["start_hold_s"]
+    max_iter: int = _D["max_iter"]
+    accept_defect_mps: float = _D["accept_defect_mps"]
+    fallback_defect_mps: float = _D["fallback_defect_mps"]
+    t_go_factors: tuple = _D["t_go_factors"]
+    retry_max_iter: int = _D["retry_max_iter"]
+    retry_factors: int = _D["retry_factors"]
+    air_relative: bool = _D["air_relative"]
+    terminal_gain_floor_s: float = _D["terminal_gain_floor_s"]
+    terminal_tilt_rad: float = _D["terminal_tilt_rad"]
+    terminal_tilt_height_m: float = _D["terminal_tilt_height_m"]
+    flare_tilt_rad: float = _D["flare_tilt_rad"]
+    flare_height_m: float = _D["flare_height_m"]
+    flare_turn_rate_radps: float = _D["flare_turn_rate_radps"]
+    wind_feedforward_height_m: float = _D["wind_feedforward_height_m"]
+    air_relative_q_low_pa: float = _D["air_relative_q_low_pa"]
+    air_relative_q_high_pa: float = _D["air_relative_q_high_pa"]
 
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
