@@ -74,11 +74,6 @@ SKIPPED_VALIDATION_BLOCKS = ("montecarlo", "closed_loop_winds", "guidance_q_cap"
 SHOWN_ELSEWHERE_BLOCKS = {"table4": "Table 4 comparison"}
 #: Master seed of the report's Monte-Carlo campaign.
 MC_SEED = 1
-#: Niceness the validation workers add to their own (scheduling only): the main process
-#: flies the longest chain of the report (its mission, the closed-loop schedule iteration)
-#: and draws the figures on a core of its own, the workers share what is left of the
-#: cores, and have both of them while the main process waits for their last blocks.
-WORKER_NICENESS = 5
 
 
 @dataclass(frozen=True)
@@ -284,28 +279,12 @@ def _validation_plan(ctx: PipelineContext) -> tuple:
     return keep, keys, cached
 
 
-def _lower_priority(increment: int) -> None:
-    """Add ``increment`` to this process's niceness (where the system allows it)."""
-    try:
-        os.nice(increment)
-    except (AttributeError, OSError):  # no os.nice (Windows), or not permitted
-        pass
-
-
-def _worker_pool(workers: int):
-    """The process pool of the validation blocks, its workers at :data:`WORKER_NICENESS`
-    (a pool of :func:`rlvstab.validation.runner.block_pool` otherwise)."""
-    import concurrent.futures as cf
-    return cf.ProcessPoolExecutor(max_workers=workers, initializer=_lower_priority,
-                                  initargs=(WORKER_NICENESS,))
-
-
 def start_validation(ctx: PipelineContext) -> None:
     """Start the validation blocks that are not cached in worker processes (one per core,
     the longest blocks first) while the main process runs the other stages; the workers
     share the report's disk cache, so the flights, schedules and plans the stages and
     the workers need are each computed once (the closed loop by the main process)."""
-    from rlvstab.validation.runner import reloadable_path, submit_blocks
+    from rlvstab.validation.runner import block_pool, reloadable_path, submit_blocks
     keep, keys, cached = _validation_plan(ctx)
     todo = [n for n in keep if n not in cached]
     workers = os.cpu_count() or 1
@@ -313,7 +292,7 @@ def start_validation(ctx: PipelineContext) -> None:
     if workers < 2 or len(todo) < 2 or path is False:
         return  # stage_validation runs them
     folder = None if ctx.disk is None else str(ctx.disk.folder)
-    pool = _worker_pool(min(workers, len(todo)))
+    pool = block_pool(min(workers, len(todo)))
     try:
         futures = submit_blocks(pool, todo, path, ctx.options.guidance, folder,
                                 vehicle=ctx.vehicle)

@@ -122,30 +122,6 @@ def test_listed_flights_are_the_blocks_flights():
     assert len(mb.terminal_cases(ctx)) == 16
 
 
-def _niceness_block(name):
-    def block(ctx):
-        return Block(name, name, ["pid", "niceness"], [(os.getpid(), os.nice(0))])
-    return block
-
-
-@pytest.mark.skipif((os.cpu_count() or 1) < 2 or not hasattr(os, "nice"),
-                    reason="needs two cores for the workers and os.nice")
-def test_workers_run_below_the_main_process(tmp_path, fake_blocks):
-    """The main process keeps a core for the report's longest chain (the closed loop) and
-    the figures: the workers run at WORKER_NICENESS above it."""
-    for n in fake_blocks:
-        runner.BLOCKS[n] = _niceness_block(n)
-    ctx = pipeline.PipelineContext(pipeline.ReportOptions(), disk=DiskCache(tmp_path / "c"))
-    ctx.results.inputs = pipeline.stage_inputs(ctx)
-    pipeline.start_validation(ctx)
-    tables = pipeline.stage_validation(ctx)
-    mine = os.nice(0)
-    for block in tables.blocks.values():
-        pid, niceness = block.rows[0]
-        assert pid != os.getpid()
-        assert niceness == min(mine + pipeline.WORKER_NICENESS, 19)
-
-
 def test_the_reports_mission_and_its_closed_loop_come_first():
     """The longest chain (the report's mission, its closed loop) runs before the other
     mission, whose flight a worker takes meanwhile; the missions are still shown DRL
