@@ -30,6 +30,7 @@ FOLLOWER_FIELDS = (
     Field("k_vel_per_s", lo=0.0, hi=100.0, unit="1/s"),
     Field("cone_margin_deg", lo=0.0, hi=90.0, hi_open=True, unit="deg"),
     Field("inversion_damping", hi=100.0, **_POS),
+    Field("inversion_prior_plan", kind="bool"),
     Field("start_hold_s", hi=10.0, unit="s", **_POS),
     Field("max_iter", kind="integer", lo=1, hi=100),
     Field("accept_defect_mps", hi=1000.0, unit="m/s", **_POS),

@@ -114,6 +114,11 @@ class ConvexSettings:
     terminal_gain_floor_s : float or None
         Closed loop: the floor of the time to go in the follower's zero-effort gains, s
         (``None``: the follower's default, 2.5 s, as under perfect attitude).
+    inversion_prior_plan : bool
+        Closed loop: the follower's damped inversion of the aerodynamic response pulls its
+        steps towards the plan's direction instead of towards no step
+        (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`; absent: false, as
+        under perfect attitude).
     air_relative_q_low_pa, air_relative_q_high_pa : float
         Closed loop: the follower's air-relative turn of the plan's thrust is faded in
         linearly with the dynamic pressure from ``air_relative_q_low_pa`` (none of it) to
@@ -150,6 +155,7 @@ class ConvexSettings:
     wind_feedforward_height_m: float = 0.0
     terminal_gain_floor_s: float | None = None
     cone_margin_rad: float | None = None
+    inversion_prior_plan: bool = False
     air_relative_q_low_pa: float = 0.0
     air_relative_q_high_pa: float = 0.0
     corridor_height_m: float = 0.0
@@ -164,7 +170,8 @@ class ConvexSettings:
                    flare_turn_rate_radps=self.flare_turn_rate_rad_s,
                    wind_feedforward_height_m=self.wind_feedforward_height_m,
                    air_relative_q_low_pa=self.air_relative_q_low_pa,
-                   air_relative_q_high_pa=self.air_relative_q_high_pa)
+                   air_relative_q_high_pa=self.air_relative_q_high_pa,
+                   inversion_prior_plan=self.inversion_prior_plan)
         for key in ("terminal_gain_floor_s", "cone_margin_rad"):
             if getattr(self, key) is not None:
                 out[key] = getattr(self, key)
@@ -373,6 +380,7 @@ MISSION_SPEC = MappingProxyType({
               **_POS),
         Field("cone_margin_deg", lo=0.0, hi=90.0, hi_open=True, unit="deg (absent: 3 deg)",
               default=None),
+        Field("inversion_prior_plan", kind="bool", default=ConvexSettings.inversion_prior_plan),
         Field("air_relative_q_min_kpa", lo=0.0, hi=1000.0, unit="kPa",
               default=ConvexSettings.air_relative_q_low_pa),
         Field("air_relative_q_full_kpa", lo=0.0, hi=1000.0, unit="kPa (0: no fade)",

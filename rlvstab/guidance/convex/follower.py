@@ -80,6 +80,21 @@ class FollowerSettings:
         Damping of the inversion of the aerodynamic response (:func:`damped_solve`), in
         units of the gain ``I + J`` (dimensionless): singular values below it are
         inverted with a gain of at most ``1 / (2 inversion_damping)``.
+    inversion_prior_plan : bool
+        The damping pulls each Gauss-Newton step towards the turn onto the plan's direction
+        (:func:`_prior_lstsq`) instead of towards no step.  Repeated at each guidance
+        update, the undamped-towards-zero steps integrate: where the lift's lateral response
+        cancels the thrust's (``1 + K ~ 0``, base first at Q 7-11 kPa while the thrust
+        rises through ``Q S C_L_alpha``, 105-126 kN on the closed-loop DRL at 374-384 s)
+        the residual cannot be reduced and the command walked at its turn-rate bound (pitch
+        command 57 -> 80 -> 57 deg within 8 s); pulled towards the plan it relaxes to the
+        plan's direction there, and elsewhere the converged command is the one without it
+        but for a pull of ``damping^2 / s^2`` towards the plan.  Measured in the closed
+        loop (severe seeds 1-20 and no wind, one gain schedule per mission): DRL 21 and
+        RTLS 21 of 21 land by issue 13's criteria (20 and 20 without), recovery propellant
+        DRL 3.13 % against 3.68 %, RTLS 7.80 % against 8.54 %, the RTLS actuators at their
+        limits at most 0.71 % of a recovery (2.41 %) (``docs/convex-guidance.md``,
+        "Inversion towards the plan").
     start_hold_s : float
         A re-plan's first node starts at the command in force within the rate bounds
         over this time (direction within ``turn_rate_max_radps * start_hold_s``, thrust
@@ -201,6 +216,7 @@ class FollowerSettings:
     wind_feedforward_height_m: float = _D["wind_feedforward_height_m"]
     air_relative_q_low_pa: float = _D["air_relative_q_low_pa"]
     air_relative_q_high_pa: float = _D["air_relative_q_high_pa"]
+    inversion_prior_plan: bool = _D["inversion_prior_plan"]
 
 
 def shift_plan(plan: DescentPlan, t_elapsed_s: float, fractions) -> dict:
@@ -393,6 +409,15 @@ def _damped_lstsq(gain, rhs, damping: float):
 
 
 # ---- the command on floats: one source for the Python and the compiled path ----------
+def _prior_lstsq(gain, rhs, prior, damping: float):
+    """``x`` minimising ``|gain x - rhs|^2 + damping^2 |x - prior|^2``: the damped least
+    squares of :func:`damped_solve` pulled towards ``prior`` instead of towards zero,
+    ``prior + damped_solve(gain, rhs - gain prior)``.  Along a singular direction of
+    ``gain`` the step is ``prior``'s; where ``gain`` is well conditioned it is ``gain^-1
+    rhs`` but for a pull of ``damping^2 / s^2`` (singular value ``s``) towards ``prior``."""
+    return prior + _damped_lstsq(gain, rhs - gain @ prior, damping)
+
+
 def _lerp3(a0, a1, f: float) -> tuple:
     return (a0[0] + f * (a1[0] - a0[0]), a0[1] + f * (a1[1] - a0[1]),
             a0[2] + f * (a1[2] - a0[2]))
@@ -463,7 +488,7 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
     is called as ``fn(inputs..., *args)``: the Python path passes the bound models with
     empty ``*_args``, the compiled command their compiled forms with the table arrays."""
     (blend_s, k_pos, k_vel, _, damping, air_relative, gain_floor_s, _, _, _, _, _, ff_height,
-     speed_min, thrust_min, thrust_max, s_ref, _, _, _, q_low, q_high) = prm
+     speed_min, thrust_min, thrust_max, s_ref, _, _, _, q_low, q_high, prior_plan) = prm
     e_cmd, has_e, thrust_cmd, has_thrust, _ = cmd
     u, rp, vp = blended_reference(t_s, g, has_g, plans, blend_s, locate)
     r0, r1, r2 = r
@@ -510,7 +535,14 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
                     u[1] + a_ep[1] + corr[1] - (a_c * e_c[1] + a_ec[1]),
                     u[2] + a_ep[2] + corr[2] - (a_c * e_c[2] + a_ec[2])))
     gain = np.eye(3) + jac / a_c
-    du = _damped_lstsq(gain, res, damping)
+    if prior_plan:
+        # the damping pulls the step towards the turn onto the plan's direction instead of
+        # towards no step: where the response is singular the command relaxes to the plan
+        prior = np.array((a_c * (e_p[0] - e_c[0]), a_c * (e_p[1] - e_c[1]),
+                          a_c * (e_p[2] - e_c[2])))
+    else:
+        prior = np.zeros(3)
+    du = _prior_lstsq(gain, res, prior, damping)
     d0, d1, d2 = float(du[0]), float(du[1]), float(du[2])
     along = _dot3((d0, d1, d2), e_c)
     t_new = t_c + m_kg * along
@@ -518,7 +550,7 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
         # the thrust saturates: turn only (the axial column dropped)
         t1, t2 = _tangent_pair(e_c)
         basis = np.array((t1[0], t2[0], t1[1], t2[1], t1[2], t2[2])).reshape(3, 2)
-        du = basis @ _damped_lstsq(gain @ basis, res, damping)
+        du = basis @ _prior_lstsq(gain @ basis, res, basis.T @ prior, damping)
         d0, d1, d2 = float(du[0]), float(du[1]), float(du[2])
         along = 0.0
         t_new = t_c
@@ -542,7 +574,7 @@ def follow_command(t_s: float, r, v, wind, m_kg: float, g, plans, cmd, prm, dens
     """
     (_, _, _, cone_margin, _, _, _, tilt_rad, tilt_height, flare_tilt, flare_height,
      flare_rate, _, speed_min, thrust_min, thrust_max, _, half_angle, thrust_rate,
-     turn_rate, _, _) = prm
+     turn_rate, _, _, _) = prm
     e_cmd, has_e, thrust_cmd, has_thrust, t_cmd = cmd
     e_t, thrust_t = follow_target(t_s, r, v, wind, m_kg, g, True, plans, cmd, prm,
                                   density_sound, density_args, coefficients, coefficient_args,
@@ -672,7 +704,7 @@ class ConvexDescentGuidance:
                 float(spec.thrust_min_n), float(spec.thrust_max_n), float(spec.s_ref_m2),
                 float(spec.pointing_half_angle_rad), float(spec.thrust_rate_max_nps),
                 float(spec.turn_rate_max_radps), float(s.air_relative_q_low_pa),
-                float(s.air_relative_q_high_pa))
+                float(s.air_relative_q_high_pa), bool(s.inversion_prior_plan))
 
     def _plans(self) -> tuple:
         """``plans`` of :func:`follow_target` on the node lists (the Python path)."""

@@ -55,7 +55,8 @@ COMPILE_AFTER_COMMANDS = 500
 _SHARED = (_fol.follow_command, _fol.follow_target, _fol.blended_reference,
            _fol.plan_reference, _fol._lerp3, _fol._blend3, _fol._dot3, _fol._norm3,
            _fol._cross3, _fol._rotate_towards3, _fol._air_relative3, _fol._into_cone3,
-           _fol._cap_tilt3, _fol._flare_bound, _fol._damped_lstsq, response_pair,
+           _fol._cap_tilt3, _fol._flare_bound, _fol._damped_lstsq, _fol._prior_lstsq,
+           response_pair,
            _direction_acceleration3, _tangent_pair, grid_density_sound, isothermal_top,
            bilinear_cell, table_coefficients)
 
