@@ -405,3 +405,33 @@ def test_air_relative_turn_fades_with_the_dynamic_pressure(first_plan):
     assert angle_off_axis(part, v) == pytest.approx(0.25 * flow, rel=1e-7)
     assert angle_off_axis(part, v - wind) == pytest.approx(0.75 * flow, rel=1e-7)
     assert np.linalg.norm(part) == pytest.approx(np.linalg.norm(v), rel=1e-12)
+
+
+def test_the_inversion_pulled_towards_the_plan_takes_the_plans_turn_where_it_is_singular():
+    """``_prior_lstsq`` minimises ``|G x - r|^2 + d^2 |x - p|^2``: with ``p = 0`` it is the
+    damped least squares; along a singular direction of ``G`` (the lift cancelling the
+    thrust's lateral response) the step is the prior's, not zero, so repeated steps do not
+    integrate a residual that cannot be reduced; along a well-conditioned one it is
+    ``G^-1 r`` but for a pull of ``d^2 / s^2`` towards the prior."""
+    from rlvstab.guidance.convex.follower import _damped_lstsq, _prior_lstsq
+    rng = np.random.default_rng(7)
+    d = 0.25
+    for _ in range(50):
+        q, _r = np.linalg.qr(rng.normal(size=(3, 3)))
+        s = np.array([1.5, 0.8, 0.0])                      # one singular direction q[:, 2]
+        gain = q @ np.diag(s) @ q.T
+        rhs, prior = rng.normal(size=3), rng.normal(size=3)
+        x = _prior_lstsq(gain, rhs, prior, d)
+        # the normal equations of the regularised problem
+        assert np.allclose((gain.T @ gain + d * d * np.eye(3)) @ x,
+                           gain.T @ rhs + d * d * prior, atol=1e-12)
+        assert np.array_equal(_prior_lstsq(gain, rhs, np.zeros(3), d),
+                              _damped_lstsq(gain, rhs, d))
+        null = q[:, 2]
+        assert abs(null @ x - null @ prior) < 1e-12          # the prior's, where singular
+        assert abs(null @ _damped_lstsq(gain, rhs, d)) < 1e-12   # zero without it
+        for k in (0, 1):                                     # well conditioned: G^-1 r
+            e = q[:, k]
+            exact = (e @ rhs) / s[k]
+            w = d * d / (s[k] ** 2 + d * d)
+            assert e @ x == pytest.approx((1 - w) * exact + w * (e @ prior), abs=1e-12)

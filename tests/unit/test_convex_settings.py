@@ -182,4 +182,5 @@ def test_the_closed_loop_follower_settings_reach_the_closed_loop_only(mission, m
     assert st.cone_margin_rad == (FollowerSettings().cone_margin_rad if margin is None
                                   else margin)
     assert (st.air_relative_q_low_pa, st.air_relative_q_high_pa) == (500.0, 2000.0)
+    assert st.inversion_prior_plan and c.inversion_prior_plan
     assert (c.air_relative_q_low_pa, c.air_relative_q_high_pa) == (500.0, 2000.0)
