@@ -535,14 +535,15 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
                     u[1] + a_ep[1] + corr[1] - (a_c * e_c[1] + a_ec[1]),
                     u[2] + a_ep[2] + corr[2] - (a_c * e_c[2] + a_ec[2])))
     gain = np.eye(3) + jac / a_c
+    prior = np.zeros(3)
     if prior_plan:
         # the damping pulls the step towards the turn onto the plan's direction instead of
         # towards no step: where the response is singular the command relaxes to the plan
         prior = np.array((a_c * (e_p[0] - e_c[0]), a_c * (e_p[1] - e_c[1]),
                           a_c * (e_p[2] - e_c[2])))
+        du = _prior_lstsq(gain, res, prior, damping)
     else:
-        prior = np.zeros(3)
-    du = _prior_lstsq(gain, res, prior, damping)
+        du = _damped_lstsq(gain, res, damping)
     d0, d1, d2 = float(du[0]), float(du[1]), float(du[2])
     along = _dot3((d0, d1, d2), e_c)
     t_new = t_c + m_kg * along
@@ -550,7 +551,10 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
         # the thrust saturates: turn only (the axial column dropped)
         t1, t2 = _tangent_pair(e_c)
         basis = np.array((t1[0], t2[0], t1[1], t2[1], t1[2], t2[2])).reshape(3, 2)
-        du = basis @ _prior_lstsq(gain @ basis, res, basis.T @ prior, damping)
+        if prior_plan:
+            du = basis @ _prior_lstsq(gain @ basis, res, basis.T @ prior, damping)
+        else:
+            du = basis @ _damped_lstsq(gain @ basis, res, damping)
         d0, d1, d2 = float(du[0]), float(du[1]), float(du[2])
         along = 0.0
         t_new = t_c
