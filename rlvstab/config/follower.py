@@ -15,7 +15,7 @@ from importlib import resources
 
 from rlvstab.config.fields import Field, bad_value, read_section, read_toml
 
-__all__ = ["FOLLOWER_FIELDS", "follower_defaults", "follower_path"]
+__all__ = ["FOLLOWER_FIELDS", "check_fade", "follower_defaults", "follower_path"]
 
 _POS = dict(lo=0.0, lo_open=True)
 
@@ -52,6 +52,22 @@ FOLLOWER_FIELDS = (
 
 #: ``FollowerSettings`` field of a key whose SI name differs.
 _NAMES = {"flare_turn_rate_rad_s": "flare_turn_rate_radps"}
+
+
+def check_fade(source, low_key: str, low: float, high_key: str, high: float,
+               high_max: float, unit: str) -> None:
+    """The air-relative fade's dynamic pressures (in the follower file and in a mission's
+    ``[recovery.convex]``): ``high`` 0 (no fade) or in ``(low, high_max]``.
+
+    Raises
+    ------
+    ConfigError
+        One line naming ``high_key``.
+    """
+    if high > 0.0 and not low < high:
+        raise bad_value(source, high_key, f"value {high:g} is not above "
+                        f"{low_key.rsplit('.', 1)[-1]} = {low:g}",
+                        f"0 (no fade) or ({low:g}, {high_max:g}] {unit}", high)
 
 
 def follower_path():
@@ -103,12 +119,7 @@ def follower_defaults(path=None) -> dict:
     out = {_NAMES.get(k, k): v for k, v in values.items()}
     if out["flare_turn_rate_radps"] is None:
         out["flare_turn_rate_radps"] = math.inf
-    if out["air_relative_q_high_pa"] > 0.0 and not (
-            out["air_relative_q_low_pa"] < out["air_relative_q_high_pa"]):
-        raise bad_value(source, "follower.air_relative_q_high_pa",
-                        f"value {out['air_relative_q_high_pa']:g} is not above "
-                        f"air_relative_q_low_pa = {out['air_relative_q_low_pa']:g}",
-                        "0 (no fade) or above air_relative_q_low_pa",
-                        out["air_relative_q_high_pa"])
+    check_fade(source, "follower.air_relative_q_low_pa", out["air_relative_q_low_pa"],
+               "follower.air_relative_q_high_pa", out["air_relative_q_high_pa"], 1e6, "Pa")
     out["t_go_factors"] = factors
     return out

@@ -19,6 +19,7 @@ from types import MappingProxyType
 import numpy as np
 
 from rlvstab.config.fields import Field, bad_value, check_keys, load_toml, read_section, table
+from rlvstab.config.follower import check_fade
 from rlvstab.errors import ConfigError
 from rlvstab.guidance.ascent import AscentProfile
 from rlvstab.units import DEG
@@ -587,10 +588,8 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
                         f"[0, {math.degrees(c['cone_rad']):g}) deg",
                         math.degrees(c["cone_margin_rad"]))
     q_low_kpa, q_high_kpa = c.pop("air_relative_q_min_kpa"), c.pop("air_relative_q_full_kpa")
-    if q_high_kpa > 0.0 and not q_low_kpa < q_high_kpa:
-        raise bad_value(src, "recovery.convex.air_relative_q_full_kpa", f"value "
-                        f"{q_high_kpa:g} is not above air_relative_q_min_kpa = {q_low_kpa:g}",
-                        f"0 (no fade) or ({q_low_kpa:g}, 1000] kPa", q_high_kpa)
+    check_fade(src, "recovery.convex.air_relative_q_min_kpa", q_low_kpa,
+               "recovery.convex.air_relative_q_full_kpa", q_high_kpa, 1000.0, "kPa")
     c["air_relative_q_low_pa"], c["air_relative_q_high_pa"] = 1e3 * q_low_kpa, 1e3 * q_high_kpa
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
