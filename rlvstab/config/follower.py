@@ -45,6 +45,8 @@ FOLLOWER_FIELDS = (
     Field("flare_height_m", lo=0.0, hi=5000.0, unit="m (0: off)"),
     Field("flare_turn_rate_deg_s", hi=180.0, unit="deg/s (absent: no bound of its own)",
           default=None, **_POS),
+    Field("flare_turn_rate_height_m", lo=0.0, hi=5000.0, unit="m (absent: flare_height_m)",
+          default=None),
     Field("wind_feedforward_height_m", lo=0.0, hi=5000.0, unit="m (0: off)"),
     Field("air_relative_q_low_pa", lo=0.0, hi=1e6, unit="Pa"),
     Field("air_relative_q_high_pa", lo=0.0, hi=1e6, unit="Pa (0: no fade)"),

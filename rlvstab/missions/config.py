@@ -104,6 +104,11 @@ class ConvexSettings:
         its turn-rate bound closes linearly from ``turn_rate_rad_s`` to
         ``flare_turn_rate_rad_s`` (``inf``: not)
         (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`); 0 m: off.
+    flare_turn_rate_height_m : float or None
+        The height below which the flare's turn-rate bound closes (``None``: the flare
+        height, as the tilt cap): a lower height leaves the command its turn rate
+        through a gust's reversal in the last 20-50 m and still closes the bound on the
+        deck (``docs/convex-guidance.md``, "The flare's turn rate").
     wind_feedforward_height_m : float
         The follower's wind feed-forward in the closed loop: below this height the
         aerodynamic force of the wind (the plans assume still air) is a disturbance the
@@ -153,6 +158,7 @@ class ConvexSettings:
     flare_height_m: float = 0.0
     flare_tilt_rad: float = 3.0 * DEG
     flare_turn_rate_rad_s: float = math.inf
+    flare_turn_rate_height_m: float | None = None
     wind_feedforward_height_m: float = 0.0
     terminal_gain_floor_s: float | None = None
     cone_margin_rad: float | None = None
@@ -173,7 +179,7 @@ class ConvexSettings:
                    air_relative_q_low_pa=self.air_relative_q_low_pa,
                    air_relative_q_high_pa=self.air_relative_q_high_pa,
                    inversion_prior_plan=self.inversion_prior_plan)
-        for key in ("terminal_gain_floor_s", "cone_margin_rad"):
+        for key in ("terminal_gain_floor_s", "cone_margin_rad", "flare_turn_rate_height_m"):
             if getattr(self, key) is not None:
                 out[key] = getattr(self, key)
         return out
@@ -375,6 +381,8 @@ MISSION_SPEC = MappingProxyType({
               default=ConvexSettings.flare_tilt_rad),
         Field("flare_turn_rate_deg_s", hi=180.0, unit="deg/s (absent: the turn rate)",
               default=None, **_POS),
+        Field("flare_turn_rate_height_m", lo=0.0, hi=500.0,
+              unit="m (absent: flare_height_m)", default=None),
         Field("wind_feedforward_height_m", lo=0.0, hi=5000.0, unit="m (0: off)",
               default=ConvexSettings.wind_feedforward_height_m),
         Field("terminal_gain_floor_s", hi=60.0, unit="s (absent: 2.5 s)", default=None,

@@ -277,11 +277,12 @@ def test_cap_tilt_keeps_the_vertical_thrust():
 
 
 
-def _late_offset_flight(socp, plan, settings, offset_m=12.0, dv_mps=3.0):
+def _late_offset_flight(socp, plan, settings, offset_m=12.0, dv_mps=3.0, directions=None):
     """Follow the plan to about 90 m above the pad, then move the stage ``offset_m``
     sideways with ``dv_mps`` away from the pad (a gust's work) and fly on to touchdown
     (point mass, perfect attitude, planner drag); ``(height_m, command tilt_rad)`` of
-    every command from there and the touchdown ``(r, v)``."""
+    every command from there and the touchdown ``(r, v)`` (``directions``, a list,
+    receives each command's unit direction)."""
     gd = ConvexDescentGuidance(socp, plan, 0.0, _air, lambda M: CD, settings=settings)
     k = int(np.flatnonzero(plan.r_m[:, 2] < 90.0)[0])
     for j in range(k + 1):          # the command in force along the plan up to there
@@ -293,6 +294,8 @@ def _late_offset_flight(socp, plan, settings, offset_m=12.0, dv_mps=3.0):
     while r[2] > 0.0:
         a, thrust = gd.command(t, r, v, m, G)
         seen.append((float(r[2]), math.acos(a[2] / np.linalg.norm(a))))
+        if directions is not None:
+            directions.append(a / np.linalg.norm(a))
         rho, sp = _air(r[2])[0], float(np.linalg.norm(v))
         acc = a + G - 0.5 * rho * S_REF * CD * sp * v / m
         r, v, m, t = r + dt * v + 0.5 * dt * dt * acc, v + dt * acc, m - dt * al * thrust, \
@@ -324,6 +327,38 @@ def test_the_flare_closes_the_tilt_cap_towards_the_vertical(first_plan):
     assert np.all(tilt[1:] <= np.maximum(cap[1:], tilt[:-1]) + 1e-9)
     assert h[-1] < 0.5 and tilt[-1] <= cap[-1] + 1e-9     # on the deck: ~ flare_tilt_rad
     assert h.size > 100 and np.all(tilt <= st.terminal_tilt_rad + 1e-9)
+
+
+def test_the_flares_turn_rate_bound_closes_below_its_own_height(first_plan):
+    """With ``flare_turn_rate_height_m`` below ``flare_height_m`` the command turns at
+    most the spec's turn rate down to that height and at most a bound closing linearly
+    from it to ``flare_turn_rate_radps`` on the deck, per command interval; the late
+    offset makes it turn faster than the bound closing over the whole flare height
+    would allow between the two heights (the case exercises the difference), and with
+    the key absent the bound closes over the flare height as before."""
+    from rlvstab.guidance.convex.follower import FollowerSettings
+    socp, plan, _ = first_plan
+    full, deck, dt = socp.spec.turn_rate_max_radps, math.radians(3.0), 0.02
+
+    def bound(h, height):
+        return np.where(h < height, deck + (full - deck) * np.maximum(h, 0.0) / height, full)
+
+    def turns(**kw):
+        dirs = []
+        st = FollowerSettings(flare_height_m=50.0, flare_tilt_rad=math.radians(3.0),
+                              flare_turn_rate_radps=deck, **kw)
+        (h, _), _, _ = _late_offset_flight(socp, plan, st, offset_m=6.0, dv_mps=4.0,
+                                           directions=dirs)
+        d = np.array(dirs)
+        ang = np.arccos(np.clip(np.sum(d[1:] * d[:-1], axis=1), -1.0, 1.0))
+        return h[1:], ang / dt
+
+    h, rate = turns(flare_turn_rate_height_m=20.0)
+    assert np.all(rate <= bound(h, 20.0) + 1e-6)
+    between = (h > 20.0) & (h < 50.0)
+    assert np.any(rate[between] > bound(h[between], 50.0) + math.radians(0.5))
+    h50, rate50 = turns()
+    assert np.all(rate50 <= bound(h50, 50.0) + 1e-6)
 
 
 def _drag_only(alpha, mach):

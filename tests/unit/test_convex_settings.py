@@ -55,6 +55,7 @@ def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
     ("flare_height_m", "flare_height_m = 600.0", "[0, 500] m"),
     ("flare_tilt_deg", "flare_tilt_deg = 30", "[0, 25] deg"),
     ("flare_turn_rate_deg_s", "flare_turn_rate_deg_s = 0", "(0, 180] deg/s"),
+    ("flare_turn_rate_height_m", "flare_turn_rate_height_m = -5.0", "[0, 500] m"),
 ])
 def test_a_bad_flare_setting_is_one_line_naming_the_key(tmp_path, key, new, allowed):
     line = next(ln for ln in open(load_mission("drl").source).read().splitlines()
@@ -89,6 +90,13 @@ def test_the_flare_is_read_in_si_and_reaches_the_follower(tmp_path):
     assert law.settings.flare_height_m == 35.0
     assert law.settings.flare_tilt_rad == math.radians(2.0)
     assert law.settings.flare_turn_rate_radps == math.radians(4.0)
+    # the height the turn-rate bound closes below: the file's, or the flare height absent
+    assert law.settings.flare_turn_rate_height_m == c.flare_turn_rate_height_m is not None
+    hr_line = next(ln for ln in src if ln.startswith("flare_turn_rate_height_m"))
+    m2 = load_mission(_mission_file(tmp_path, **{hr_line: ""}))
+    assert m2.recovery.convex.flare_turn_rate_height_m is None
+    law2 = RECOVERY_LAWS[m2.recovery.guidance](setup, m2.recovery)
+    assert law2.settings.flare_turn_rate_height_m is None
 
 
 @pytest.mark.parametrize("key, new, allowed", [

@@ -43,11 +43,12 @@ def _spec(setup) -> DescentSpec:
 
 
 #: follower settings the random cases draw from: the default, the closed loop's terminal
-#: settings (flare, wind feed-forward, gains held from 4.5 s, the air-relative turn faded
+#: settings (flare, its turn-rate bound closing from 20 m, wind feed-forward, gains held from 4.5 s, the air-relative turn faded
 #: in over 0.5-2 kPa, the inversion pulled towards the plan), inertial following
 SETTINGS = (fol.FollowerSettings(),
             fol.FollowerSettings(flare_height_m=50.0, flare_turn_rate_radps=math.radians(3.0),
-                                 wind_feedforward_height_m=50.0, terminal_gain_floor_s=4.5,
+                                 flare_turn_rate_height_m=20.0, wind_feedforward_height_m=50.0,
+                                 terminal_gain_floor_s=4.5,
                                  cone_margin_rad=math.radians(4.0), air_relative_q_low_pa=500.0,
                                  air_relative_q_high_pa=2000.0, inversion_prior_plan=True),
             fol.FollowerSettings(air_relative=False, terminal_gain_floor_s=0.0))

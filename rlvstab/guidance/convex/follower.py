@@ -176,6 +176,13 @@ class FollowerSettings:
         spec's ``turn_rate_max_radps`` to this on the deck, rad/s (``inf``: not): at
         touchdown the body rate is what the command turns at plus the attitude loop's
         transient, and the loop's TVC authority there is a few degrees.
+    flare_turn_rate_height_m : float or None
+        The height below which that turn-rate bound closes, m (``None``: ``flare_height_m``).
+        Closed-loop DRL severe seed 14 with 50 m: a gust reversing from +8 to -6 m/s
+        between 19 and 3 m height, the command turning at the bound (5.1 deg/s at 15 m,
+        4.4 at 10 m) 1-2 s behind its target, the stage crossing the pad at 1.9 m/s and
+        touching down 2.2 m beyond it; with 20 m it lands (0.24 m, 0.18 m/s), the bound on
+        the deck unchanged (``docs/convex-guidance.md``, "The flare's turn rate").
     wind_feedforward_height_m : float
         Below this height the aerodynamic acceleration in the wanted acceleration is that of
         the plan's direction at the actual position and velocity *in still air* (what the
@@ -213,6 +220,7 @@ class FollowerSettings:
     flare_tilt_rad: float = _D["flare_tilt_rad"]
     flare_height_m: float = _D["flare_height_m"]
     flare_turn_rate_radps: float = _D["flare_turn_rate_radps"]
+    flare_turn_rate_height_m: float | None = _D["flare_turn_rate_height_m"]
     wind_feedforward_height_m: float = _D["wind_feedforward_height_m"]
     air_relative_q_low_pa: float = _D["air_relative_q_low_pa"]
     air_relative_q_high_pa: float = _D["air_relative_q_high_pa"]
@@ -488,7 +496,7 @@ def follow_target(t_s: float, r, v, wind, m_kg: float, g, has_g: bool, plans, cm
     is called as ``fn(inputs..., *args)``: the Python path passes the bound models with
     empty ``*_args``, the compiled command their compiled forms with the table arrays."""
     (blend_s, k_pos, k_vel, _, damping, air_relative, gain_floor_s, _, _, _, _, _, ff_height,
-     speed_min, thrust_min, thrust_max, s_ref, _, _, _, q_low, q_high, prior_plan) = prm
+     speed_min, thrust_min, thrust_max, s_ref, _, _, _, q_low, q_high, prior_plan, _) = prm
     e_cmd, has_e, thrust_cmd, has_thrust, _ = cmd
     u, rp, vp = blended_reference(t_s, g, has_g, plans, blend_s, locate)
     r0, r1, r2 = r
@@ -578,7 +586,7 @@ def follow_command(t_s: float, r, v, wind, m_kg: float, g, plans, cmd, prm, dens
     """
     (_, _, _, cone_margin, _, _, _, tilt_rad, tilt_height, flare_tilt, flare_height,
      flare_rate, _, speed_min, thrust_min, thrust_max, _, half_angle, thrust_rate,
-     turn_rate, _, _, _) = prm
+     turn_rate, _, _, _, rate_height) = prm
     e_cmd, has_e, thrust_cmd, has_thrust, t_cmd = cmd
     e_t, thrust_t = follow_target(t_s, r, v, wind, m_kg, g, True, plans, cmd, prm,
                                   density_sound, density_args, coefficients, coefficient_args,
@@ -606,7 +614,7 @@ def follow_command(t_s: float, r, v, wind, m_kg: float, g, plans, cmd, prm, dens
     thrust = min(max(thrust, thrust_min), thrust_max)
     rate = turn_rate
     if flare_rate < rate:
-        rate = _flare_bound(rate, flare_rate, height, flare_height)
+        rate = _flare_bound(rate, flare_rate, height, rate_height)
     e, turned = _rotate_towards3(e_cmd, e_t, rate * max(dt, 0.0))
     turn_limited = int(turned < math.acos(min(max(_dot3(e_cmd, e_t), -1.0), 1.0)) - 1e-12)
     cone_exceeded = int(cone and _dot3(e, axis) < math.cos(half_angle))
@@ -699,6 +707,8 @@ class ConvexDescentGuidance:
         """The settings and spec values the command uses, as one tuple of floats (the
         argument ``prm`` of :func:`follow_target` and :func:`follow_command`)."""
         s, spec = self.settings, self.socp.spec
+        rate_height = (s.flare_height_m if s.flare_turn_rate_height_m is None
+                       else s.flare_turn_rate_height_m)
         return (float(s.blend_s), float(s.k_pos_per_s2), float(s.k_vel_per_s),
                 float(s.cone_margin_rad), float(s.inversion_damping), bool(s.air_relative),
                 float(s.terminal_gain_floor_s), float(s.terminal_tilt_rad),
@@ -708,7 +718,8 @@ class ConvexDescentGuidance:
                 float(spec.thrust_min_n), float(spec.thrust_max_n), float(spec.s_ref_m2),
                 float(spec.pointing_half_angle_rad), float(spec.thrust_rate_max_nps),
                 float(spec.turn_rate_max_radps), float(s.air_relative_q_low_pa),
-                float(s.air_relative_q_high_pa), bool(s.inversion_prior_plan))
+                float(s.air_relative_q_high_pa), bool(s.inversion_prior_plan),
+                float(rate_height))
 
     def _plans(self) -> tuple:
         """``plans`` of :func:`follow_target` on the node lists (the Python path)."""
