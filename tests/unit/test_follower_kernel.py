@@ -43,8 +43,9 @@ def _spec(setup) -> DescentSpec:
 
 
 #: follower settings the random cases draw from: the default, the closed loop's terminal
-#: settings (flare, its turn-rate bound closing from 20 m, wind feed-forward, gains held from 4.5 s, the air-relative turn faded
-#: in over 0.5-2 kPa, the inversion pulled towards the plan), inertial following
+#: settings (flare, its turn-rate bound closing from 20 m, wind feed-forward, gains held
+#: from 4.5 s, the air-relative turn faded in over 0.5-2 kPa, the inversion pulled towards
+#: the plan), inertial following
 SETTINGS = (fol.FollowerSettings(),
             fol.FollowerSettings(flare_height_m=50.0, flare_turn_rate_radps=math.radians(3.0),
                                  flare_turn_rate_height_m=20.0, wind_feedforward_height_m=50.0,
