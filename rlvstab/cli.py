@@ -4,13 +4,20 @@ Sub-commands live in :mod:`rlvstab.commands`, one module each, discovered at sta
 Each command module defines ``NAME``, ``HELP``, ``add_arguments(parser)`` and
 ``run(args) -> int``.  Every error derived from :class:`rlvstab.errors.RlvstabError`, and
 every argument error, is printed as one line on stderr with exit code 2; no traceback.
+
+Start-up (issue 13's speed targets): every command module is imported to list the
+commands, so a command module imports nothing heavy at module level (numpy, the
+analyses, the missions: inside its functions), and :func:`main` adds a command's options
+(its ``add_arguments``, which may import the lists it offers) only for the command that
+runs: ``rlvstab --help`` imports no numpy, and ``rlvstab gains`` does not import the
+Monte-Carlo campaign to list ``montecarlo``'s options.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
-import pkgutil
+import os
 import sys
 
 from rlvstab import __version__
@@ -34,13 +41,61 @@ def add_vehicle_argument(parser: argparse.ArgumentParser) -> None:
                         help="vehicle TOML file (default: the embedded reference booster)")
 
 
+class _CommandParser(_OneLineParser):
+    """A sub-command's parser whose options are added when it is first used.
+
+    ``add_arguments(parser)`` is called before the parser parses (the command runs, or
+    ``rlvstab COMMAND --help``) or formats its help or usage, never for the commands
+    that only appear in the list of ``rlvstab --help``."""
+
+    def __init__(self, *args, add_arguments=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._add_arguments = add_arguments
+
+    def add_command_arguments(self) -> None:
+        """Add the command's options now (once)."""
+        add, self._add_arguments = self._add_arguments, None
+        if add is not None:
+            add(self)
+
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 - argparse API
+        self.add_command_arguments()
+        return super().parse_known_args(args, namespace)
+
+    def format_usage(self):  # noqa: D102 - argparse API
+        self.add_command_arguments()
+        return super().format_usage()
+
+    def format_help(self):  # noqa: D102 - argparse API
+        self.add_command_arguments()
+        return super().format_help()
+
+
+def _command_names(pkg) -> list[str]:
+    """Names of the modules of package ``pkg`` (``.py`` files and sub-packages not
+    starting with ``_``), sorted; a directory listing, as :func:`pkgutil.iter_modules`
+    (which imports :mod:`inspect`, ~15 ms) gives for a package on disk."""
+    names = set()
+    for folder in pkg.__path__:
+        try:
+            entries = os.listdir(folder)
+        except OSError:
+            continue
+        for entry in entries:
+            stem, ext = os.path.splitext(entry)
+            if entry.startswith("_") or not stem.isidentifier():
+                continue
+            if ext == ".py" or (not ext and os.path.isfile(
+                    os.path.join(folder, entry, "__init__.py"))):
+                names.add(stem)
+    return sorted(names)
+
+
 def _command_modules():
     import rlvstab.commands as pkg
     mods = []
-    for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda i: i.name):
-        if info.name.startswith("_"):
-            continue
-        mod = importlib.import_module(f"rlvstab.commands.{info.name}")
+    for name in _command_names(pkg):
+        mod = importlib.import_module(f"rlvstab.commands.{name}")
         if hasattr(mod, "NAME") and hasattr(mod, "run"):
             mods.append(mod)
     order = getattr(pkg, "ORDER", [])
@@ -48,8 +103,12 @@ def _command_modules():
     return mods
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the top-level parser with every discovered sub-command."""
+def build_parser(*, lazy: bool = False) -> argparse.ArgumentParser:
+    """Build the top-level parser with every discovered sub-command.
+
+    ``lazy``: a command's options are added when its parser is first used (what
+    :func:`main` does, so that start-up imports only what the command that runs needs);
+    by default every command's options are added now."""
     parser = _OneLineParser(
         prog="rlvstab",
         description="Flight mechanics, guidance and control benchmark of a reusable VTVL "
@@ -57,18 +116,21 @@ def build_parser() -> argparse.ArgumentParser:
                     "and stability reports.",
     )
     parser.add_argument("--version", action="version", version=f"rlvstab {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_OneLineParser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND",
+                                parser_class=_CommandParser)
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP,
-                           description=getattr(mod, "DESCRIPTION", mod.HELP))
-        mod.add_arguments(p)
+                           description=getattr(mod, "DESCRIPTION", mod.HELP),
+                           add_arguments=mod.add_arguments)
+        if not lazy:
+            p.add_command_arguments()
         p.set_defaults(_run=mod.run)
     return parser
 
 
 def main(argv=None) -> int:
     """Entry point of the ``rlvstab`` console script."""
-    parser = build_parser()
+    parser = build_parser(lazy=True)
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()

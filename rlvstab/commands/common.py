@@ -5,17 +5,20 @@
 file's ``[recovery]`` law and is passed to :func:`rlvstab.studies.flights.fly` (where it
 becomes part of the mission's content, hence of every cache key).  A value outside the
 list is an argument error: one line, exit code 2 (:mod:`rlvstab.cli`).
+
+Nothing is imported at start-up (every command module imports this one, and the CLI
+imports every command module to list them): the list of laws is read when a command's
+parser is built.
 """
 
 from __future__ import annotations
-
-from rlvstab.studies.flights import GUIDANCES
 
 __all__ = ["add_guidance_argument", "guidance_text"]
 
 
 def add_guidance_argument(parser) -> None:
     """Add ``--guidance {convex,ctv,ctv-drag}`` (default ``None``: the mission file's)."""
+    from rlvstab.studies.flights import GUIDANCES
     parser.add_argument("--guidance", default=None, choices=GUIDANCES,
                         metavar="|".join(GUIDANCES),
                         help="recovery guidance law, overriding the mission file's "

@@ -16,13 +16,17 @@ from __future__ import annotations
 
 import math
 import sys
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from rlvstab.analysis.gain_study import CSV_COLUMNS, GainsAnalysis
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.commands.common import add_guidance_argument
 from rlvstab.errors import ConfigError
+
+if TYPE_CHECKING:
+    from rlvstab.analysis.gain_study import GainsAnalysis
+
+# numpy and the analysis are imported where they are used, not at start-up: the CLI
+# imports every command module to list them (``rlvstab --help``, :mod:`rlvstab.cli`).
 
 NAME = "gains"
 HELP = "gain schedule by pole placement, effectiveness and stability margins (Fig. 8)"
@@ -126,9 +130,13 @@ def format_table(ga: GainsAnalysis) -> str:
 
 
 def write_csv(path, ga: GainsAnalysis) -> None:
-    """Write the whole schedule (:data:`CSV_COLUMNS`) atomically (inf written as 'inf')."""
+    """Write the whole schedule (:data:`~rlvstab.analysis.gain_study.CSV_COLUMNS`)
+    atomically (inf written as 'inf')."""
     import io
 
+    import numpy as np
+
+    from rlvstab.analysis.gain_study import CSV_COLUMNS
     from rlvstab.io_utils import atomic_write_text
 
     c = ga.schedule_columns()

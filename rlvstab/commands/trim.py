@@ -14,21 +14,17 @@ import math
 import re
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from rlvstab.analysis.trim import key_point_text
-from rlvstab.analysis.trim_study import (
-    AT_TIMES,
-    check_limits,
-    q_alpha_sweep,
-    run_trim,
-    time_at,
-    trim_plot_cases,
-)
 from rlvstab.cli import add_vehicle_argument
 from rlvstab.commands.common import add_guidance_argument
 from rlvstab.errors import ConfigError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+# numpy and the analysis are imported where they are used, not at start-up: the CLI
+# imports every command module to list them (``rlvstab --help``, :mod:`rlvstab.cli`).
 
 NAME = "trim"
 HELP = "trim curves, key points and corner cases under wind at one time (Figs. 14-16)"
@@ -51,6 +47,8 @@ _NEGATIVE_VALUE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(:[-+]?[\d.eE+-
 
 def add_arguments(p):
     """Options of ``rlvstab trim``."""
+    from rlvstab.analysis.trim_study import AT_TIMES
+
     p._negative_number_matcher = _NEGATIVE_VALUE   # argparse's hook for "-number" values
     when = p.add_mutually_exclusive_group()
     when.add_argument("--t", type=float, default=None, metavar="T_S",
@@ -95,6 +93,8 @@ def parse_wind_grid(text: str, flag: str = "--wind") -> np.ndarray:
     ConfigError
         Not numbers, step <= 0, start > stop (reversed), an empty grid, too many winds.
     """
+    import numpy as np
+
     s = str(text).strip()
     parts = s.split(":")
     try:
@@ -135,6 +135,8 @@ _COLUMNS = (("(1) fin deg", "fin_only_no_wind_deg"), ("(3) fins", "max_wind_fins
 
 def _wind(kp: dict, key: str) -> str:
     """A wind key point with its one-sign parts: ``16.0 m/s (+16.0/-40.2)``."""
+    from rlvstab.analysis.trim import key_point_text
+
     text = key_point_text(kp, key)
     if not text[0].isdigit():
         return text
@@ -144,6 +146,8 @@ def _wind(kp: dict, key: str) -> str:
 
 
 def _split(kp: dict) -> str:
+    from rlvstab.analysis.trim import key_point_text
+
     if kp["split_fin_deg"] is None:
         return key_point_text(kp, "split_fin_deg")
     return f"{kp['split_tvc_deg']:.1f} / {kp['split_fin_deg']:.2f}"
@@ -162,6 +166,8 @@ def format_condition(cond) -> str:
 
 def format_key_points(an, split_tvc_deg: float = 10.0) -> str:
     """The key-point table: nominal and each corner (named corners labelled)."""
+    from rlvstab.analysis.trim import key_point_text
+
     kp0 = an.key_points
     head = ("case", "(1) fin deg", "(2) TVC/fin deg", "(3) fins", "(4) fin fixed+TVC",
             "(5) both")
@@ -199,6 +205,8 @@ def q_alpha_path(plot) -> Path:
 
 def _time(args, cols, events, vehicle) -> tuple[float, str]:
     """The analysed time and how it was chosen."""
+    from rlvstab.analysis.trim_study import time_at
+
     if args.t is not None:
         if not math.isfinite(args.t):
             raise ConfigError(f"must be a finite time in s, got {args.t!r}", source="--t",
@@ -217,6 +225,12 @@ def _time(args, cols, events, vehicle) -> tuple[float, str]:
 def run(args) -> int:
     """Entry point."""
     from rlvstab.analysis.gain_study import trajectory_columns
+    from rlvstab.analysis.trim_study import (
+        check_limits,
+        q_alpha_sweep,
+        run_trim,
+        trim_plot_cases,
+    )
     from rlvstab.commands.gains import _check_outputs
     from rlvstab.config.loader import load_vehicle
     from rlvstab.studies.gains import load_result

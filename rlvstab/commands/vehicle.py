@@ -10,7 +10,6 @@ The summary is :func:`rlvstab.studies.vehicle.summary`.
 from __future__ import annotations
 
 from rlvstab.errors import ConfigError
-from rlvstab.studies.vehicle import MECO_PROPELLANT_FRACTION, summary
 
 NAME = "vehicle"
 HELP = "validate a vehicle file and print its mass, inertia, actuator and aero summary"
@@ -21,6 +20,7 @@ DESCRIPTION = ("Load and validate a vehicle TOML file (default: the embedded ref
 def add_arguments(parser) -> None:
     """Add the command's options: ``--vehicle``, ``--json``, ``--meco-fraction``."""
     from rlvstab.cli import add_vehicle_argument
+    from rlvstab.studies.vehicle import MECO_PROPELLANT_FRACTION  # not at start-up
     add_vehicle_argument(parser)
     parser.add_argument("--json", metavar="PATH", default=None,
                         help="also write the configuration and summary as JSON to PATH")
@@ -85,6 +85,7 @@ def run(args) -> int:
     from rlvstab.commands.outputs import check_output_flags
     from rlvstab.config.loader import load_vehicle
     from rlvstab.io_utils import write_json
+    from rlvstab.studies.vehicle import summary
 
     if not (0.0 <= args.meco_fraction <= 1.0):
         raise ConfigError(f"value {args.meco_fraction!r} out of range; allowed: a fraction "
