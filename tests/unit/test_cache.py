@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from rlvstab.cache import DEFAULT_MAX_MB, DiskCache, cache_max_bytes
+from rlvstab.cache import DEFAULT_MAX_MB, DiskCache, cache_max_bytes, code_fingerprint
 from rlvstab.errors import ConfigError
 
 
@@ -19,6 +19,27 @@ def test_object_round_trip_and_miss(tmp_path):
     assert disk.key("stage", 1.5, {"a": [1, 3]}) != key        # another input, another key
     (tmp_path / key / "object.pkl").write_bytes(b"damaged")
     assert disk.load_object(key) is None                       # damaged entry: a miss
+
+
+def test_the_code_fingerprint_follows_every_python_source(tmp_path):
+    """Every ``*.py`` under the package counts by its relative path and bytes (a changed
+    simulator: other keys); other files and the bytecode folders do not."""
+    (tmp_path / "sim").mkdir()
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "sim" / "engine.py").write_text("dt = 0.01\n")
+    first = code_fingerprint(tmp_path)
+    assert code_fingerprint(tmp_path) == first and len(first) == 16
+    (tmp_path / "notes.txt").write_text("not a source")
+    (tmp_path / "sim" / "__pycache__").mkdir()
+    (tmp_path / "sim" / "__pycache__" / "engine.py").write_text("stale")
+    assert code_fingerprint(tmp_path) == first
+    (tmp_path / "sim" / "engine.py").write_text("dt = 0.02\n")         # one byte changed
+    changed = code_fingerprint(tmp_path)
+    assert changed != first
+    (tmp_path / "sim" / "engine.py").rename(tmp_path / "sim" / "kernel.py")  # renamed
+    assert code_fingerprint(tmp_path) not in (first, changed)
+    (tmp_path / "sim" / "kernel.py").rename(tmp_path / "sim" / "engine.py")
+    assert code_fingerprint(tmp_path) == changed
 
 
 def test_lru_eviction_keeps_the_total_under_the_limit(tmp_path, monkeypatch):
