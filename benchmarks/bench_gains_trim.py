@@ -7,6 +7,9 @@ first); the commands' default trajectory is the closed-loop DRL (issue 13):
 * ``rlvstab gains`` (target <= 0.5 s), also with ``--verify 8`` (python-control imported),
   with ``--csv/--json`` and ``--attitude perfect``;
 * ``rlvstab trim --corners`` (target <= 0.5 s), also ``--t 335`` and ``--json``;
+* ``rlvstab --help`` (start-up alone), and ``gains`` and ``trim --corners`` with
+  ``OPENBLAS_NUM_THREADS=1`` (numpy's import starts OpenBLAS's thread pool, whose
+  threads spin for a while: on a loaded 2-core machine that costs CPU and wall time);
 
 and in-process: the steps of one command (trajectory from the disk cache, analysis), the
 trim grid 121 fin x 61 TVC x 13 winds with the nine corners at the command's default time.
@@ -41,11 +44,12 @@ def _env(cache, root):
     return env
 
 
-def _time_cmd(args, env, repeat):
+def _time_cmd(args, env, repeat, extra_env=None):
     """Median wall and CPU (user + system) times of ``python -m rlvstab ARGS`` over
     ``repeat`` runs, s (on a loaded machine the CPU time is what the command costs; the
     wall time adds the wait for a core)."""
     walls, cpus = [], []
+    env = dict(env, **(extra_env or {}))
     for _ in range(repeat):
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
@@ -117,13 +121,18 @@ def main() -> None:
              (["trim", "--corners"], 0.5), (["trim", "--corners", "--attitude", "closed-loop"],
                                             0.5),
              (["trim", "--t", "335"], None), (["--help"], None)]
+    one_thread = {"OPENBLAS_NUM_THREADS": "1"}
+    lines += [(["gains"], 0.5, one_thread), (["trim", "--corners"], 0.5, one_thread)]
     rows = []
     nan2 = (math.nan, math.nan)
-    for args, target in lines:
-        t = _time_cmd(args, new, a.repeat)
-        tb = _time_cmd(args, base, a.repeat) if base is not None else nan2
-        rows.append(("rlvstab " + " ".join(x if "/" not in x else os.path.basename(x)
-                                           for x in args), t, tb, target))
+    for args, target, *extra in lines:
+        extra_env = extra[0] if extra else None
+        t = _time_cmd(args, new, a.repeat, extra_env)
+        tb = _time_cmd(args, base, a.repeat, extra_env) if base is not None else nan2
+        name = "rlvstab " + " ".join(x if "/" not in x else os.path.basename(x) for x in args)
+        if extra_env:
+            name += " (" + ", ".join(f"{k}={v}" for k, v in extra_env.items()) + ")"
+        rows.append((name, t, tb, target))
     os.environ.update(RLVSTAB_CACHE=new["RLVSTAB_CACHE"])
     for name, t, target in _in_process(a.repeat):
         rows.append((f"in-process: {name}", (t, math.nan), nan2, target))
