@@ -53,8 +53,10 @@ def _time_cmd(args, env, repeat, extra_env=None):
     for _ in range(repeat):
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
+        # cwd: the checkout timed (``python -m`` puts the working folder first on
+        # sys.path, before PYTHONPATH: run from another checkout, it would time that one)
         p = subprocess.run([sys.executable, "-m", "rlvstab", *args], env=env,
-                           capture_output=True, text=True)
+                           cwd=env["PYTHONPATH"], capture_output=True, text=True)
         walls.append(time.perf_counter() - t0)
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)

@@ -11,6 +11,15 @@ analyses, the missions: inside its functions), and :func:`main` adds a command's
 (its ``add_arguments``, which may import the lists it offers) only for the command that
 runs: ``rlvstab --help`` imports no numpy, and ``rlvstab gains`` does not import the
 Monte-Carlo campaign to list ``montecarlo``'s options.
+
+A command module may set ``BLAS_THREADS = n``: when that command runs and numpy is not
+imported yet, OpenBLAS (numpy's linear algebra) is started with ``n`` threads
+(``OPENBLAS_NUM_THREADS``) unless the user set ``OPENBLAS_NUM_THREADS``,
+``GOTO_NUM_THREADS`` or ``OMP_NUM_THREADS``.  ``gains`` and ``trim`` set 1: their
+arrays are small, and the pool numpy's import starts otherwise keeps a thread spinning
+on the second core for the whole of such a short command (measured on a 2-core
+machine: ``gains`` on a cached trajectory 0.63 -> 0.29 s CPU, 0.52 -> 0.29 s wall, the
+same output to the byte; ``benchmarks/RESULTS.md``).
 """
 
 from __future__ import annotations
@@ -35,6 +44,20 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
+#: Environment variables that set OpenBLAS's thread count (any of them: the user's choice).
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+def limit_blas_threads(n: int) -> bool:
+    """Have numpy's OpenBLAS start with ``n`` threads: set ``OPENBLAS_NUM_THREADS`` when
+    numpy is not imported yet and none of :data:`BLAS_THREAD_VARIABLES` is set.  Returns
+    whether it was set (child processes inherit it)."""
+    if "numpy" in sys.modules or any(v in os.environ for v in BLAS_THREAD_VARIABLES):
+        return False
+    os.environ["OPENBLAS_NUM_THREADS"] = str(int(n))
+    return True
+
+
 def add_vehicle_argument(parser: argparse.ArgumentParser) -> None:
     """Add the ``--vehicle FILE`` option shared by every command."""
     parser.add_argument("--vehicle", metavar="FILE", default=None,
@@ -46,11 +69,13 @@ class _CommandParser(_OneLineParser):
 
     ``add_arguments(parser)`` is called before the parser parses (the command runs, or
     ``rlvstab COMMAND --help``) or formats its help or usage, never for the commands
-    that only appear in the list of ``rlvstab --help``."""
+    that only appear in the list of ``rlvstab --help``.  ``blas_threads``: the command's
+    ``BLAS_THREADS`` (:func:`limit_blas_threads` before it parses), or None."""
 
-    def __init__(self, *args, add_arguments=None, **kwargs):
+    def __init__(self, *args, add_arguments=None, blas_threads=None, **kwargs):
         super().__init__(*args, **kwargs)
         self._add_arguments = add_arguments
+        self._blas_threads = blas_threads
 
     def add_command_arguments(self) -> None:
         """Add the command's options now (once)."""
@@ -59,6 +84,8 @@ class _CommandParser(_OneLineParser):
             add(self)
 
     def parse_known_args(self, args=None, namespace=None):  # noqa: D102 - argparse API
+        if self._blas_threads is not None:   # this command runs: before numpy's import
+            limit_blas_threads(self._blas_threads)
         self.add_command_arguments()
         return super().parse_known_args(args, namespace)
 
@@ -121,7 +148,8 @@ def build_parser(*, lazy: bool = False) -> argparse.ArgumentParser:
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP,
                            description=getattr(mod, "DESCRIPTION", mod.HELP),
-                           add_arguments=mod.add_arguments)
+                           add_arguments=mod.add_arguments,
+                           blas_threads=getattr(mod, "BLAS_THREADS", None))
         if not lazy:
             p.add_command_arguments()
         p.set_defaults(_run=mod.run)

@@ -29,6 +29,9 @@ if TYPE_CHECKING:
 # imports every command module to list them (``rlvstab --help``, :mod:`rlvstab.cli`).
 
 NAME = "gains"
+#: OpenBLAS threads (:func:`rlvstab.cli.limit_blas_threads`): one, for arrays of a few
+#: thousand samples; a second thread would only spin through this short command.
+BLAS_THREADS = 1
 HELP = "gain schedule by pole placement, effectiveness and stability margins (Fig. 8)"
 DESCRIPTION = ("Compute the effectiveness coefficients (mu_alpha, mu_f, mu_alpha', mu_c, "
                "mu_t) along a mission trajectory, the PD gain schedule placing the poles of "

@@ -27,6 +27,9 @@ if TYPE_CHECKING:
 # imports every command module to list them (``rlvstab --help``, :mod:`rlvstab.cli`).
 
 NAME = "trim"
+#: OpenBLAS threads (:func:`rlvstab.cli.limit_blas_threads`): one, for arrays of a few
+#: thousand samples; a second thread would only spin through this short command.
+BLAS_THREADS = 1
 HELP = "trim curves, key points and corner cases under wind at one time (Figs. 14-16)"
 DESCRIPTION = ("Solve the pitch-moment balance of Eq. (56) for fin and TVC deflections under "
                "normal winds (Eq. 57) at time --t (or --at) of a mission flown in closed loop "
