@@ -186,6 +186,42 @@ def test_reused_layout_assembles_scipys_matrices():
     assert all(lay[0] is not None for lay in reused._p_layouts.values())
 
 
+def test_solver_gets_the_matrices_as_lists_with_the_same_optimum():
+    """The subproblem reaches Clarabel as Python lists (:class:`~rlvstab.guidance.convex.
+    problem._CscLists`, the binding's cheaper conversion): the same arrays, and the
+    optimum to the bit of the solver given scipy's matrices and numpy's vectors."""
+    import clarabel
+
+    from rlvstab.guidance.convex import DescentSOCP, DescentSpec, linearise, plan_descent
+    from rlvstab.guidance.convex.problem import _CscLists
+
+    def air(h):
+        return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
+
+    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
+                       dry_mass_kg=2750.0, s_ref_m2=7.07, q_max_pa=60e3,
+                       touchdown_speed_mps=1.0)
+    g = np.array([0.0, 0.0, -9.80665])
+    socp = DescentSOCP(spec, n_nodes=20)
+    r0, v0, m0 = [-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0
+    plan = plan_descent(socp, r0, v0, m0, 80.0, g, air, lambda mach: 1.2, max_iter=3)
+    assert plan.iterations >= 2
+    ref = {"r": plan.r_m, "v": plan.v_mps, "u": plan.u_mps2, "m": plan.m_kg}
+    lin = linearise(ref, spec, air, lambda mach: 1.2)
+    c = socp.coefficients(r0_m=r0, v0_mps=v0, m0_kg=m0, t_flight_s=82.0, g_mps2=g, ref=ref,
+                          lin=lin)
+    P, q, A, b, cones = socp.assemble(c)
+    for m in (P, A):
+        lm = _CscLists(m)
+        assert lm.shape == m.shape and lm.has_canonical_format == m.has_canonical_format
+        assert lm.data == m.data.tolist() and all(isinstance(v, float) for v in lm.data)
+        assert lm.indices == m.indices.tolist() and lm.indptr == m.indptr.tolist()
+    x = [np.asarray(clarabel.DefaultSolver(*args, cones, socp.settings).solve().x)
+         for args in ((P, q, A, b), (_CscLists(P), q.tolist(), _CscLists(A), b.tolist()))]
+    assert x[0].size == socp.n_var and np.array_equal(x[0].view(np.int64),
+                                                      x[1].view(np.int64))
+
+
 def test_compiled_node_loops_are_the_numpy_expressions(models, monkeypatch):
     """With the vehicle's table the planner's aerodynamics over the nodes (Eq. 13, the
     nonlinear model and its direction Jacobian) runs compiled once in use
