@@ -81,6 +81,9 @@ class Mode(IntEnum):
     BOOSTBACK = 6
 
 
+#: The modes by their integer (:func:`select_mode`'s previous mode).
+_MODE_OF = {int(m): m for m in Mode}
+
 #: (primary, secondary) effector per mode; ``None`` = none.
 MODE_EFFECTORS = {
     Mode.TVC: ("tvc", None),
@@ -434,7 +437,9 @@ def select_mode(previous: int | None, t_s: float, mu_f: float, thrust_n: float,
         return Mode.OPEN_LOOP
     if boostback_s is not None and boostback_s[0] <= t_s < boostback_s[1]:
         return Mode.BOOSTBACK
-    prev = Mode.OPEN_LOOP if previous is None else Mode(previous)
+    # the member by a dict look-up (a KeyError for a value that is no mode), not Mode()'s
+    # call: this runs at every control step of a closed-loop flight
+    prev = Mode.OPEN_LOOP if previous is None else _MODE_OF[previous]
     a = abs(mu_f)
     if prev <= Mode.OPEN_LOOP or prev == Mode.BOOSTBACK:
         prev = Mode.FINS_THRUSTERS

@@ -328,7 +328,7 @@ class _Layout:
         out = sparse.csc_matrix((data, self.indices.copy(), self.indptr.copy()),
                                 shape=self.shape)
         if scratch:
-            self.scratch = out
+            self.scratch = _CscLists.keep_indices(out)
         return out
 
 
@@ -347,10 +347,19 @@ class _CscLists:
 
     def __init__(self, m: sparse.csc_matrix):
         self.data = m.data.tolist()
-        self.indices = m.indices.tolist()
-        self.indptr = m.indptr.tolist()
+        # a layout's scratch matrix keeps its index lists (its indices never change)
+        known = getattr(m, "_index_lists", None)
+        self.indices, self.indptr = (m.indices.tolist(), m.indptr.tolist()) \
+            if known is None else known
         self.shape = m.shape
         self.has_canonical_format = bool(m.has_canonical_format)
+
+    @staticmethod
+    def keep_indices(m: sparse.csc_matrix) -> sparse.csc_matrix:
+        """Mark ``m`` (a scratch matrix: only its values are overwritten) to keep its
+        index lists for the next hand-overs."""
+        m._index_lists = (m.indices.tolist(), m.indptr.tolist())
+        return m
 
 
 class DescentSOCP:
@@ -617,7 +626,7 @@ class DescentSOCP:
             out = sparse.csc_matrix((data, lay[3].copy(), lay[4].copy()),
                                     shape=(self.n_var, self.n_var))
             if scratch:
-                lay[5].append(out)
+                lay[5].append(_CscLists.keep_indices(out))
             return out
         P = sparse.diags(pd, format="csc")
         if diag is not None:
