@@ -186,6 +186,40 @@ def test_reused_layout_assembles_scipys_matrices():
     assert all(lay[0] is not None for lay in reused._p_layouts.values())
 
 
+def test_shared_layouts_give_a_fresh_subproblems_optimum():
+    """Subproblems equal in ``layout_key`` sharing one ``layouts`` dict (flights sharing a
+    memo, :meth:`~rlvstab.guidance.convex.problem.DescentSOCP.share_layouts`): the second
+    builds no layout and solves, to the bit, as a fresh one."""
+    from rlvstab.guidance.convex import DescentSOCP, DescentSpec, plan_descent
+
+    def air(h):
+        return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
+
+    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
+                       dry_mass_kg=2750.0, s_ref_m2=7.07, q_max_pa=60e3,
+                       touchdown_speed_mps=1.0, corridor_height_m=500.0)
+    g = np.array([0.0, 0.0, -9.80665])
+    r0, v0, m0 = [-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0
+    shared: dict = {}
+    first = DescentSOCP(spec, n_nodes=20)
+    first.share_layouts(shared)
+    args = (r0, v0, m0, 80.0, g, air, lambda mach: 1.2)
+    a = plan_descent(first, *args, max_iter=4)
+    built = {k: dict(v) for k, v in shared.items()}
+    assert len(built["A"]) >= 1 and len(built["P"]) >= 1
+    second = DescentSOCP(spec, n_nodes=20)
+    second.share_layouts(shared)
+    assert second.layout_key() == first.layout_key()
+    b = plan_descent(second, *args, max_iter=4)
+    c = plan_descent(DescentSOCP(spec, n_nodes=20), *args, max_iter=4)
+    assert a.iterations == b.iterations == c.iterations >= 2
+    for x, y in ((a, b), (c, b)):
+        assert np.array_equal(x.u_mps2, y.u_mps2) and np.array_equal(x.r_m, y.r_m)
+    # no layout built twice: the second subproblem found every one of the first's
+    assert all(shared[k].keys() == built[k].keys() for k in built)
+    assert all(shared[k][key] is built[k][key] for k in built for key in built[k])
+
+
 def test_solver_gets_the_matrices_as_lists_with_the_same_optimum():
     """The subproblem reaches Clarabel as Python lists (:class:`~rlvstab.guidance.convex.
     problem._CscLists`, the binding's cheaper conversion): the same arrays, and the

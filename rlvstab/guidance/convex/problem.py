@@ -441,6 +441,25 @@ class DescentSOCP:
         self._layouts: dict = {}
         self._p_layouts: dict = {}
 
+    def share_layouts(self, layouts: dict) -> None:
+        """Keep the matrices' index layouts in ``layouts`` (a dict the caller keeps, e.g.
+        in a memo shared by flights) instead of this subproblem's own.
+
+        A layout (:class:`_Layout`, and the objective's) is built on the first assembly of
+        a set of optional blocks, about 2 ms each (14 in a closed-loop DRL); subproblems
+        equal in :meth:`layout_key` that share ``layouts`` build each of them once.  Call
+        it before the first solve.
+        """
+        self._layouts = layouts.setdefault("A", {})
+        self._p_layouts = layouts.setdefault("P", {})
+
+    def layout_key(self) -> tuple:
+        """What the matrices' index layouts depend on: subproblems equal in it may share
+        ``layouts`` (the spec's optional blocks, the node count and the objective's
+        weights; node times and values do not enter a layout but are kept, to be safe)."""
+        return (self.spec, self.n, self.L, self.V, self.w_fuel, self.w_vc, self.w_tr,
+                self.w_smooth, tuple(self.grid.tolist()))
+
     # ---- assembly ---------------------------------------------------------------------
     def _equalities(self, eq: _Rows, x0: dict, h, c) -> None:
         """Boundary conditions and the trapezoidal dynamics (rows of the zero cone)."""
