@@ -147,6 +147,10 @@ class GainSchedule:
 
     def __post_init__(self):
         object.__setattr__(self, "_t_list", [float(t) for t in np.asarray(self.t_s)])
+        # the gains as Python floats for :meth:`at` (the same IEEE operations as on numpy
+        # scalars, without their per-operation cost); not fields: the content is the arrays
+        object.__setattr__(self, "_kp_list", np.asarray(self.kp, dtype=float).tolist())
+        object.__setattr__(self, "_kd_list", np.asarray(self.kd, dtype=float).tolist())
 
     def at(self, t_s: float) -> tuple[float, float]:
         """Gains at time ``t_s`` by linear interpolation (clamped), fast scalar path.
@@ -158,13 +162,13 @@ class GainSchedule:
         """
         ts = self._t_list
         n = len(ts)
+        kp, kd = self._kp_list, self._kd_list
         if n == 1 or t_s <= ts[0]:
-            return float(self.kp[0]), float(self.kd[0])
+            return kp[0], kd[0]
         if t_s >= ts[-1]:
-            return float(self.kp[-1]), float(self.kd[-1])
+            return kp[-1], kd[-1]
         i = bisect.bisect_right(ts, t_s) - 1
         w = (t_s - ts[i]) / (ts[i + 1] - ts[i])
-        kp, kd = self.kp, self.kd
         return (float(kp[i] + w * (kp[i + 1] - kp[i])), float(kd[i] + w * (kd[i + 1] - kd[i])))
 
     def closed_loop_poles(self) -> np.ndarray:

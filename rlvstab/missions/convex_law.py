@@ -148,6 +148,11 @@ class ConvexLaw:
             self._socp = DescentSOCP(self.spec, n_nodes=self.n_nodes,
                                      node_fractions=self.grid,
                                      solver_tolerance=self.solver_tolerance)
+            if self.memo is not None:
+                # the matrices' index layouts, shared by the flights of one memo (a
+                # campaign, warm flights): each is built once, not once per flight
+                self._socp.share_layouts(self.memo.get(
+                    "convex-socp-layouts", self._socp.layout_key(), dict))
         return self._socp
 
     def _problem(self) -> DescentSOCP:
