@@ -83,6 +83,10 @@ class _Child:
         self.proc = subprocess.Popen([sys.executable, str(Path(__file__).resolve()),
                                       "--child"], env=env, cwd=str(tree), text=True,
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        self.cold_s = None
+
+    def ready(self) -> None:
+        """Wait for the child's cold flight (the children's cold flights run together)."""
         self.cold_s = json.loads(self.proc.stdout.readline())["cold_s"]
 
     def fly(self) -> dict:
@@ -137,6 +141,8 @@ def main() -> None:
         names = list(trees)
         for n in names:
             children[n] = _Child(trees[n])
+        for c in children.values():
+            c.ready()
         got: dict = {n: [] for n in names}
         for i in range(args.runs):
             for n in (names if i % 2 == 0 else names[::-1]):      # A B B A ...

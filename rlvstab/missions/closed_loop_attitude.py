@@ -142,6 +142,7 @@ class ClosedLoopAttitude:
             from rlvstab.missions.booster_kernel import compiled_booster_step  # numba: lazy
             self._kernel = compiled_booster_step(self.system)
         self.mm = mass_model(vehicle)
+        self._mm_last = None
         self.lim_tvc = vehicle.engine.tvc_max_rad
         self.lim_fin = vehicle.fins.max_deflection_rad
         self.lim_thr = vehicle.thrusters.max_command
@@ -217,9 +218,20 @@ class ClosedLoopAttitude:
         return (c * rx + sn * ry, -sn * rx + c * ry, rz, c * vrx + sn * vry,
                 -sn * vrx + c * vry, vz, s[13])
 
+    def _mass_point(self, m_prop_kg, payload):
+        """:attr:`mm` at ``(m_prop_kg, payload)``, the last point kept: the guidance update
+        (:meth:`mass_kg`) and the control step that follows it ask for the same one (the
+        same float object of the state and the same flag; anything else is computed)."""
+        last = self._mm_last
+        if last is not None and last[0] is m_prop_kg and last[1] is payload:
+            return last[2]
+        out = self.mm(m_prop_kg, payload)
+        self._mm_last = (m_prop_kg, payload, out)
+        return out
+
     def mass_kg(self, s, stage_only):
         """Vehicle mass, kg (Eq. 37)."""
-        return self.mm(s[13], not stage_only)[0]
+        return self._mass_point(s[13], not stage_only)[0]
 
     def step(self, t, s, dt, u):
         """One RK4 step of the 6-DOF, quaternion renormalised, propellant floored at 0."""
@@ -260,7 +272,7 @@ class ClosedLoopAttitude:
         fins = self.fins
         W = self.env.omega
         payload = not stage_only
-        mass, xcg, _, jn = self.mm(s[13], payload)
+        mass, xcg, _, jn = self._mass_point(s[13], payload)
         c, ca, sa, axes_l = self._axes(t, s)
         c00, c01, c02, c10, c11, c12, c20, c21, c22 = c
         # rates relative to the pad frame: w_b - C_b_i Omega_i
