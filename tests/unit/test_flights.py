@@ -20,8 +20,9 @@ def test_store_memoises_and_disk_round_trips(tmp_path):
     store, disk = Store(), DiskCache(tmp_path)
     a = flights.fly(mission="drl", store=store, disk=disk)
     assert flights.fly(mission="drl", store=store, disk=disk) is a
-    # the flight, its recovery pad and plan, and the convex law's first plan (the default)
-    assert store.hits == 1 and store.misses == 3
+    # the flight, its recovery pad and plan, the convex law's first plan (the default) and
+    # its subproblems' index layouts (memory only)
+    assert store.hits == 1 and store.misses == 4
     b = flights.fly(mission="drl", disk=disk)      # a fresh memo: read from the disk
     assert b is not a and len(list(tmp_path.iterdir())) == 1
     np.testing.assert_array_equal(a.trajectory.time_s, b.trajectory.time_s)
