@@ -346,6 +346,8 @@ class _CscLists:
     __slots__ = ("data", "indices", "indptr", "shape", "has_canonical_format")
 
     def __init__(self, m: sparse.csc_matrix):
+        """``m``: the CSC matrix handed over (its values copied, its index lists copied
+        or taken from :meth:`keep_indices`)."""
         self.data = m.data.tolist()
         # a layout's scratch matrix keeps its index lists (its indices never change)
         known = getattr(m, "_index_lists", None)
@@ -356,8 +358,18 @@ class _CscLists:
 
     @staticmethod
     def keep_indices(m: sparse.csc_matrix) -> sparse.csc_matrix:
-        """Mark ``m`` (a scratch matrix: only its values are overwritten) to keep its
-        index lists for the next hand-overs."""
+        """Mark ``m`` to keep its index lists for the next hand-overs.
+
+        Parameters
+        ----------
+        m : scipy.sparse.csc_matrix
+            A layout's scratch matrix (only its values are ever overwritten).
+
+        Returns
+        -------
+        scipy.sparse.csc_matrix
+            ``m`` itself.
+        """
         m._index_lists = (m.indices.tolist(), m.indptr.tolist())
         return m
 
@@ -442,21 +454,31 @@ class DescentSOCP:
         self._p_layouts: dict = {}
 
     def share_layouts(self, layouts: dict) -> None:
-        """Keep the matrices' index layouts in ``layouts`` (a dict the caller keeps, e.g.
-        in a memo shared by flights) instead of this subproblem's own.
+        """Keep the matrices' index layouts in ``layouts`` instead of this subproblem's own.
 
         A layout (:class:`_Layout`, and the objective's) is built on the first assembly of
         a set of optional blocks, about 2 ms each (14 in a closed-loop DRL); subproblems
-        equal in :meth:`layout_key` that share ``layouts`` build each of them once.  Call
-        it before the first solve.
+        equal in :meth:`layout_key` that share ``layouts`` build each of them once.
+
+        Parameters
+        ----------
+        layouts : dict
+            Kept by the caller (e.g. in a memo shared by flights) for subproblems equal in
+            :meth:`layout_key`; filled on use.  Call before the first solve.
         """
         self._layouts = layouts.setdefault("A", {})
         self._p_layouts = layouts.setdefault("P", {})
 
     def layout_key(self) -> tuple:
-        """What the matrices' index layouts depend on: subproblems equal in it may share
-        ``layouts`` (the spec's optional blocks, the node count and the objective's
-        weights; node times and values do not enter a layout but are kept, to be safe)."""
+        """What the matrices' index layouts depend on.
+
+        Returns
+        -------
+        tuple
+            The spec (its optional blocks), the node count, the scales and the objective's
+            weights, and the node fractions (which do not enter a layout but are kept, to
+            be safe): subproblems equal in it may :meth:`share_layouts`.
+        """
         return (self.spec, self.n, self.L, self.V, self.w_fuel, self.w_vc, self.w_tr,
                 self.w_smooth, tuple(self.grid.tolist()))
 
