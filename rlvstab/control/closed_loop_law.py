@@ -50,7 +50,7 @@ from rlvstab.control.allocation import (
 )
 
 __all__ = ["pointing_error", "ReferenceFilter", "ReferenceShaper", "ChannelAllocator",
-           "allocate_channel"]
+           "allocate_channel", "turn_onto"]
 
 
 def pointing_error(x_b_l, y_b_l, z_b_l, x_ref_l):
@@ -155,7 +155,7 @@ class ReferenceShaper:
         Sub-steps per period.
     """
 
-    __slots__ = ("wn", "zeta", "rate_max", "acc_max", "h", "n_sub", "x", "w")
+    __slots__ = ("wn", "zeta", "rate_max", "acc_max", "h", "n_sub", "x", "w", "frame")
 
     def __init__(self, wn_radps: float, zeta: float, rate_max_radps: float,
                  acc_max_radps2: float, dt_s: float, n_sub: int = 4):
@@ -168,11 +168,45 @@ class ReferenceShaper:
         self.h = float(dt_s) / self.n_sub
         self.x = None
         self.w = (0.0, 0.0, 0.0)
+        self.frame = None
 
     def reset(self, x_l=None, w_l=(0.0, 0.0, 0.0)) -> None:
         """Start at direction ``x_l`` (None: at the next command) with rate ``w_l``."""
         self.x = None if x_l is None else tuple(x_l)
         self.w = tuple(w_l)
+        self.frame = None
+
+    def update_in(self, x_g, frame=None):
+        """:meth:`update` with the reference model's state carried by a moving frame.
+
+        ``frame`` is a rotation (three rows of three floats, the frame's axes' components
+        in the pad frame as columns) or ``None`` (the pad frame): the command is taken
+        into the frame, shaped there and returned in the pad frame, so what is smoothed
+        is the command *relative to the frame*: the state moves with the frame, whose
+        own turns pass to the output as they are.  Where the frame starts or ends (a
+        frame after ``None`` or ``None`` after a frame) the state (direction and rate) is
+        carried over unchanged in the pad frame, so the output is continuous across the
+        switch.  With ``frame`` ``None`` throughout this is :meth:`update`.
+
+        Returns
+        -------
+        (tuple, tuple)
+            ``(x_s, w_s)`` in the pad frame.
+        """
+        old = self.frame
+        if (old is None) != (frame is None) and self.x is not None:
+            x, w = self.x, self.w
+            if old is not None:
+                x, w = _rotate(old, x), _rotate(old, w)
+            if frame is not None:
+                x, w = _rotate_back(frame, x), _rotate_back(frame, w)
+            self.x, self.w = x, w
+        self.frame = frame
+        if frame is None:
+            return self.update(x_g)
+        x_s, w_s = self.update(_rotate_back(frame, x_g))
+        return _rotate(frame, x_s), _rotate(frame, w_s)
+
 
     def update(self, x_g):
         """Advance one control period towards ``x_g``; returns ``(x_s, w_s)`` (pad frame)."""
@@ -221,6 +255,40 @@ class ReferenceShaper:
                 w0, w1, w2 = w0 - d * x0, w1 - d * x1, w2 - d * x2
         self.x, self.w = (x0, x1, x2), (w0, w1, w2)
         return self.x, self.w
+
+
+def _rotate(m, x):
+    """``M x`` for a 3x3 matrix given as three rows."""
+    return (m[0][0] * x[0] + m[0][1] * x[1] + m[0][2] * x[2],
+            m[1][0] * x[0] + m[1][1] * x[1] + m[1][2] * x[2],
+            m[2][0] * x[0] + m[2][1] * x[1] + m[2][2] * x[2])
+
+
+def _rotate_back(m, x):
+    """``M^T x`` for a 3x3 matrix given as three rows."""
+    return (m[0][0] * x[0] + m[1][0] * x[1] + m[2][0] * x[2],
+            m[0][1] * x[0] + m[1][1] * x[1] + m[2][1] * x[2],
+            m[0][2] * x[0] + m[1][2] * x[1] + m[2][2] * x[2])
+
+
+def turn_onto(a, b):
+    """The smallest rotation taking unit vector ``a`` onto unit vector ``b`` (Rodrigues:
+    ``I + [v]x + [v]x^2 / (1 + c)``, ``v = a x b``, ``c = a . b``), as three rows; ``None``
+    when ``b`` is within 90 deg of ``-a`` (``c <= 0``: the rotation is then ill-conditioned
+    near the reversal and not wanted here).
+
+    Returns
+    -------
+    tuple or None
+    """
+    c = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    if c <= 0.0:
+        return None
+    v0, v1, v2 = a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+    k = 1.0 / (1.0 + c)
+    return ((1.0 - k * (v1 * v1 + v2 * v2), -v2 + k * v0 * v1, v1 + k * v0 * v2),
+            (v2 + k * v0 * v1, 1.0 - k * (v0 * v0 + v2 * v2), -v0 + k * v1 * v2),
+            (-v1 + k * v0 * v2, v0 + k * v1 * v2, 1.0 - k * (v0 * v0 + v1 * v1)))
 
 
 _SLOT = {"tvc": 0, "fin": 1, "thr": 2}

@@ -30,6 +30,7 @@ from rlvstab.control.closed_loop_law import (
     aero_propulsive_reference,
     direction_l,
     pointing_error,
+    turn_onto,
     turn_towards,
 )
 from rlvstab.control.pd import pd_moment, roll_damping
@@ -129,9 +130,17 @@ class ClosedLoopAttitude:
         # a recovery law that plans with the stage's aerodynamics (convex) is tracked as it
         # commands: no trim projection, no aero-propulsive inversion on top of its own
         self.track_recovery = recovery_law_name(rec) == "convex"
+        convex = rec.convex
         #: Dynamic pressure above which the convex law's unpowered descent is held base
-        #: first into the flow, Pa.
-        self.descent_base_first_q_pa = 300.0
+        #: first into the flow, Pa (the mission's ``descent_base_first_q_kpa``).
+        self.descent_base_first_q_pa = convex.descent_base_first_q_pa
+        #: Dynamic pressure above which the recovery's reference is shaped relative to the
+        #: air flow, Pa (the mission's ``shaper_air_frame_q_kpa``; 0: off).
+        self.air_frame_q_pa = convex.shaper_air_frame_q_pa if self.track_recovery else 0.0
+        #: Time constant of the air-flow direction that carries the frame, s (0: the flow
+        #: as it is); the filtered direction (pad frame) while the frame is on.
+        self.air_frame_tau_s = convex.shaper_air_frame_tau_s
+        self._flow_l = None
         self.hold_nose_ascending = bool(mission.flip_hold_to_apogee)
         self.shaper = (None if shaper is None
                        else ReferenceShaper(*shaper, dt_s=1.0 / control_rate))
@@ -410,7 +419,15 @@ class ClosedLoopAttitude:
             if self._bb_shaper_limits is not None:
                 self.shaper.rate_max, self.shaper.acc_max = (
                     self._bb_shaper_limits if bb[0] <= t < bb[1] else self._shaper_limits)
-            x_ref, _ = self.shaper.update(x_ref)
+            frame = None
+            if (self.air_frame_q_pa > 0.0 and phase >= RECOVERY and u_air is not None
+                    and qd > self.air_frame_q_pa):
+                # the command's angle to the flow is what is smoothed; the flow's own turns
+                # in gusts (low-passed over air_frame_tau_s) reach the reference as they are
+                frame = turn_onto(self.up_l, self._flow_direction(u_air))
+            else:
+                self._flow_l = None
+            x_ref, _ = self.shaper.update_in(x_ref, frame)
         if self.rate_limit is not None:
             if self.x_cmd is None:
                 self.x_cmd = x_ref
@@ -418,6 +435,20 @@ class ClosedLoopAttitude:
                 self.x_cmd = turn_towards(self.x_cmd, x_ref, self.rate_limit * self.step_s)
             x_ref = self.x_cmd
         return x_ref, thrust_app, lim_on
+
+    def _flow_direction(self, u_air):
+        """``-u_air`` low-passed over ``air_frame_tau_s`` (first order, one control period
+        per call; the flow as it is at the first call and with ``tau`` 0), unit."""
+        d = (-u_air[0], -u_air[1], -u_air[2])
+        f = self._flow_l
+        tau = self.air_frame_tau_s
+        if f is not None and tau > 0.0:
+            k = 1.0 - math.exp(-self.step_s / tau)
+            d = (f[0] + k * (d[0] - f[0]), f[1] + k * (d[1] - f[1]), f[2] + k * (d[2] - f[2]))
+            n = 1.0 / math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            d = (d[0] * n, d[1] * n, d[2] * n)
+        self._flow_l = d
+        return d
 
     def _thrust_along(self, thrust_n, cos_off, floor_n):
         """The thrust along an axis ``acos(cos_off)`` off the commanded one: its projection

@@ -131,6 +131,26 @@ class ConvexSettings:
         ``air_relative_q_high_pa`` (all of it), Pa; ``air_relative_q_high_pa`` 0: the
         whole turn at every dynamic pressure, as under perfect attitude
         (:class:`~rlvstab.guidance.convex.follower.FollowerSettings`).
+    ignition_hold_s : float
+        The first plan's first node is along the body axis at ignition within the
+        turn-rate bound over this time (one guidance period), s.
+    start_max_iter : int
+        SCvx iterations of the first plan's re-plan from a start other than the nominal
+        one (more than a re-plan in flight: the start may be further from the reference).
+    descent_base_first_q_pa : float
+        Closed loop: before re-ignition (and after the boostback) the stage is held base
+        first into the air flow once the dynamic pressure exceeds this, Pa
+        (:class:`~rlvstab.missions.closed_loop_attitude.ClosedLoopAttitude`).
+    shaper_air_frame_q_pa : float
+        Closed loop: in the recovery, above this dynamic pressure the reference shaper
+        smooths the follower's command *relative to the air flow* (its state carried by
+        the rotation taking the pad vertical onto ``-v_air``,
+        :meth:`~rlvstab.control.closed_loop_law.ReferenceShaper.update_in`), so the
+        flow's turns in gusts reach the attitude reference without the shaper's lag;
+        Pa, 0: off (``docs/convex-guidance.md``, "The reference in the air flow").
+    shaper_air_frame_tau_s : float
+        Time constant of the low-pass of the air-flow direction that carries that frame,
+        s (0: the flow as it is).
     corridor_height_m, corridor_radius_m, corridor_half_angle_rad, corridor_speed_mps : float
         The plan's terminal approach corridor: at its nodes below ``corridor_height_m``
         the horizontal offset is within ``corridor_radius_m + z tan(corridor_half_angle_rad)``
@@ -165,6 +185,11 @@ class ConvexSettings:
     inversion_prior_plan: bool = False
     air_relative_q_low_pa: float = 0.0
     air_relative_q_high_pa: float = 0.0
+    ignition_hold_s: float = 0.1
+    start_max_iter: int = 8
+    descent_base_first_q_pa: float = 300.0
+    shaper_air_frame_q_pa: float = 0.0
+    shaper_air_frame_tau_s: float = 0.0
     corridor_height_m: float = 0.0
     corridor_radius_m: float = 1.0
     corridor_half_angle_rad: float = 5.0 * DEG
@@ -394,6 +419,16 @@ MISSION_SPEC = MappingProxyType({
               default=ConvexSettings.air_relative_q_low_pa),
         Field("air_relative_q_full_kpa", lo=0.0, hi=1000.0, unit="kPa (0: no fade)",
               default=ConvexSettings.air_relative_q_high_pa),
+        Field("ignition_hold_s", hi=10.0, unit="s", default=ConvexSettings.ignition_hold_s,
+              **_POS),
+        Field("start_max_iter", kind="integer", lo=1, hi=100,
+              default=ConvexSettings.start_max_iter),
+        Field("descent_base_first_q_kpa", lo=0.0, hi=1000.0, unit="kPa",
+              default=ConvexSettings.descent_base_first_q_pa / 1e3),
+        Field("shaper_air_frame_q_kpa", lo=0.0, hi=1000.0, unit="kPa (0: off)",
+              default=ConvexSettings.shaper_air_frame_q_pa / 1e3),
+        Field("shaper_air_frame_tau_s", lo=0.0, hi=60.0, unit="s (0: the flow as it is)",
+              default=ConvexSettings.shaper_air_frame_tau_s),
         Field("corridor_height_m", lo=0.0, hi=5000.0, unit="m (0: no corridor)",
               default=ConvexSettings.corridor_height_m),
         Field("corridor_radius_m", lo=0.0, hi=1000.0, unit="m",
@@ -599,6 +634,8 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
     check_fade(src, "recovery.convex.air_relative_q_min_kpa", q_low_kpa,
                "recovery.convex.air_relative_q_full_kpa", q_high_kpa, 1000.0, "kPa")
     c["air_relative_q_low_pa"], c["air_relative_q_high_pa"] = 1e3 * q_low_kpa, 1e3 * q_high_kpa
+    c["descent_base_first_q_pa"] = 1e3 * c.pop("descent_base_first_q_kpa")
+    c["shaper_air_frame_q_pa"] = 1e3 * c.pop("shaper_air_frame_q_kpa")
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
     c["thrust_rate_nps"] = 1e3 * c.pop("thrust_rate_kn_s")

@@ -38,6 +38,7 @@ from rlvstab.guidance.convex import DescentSOCP, DescentSpec, plan_free_time
 from rlvstab.guidance.convex.follower import (ConvexDescentGuidance, FollowerSettings, replan,
                                               shift_plan)
 from rlvstab.guidance.convex.problem import touchdown_grid
+from rlvstab.missions.config import ConvexSettings
 
 __all__ = ["ConvexLaw", "INFEASIBLE"]
 
@@ -47,14 +48,8 @@ __all__ = ["ConvexLaw", "INFEASIBLE"]
 TOUCHDOWN_SPEED_MPS = 1.0
 #: Outcome of a flight whose guidance found no descent from its re-ignition state.
 INFEASIBLE = "guidance infeasible"
-#: The first plan's first node is along the body axis at ignition within the turn-rate
-#: bound over this time (one guidance period), s.
-IGNITION_HOLD_S = 0.1
 #: Heights at which the atmosphere is sampled for the memo key, m.
 _KEY_HEIGHTS_M = tuple(float(h) for h in range(0, 40001, 1000))
-#: The first plan's re-plan from a start other than the nominal one: more SCvx iterations
-#: than a re-plan in flight (the start may be further from the reference).
-_START_SETTINGS = FollowerSettings(max_iter=8)
 
 
 class ConvexLaw:
@@ -131,6 +126,14 @@ class ConvexLaw:
             settings = FollowerSettings(**(convex.follower_overrides()
                                            if convex is not None and flown else {}))
         self.settings = settings
+        convex = getattr(recovery, "convex", None) or ConvexSettings()
+        #: The first plan's first node is along the body axis at ignition within the
+        #: turn-rate bound over this time (one guidance period), s.
+        self.ignition_hold_s = float(convex.ignition_hold_s)
+        #: The first plan's re-plan from a start other than the nominal one: more SCvx
+        #: iterations than a re-plan in flight (the start may be further from the
+        #: reference).
+        self.start_settings = FollowerSettings(max_iter=int(convex.start_max_iter))
         self.memo = memo if memo is not None else getattr(setup, "memo", None)
         self.follower: ConvexDescentGuidance | None = None
         self.t_final_s: float | None = None
@@ -179,7 +182,7 @@ class ConvexLaw:
         its thrust is free (the engine ignites)."""
         v = np.asarray(v, dtype=float)
         return {"direction": -v / np.linalg.norm(v),
-                "angle_rad": min(self.spec.turn_rate_max_radps * IGNITION_HOLD_S, 0.5),
+                "angle_rad": min(self.spec.turn_rate_max_radps * self.ignition_hold_s, 0.5),
                 "thrust_n": None}
 
     def _search(self, r, v, m, g):
@@ -198,7 +201,7 @@ class ConvexLaw:
         table = getattr(self.setup.stage_coefficients, "__self__", None)
         air = tuple(self.atmosphere(h) for h in _KEY_HEIGHTS_M)
         key = (self.spec, self.grid, self.t_bounds_s, self.lift, table, air, r, v, m, g,
-               ("start along -v", IGNITION_HOLD_S))
+               ("start along -v", self.ignition_hold_s))
         return self.memo.get("convex-first-plan", key, lambda: self._search(r, v, m, g))
 
     def _first(self, r, v, m, g):
@@ -216,7 +219,7 @@ class ConvexLaw:
             ref["r"][0], ref["v"][0], ref["m"][0] = r, v, m
             plan = replan(self._problem(), ref, r, v, m, float(ref_plan.t_s[-1]), g,
                           self.atmosphere, self.cd_of_mach, self.coefficients,
-                          _START_SETTINGS, start=self._ignition_start(v))
+                          self.start_settings, start=self._ignition_start(v))
             if plan is not None:
                 return plan
         self.start["searched"] = True

@@ -56,6 +56,10 @@ def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
     ("flare_tilt_deg", "flare_tilt_deg = 30", "[0, 25] deg"),
     ("flare_turn_rate_deg_s", "flare_turn_rate_deg_s = 0", "(0, 180] deg/s"),
     ("flare_turn_rate_height_m", "flare_turn_rate_height_m = -5.0", "[0, 500] m"),
+    ("shaper_air_frame_q_kpa", "shaper_air_frame_q_kpa = -1", "[0, 1000] kPa"),
+    ("shaper_air_frame_tau_s", "shaper_air_frame_tau_s = 100", "[0, 60] s"),
+    ("start_max_iter", "start_max_iter = 0", "[1, 100]"),
+    ("descent_base_first_q_kpa", 'descent_base_first_q_kpa = "low"', "a finite number"),
 ])
 def test_a_bad_flare_setting_is_one_line_naming_the_key(tmp_path, key, new, allowed):
     line = next(ln for ln in open(load_mission("drl").source).read().splitlines()

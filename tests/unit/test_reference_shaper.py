@@ -137,3 +137,83 @@ def test_update_is_bitwise_the_vector_form():
         a, b = fast.update(x_g), _update_vector_form(ref, x_g)
         assert [v.hex() for v in (*a[0], *a[1])] == [v.hex() for v in (*b[0], *b[1])]
         assert fast.x == ref.x and fast.w == ref.w
+
+
+def _rot(axis, ang):
+    """Rotation matrix about a unit axis (Rodrigues), as three row tuples."""
+    k = np.asarray(axis, float) / np.linalg.norm(axis)
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    m = np.eye(3) + math.sin(ang) * kx + (1 - math.cos(ang)) * kx @ kx
+    return tuple(tuple(float(v) for v in row) for row in m)
+
+
+def test_turn_onto_is_the_smallest_rotation_taking_a_onto_b():
+    """``R a = b``, ``R`` orthonormal with determinant 1, the axis ``a x b`` fixed (the
+    smallest rotation); ``None`` within 90 deg of the reversal."""
+    from rlvstab.control.closed_loop_law import turn_onto
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        a = rng.normal(size=3)
+        a /= np.linalg.norm(a)
+        b = a + rng.normal(scale=0.6, size=3)
+        b /= np.linalg.norm(b)
+        r = turn_onto(tuple(a), tuple(b))
+        if float(a @ b) <= 0.0:
+            assert r is None
+            continue
+        m = np.array(r)
+        assert np.allclose(m @ a, b, atol=1e-12)
+        assert np.allclose(m @ m.T, np.eye(3), atol=1e-12)
+        assert np.isclose(np.linalg.det(m), 1.0)
+        ax = np.cross(a, b)
+        assert np.allclose(m @ ax, ax, atol=1e-12)
+    assert turn_onto((0.0, 0.0, 1.0), (0.0, 0.0, 1.0)) == ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0),
+                                                           (0.0, 0.0, 1.0))
+
+
+def test_update_in_without_a_frame_is_update_to_the_bit():
+    rng = np.random.default_rng(5)
+    cmds = [tuple(direction_l(0.3 + 0.4 * math.sin(0.2 * k) + 0.01 * rng.normal(),
+                              0.2 * math.cos(0.1 * k))) for k in range(80)]
+    a = ReferenceShaper(3.0, 1.0, math.radians(20.0), math.radians(20.0), DT)
+    b = ReferenceShaper(3.0, 1.0, math.radians(20.0), math.radians(20.0), DT)
+    for c in cmds:
+        assert a.update(c) == b.update_in(c, None)
+
+
+def test_a_fixed_frame_shapes_as_the_pad_frame_does():
+    """The reference model is invariant under a rotation: in a fixed frame the output is
+    the pad frame's (to rounding), as long as no command is exactly reversed."""
+    frame = _rot((0.3, -0.5, 0.8), 0.7)
+    cmds = [tuple(direction_l(0.4 + 0.6 * math.sin(0.15 * k), 0.3 * math.sin(0.07 * k)))
+            for k in range(100)]
+    a = ReferenceShaper(3.0, 1.0, math.radians(20.0), math.radians(20.0), DT)
+    b = ReferenceShaper(3.0, 1.0, math.radians(20.0), math.radians(20.0), DT)
+    for c in cmds:
+        xa, wa = a.update(c)
+        xb, wb = b.update_in(c, frame)
+        assert np.allclose(xa, xb, atol=1e-12) and np.allclose(wa, wb, atol=1e-12)
+
+
+def test_a_command_fixed_in_a_turning_frame_passes_the_frames_turn_without_lag():
+    """The contract of the recovery's air-flow frame: a command fixed relative to a frame
+    turning at 10 deg/s (the flow in a gust) is followed without lag once settled, where
+    the pad-frame shaper lags it by about ``2 zeta / wn`` x the rate (0.67 s x 10 deg/s);
+    across the switch into the frame the output is continuous (turns at most the rate
+    bound per period)."""
+    wn, rate = 3.0, math.radians(10.0)
+    c_rel = np.array(direction_l(1.2, 0.1))
+    axis = (0.2, 1.0, 0.1)
+    pad = ReferenceShaper(wn, 1.0, math.radians(20.0), math.radians(20.0), DT)
+    air = ReferenceShaper(wn, 1.0, math.radians(20.0), math.radians(20.0), DT)
+    prev = None
+    for k in range(120):
+        frame = _rot(axis, rate * DT * k)
+        cmd = tuple(np.array(frame) @ c_rel)
+        xp, _ = pad.update(cmd)
+        xa, _ = air.update_in(cmd, frame if k >= 20 else None)
+        if prev is not None:
+            assert _angle(xa, prev) <= math.radians(20.0) * DT + 1e-9
+        prev = xa
+    assert _angle(xa, cmd) < 1e-6
+    assert _angle(xp, cmd) > 0.8 * 2.0 / wn * rate
