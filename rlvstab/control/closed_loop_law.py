@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 
 from rlvstab.control.pd import FirstOrderReference
+from rlvstab.frames.rotations import mat_t_vec_scalar, mat_vec_scalar
 from rlvstab.control.allocation import (
     MODE_EFFECTORS,
     AllocationConfig,
@@ -197,15 +198,15 @@ class ReferenceShaper:
         if (old is None) != (frame is None) and self.x is not None:
             x, w = self.x, self.w
             if old is not None:
-                x, w = _rotate(old, x), _rotate(old, w)
+                x, w = mat_vec_scalar(old, x), mat_vec_scalar(old, w)
             if frame is not None:
-                x, w = _rotate_back(frame, x), _rotate_back(frame, w)
+                x, w = mat_t_vec_scalar(frame, x), mat_t_vec_scalar(frame, w)
             self.x, self.w = x, w
         self.frame = frame
         if frame is None:
             return self.update(x_g)
-        x_s, w_s = self.update(_rotate_back(frame, x_g))
-        return _rotate(frame, x_s), _rotate(frame, w_s)
+        x_s, w_s = self.update(mat_t_vec_scalar(frame, x_g))
+        return mat_vec_scalar(frame, x_s), mat_vec_scalar(frame, w_s)
 
 
     def update(self, x_g):
@@ -255,20 +256,6 @@ class ReferenceShaper:
                 w0, w1, w2 = w0 - d * x0, w1 - d * x1, w2 - d * x2
         self.x, self.w = (x0, x1, x2), (w0, w1, w2)
         return self.x, self.w
-
-
-def _rotate(m, x):
-    """``M x`` for a 3x3 matrix given as three rows."""
-    return (m[0][0] * x[0] + m[0][1] * x[1] + m[0][2] * x[2],
-            m[1][0] * x[0] + m[1][1] * x[1] + m[1][2] * x[2],
-            m[2][0] * x[0] + m[2][1] * x[1] + m[2][2] * x[2])
-
-
-def _rotate_back(m, x):
-    """``M^T x`` for a 3x3 matrix given as three rows."""
-    return (m[0][0] * x[0] + m[1][0] * x[1] + m[2][0] * x[2],
-            m[0][1] * x[0] + m[1][1] * x[1] + m[2][1] * x[2],
-            m[0][2] * x[0] + m[1][2] * x[1] + m[2][2] * x[2])
 
 
 def turn_onto(a, b):

@@ -19,8 +19,25 @@ import numpy as np
 __all__ = [
     "rot1", "rot2", "rot3", "skew", "quat_to_dcm", "quat_to_dcm_scalar", "dcm_to_quat",
     "quat_multiply", "quat_conjugate", "quat_normalise", "quat_derivative",
-    "quat_derivative_scalar", "quat_rotate_i_to_b_scalar", "quat_rotate_b_to_i_scalar"
+    "quat_derivative_scalar", "quat_rotate_i_to_b_scalar", "quat_rotate_b_to_i_scalar",
+    "mat_vec_scalar", "mat_t_vec_scalar"
 ]
+
+
+# ------------------------------------------------------------------ plain-float products
+def mat_vec_scalar(m, v) -> tuple:
+    """``M v`` for a 3x3 matrix given as three rows of floats (the hot path's frame
+    changes)."""
+    return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])
+
+
+def mat_t_vec_scalar(m, v) -> tuple:
+    """``M^T v`` for a 3x3 matrix given as three rows of floats."""
+    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+            m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
 
 
 # ------------------------------------------------------------------ elementary rotations

@@ -32,6 +32,8 @@ from rlvstab.dynamics.translational import (
     altitude_fast,
 )
 from rlvstab.environment.gravity import j2_acceleration_ecef
+from rlvstab.frames.rotations import mat_t_vec_scalar as from_frame
+from rlvstab.frames.rotations import mat_vec_scalar as to_frame
 from rlvstab.guidance.ctv import (
     ctv_acceleration_from_zem_zev,
     ctv_acceleration_xyz,
@@ -80,20 +82,6 @@ class GuidanceCommand(NamedTuple):
         ct = math.cos(self.theta_rad)
         return (ct * math.cos(self.psi_rad), ct * math.sin(self.psi_rad),
                 math.sin(self.theta_rad))
-
-
-def to_frame(C, v):
-    """``C @ v`` for a 3x3 of nested float tuples (ECEF -> pad frame)."""
-    return (C[0][0] * v[0] + C[0][1] * v[1] + C[0][2] * v[2],
-            C[1][0] * v[0] + C[1][1] * v[1] + C[1][2] * v[2],
-            C[2][0] * v[0] + C[2][1] * v[1] + C[2][2] * v[2])
-
-
-def from_frame(C, v):
-    """``C.T @ v`` for a 3x3 of nested float tuples (pad frame -> ECEF)."""
-    return (C[0][0] * v[0] + C[1][0] * v[1] + C[2][0] * v[2],
-            C[0][1] * v[0] + C[1][1] * v[1] + C[2][1] * v[2],
-            C[0][2] * v[0] + C[1][2] * v[1] + C[2][2] * v[2])
 
 
 class CtvLaw:
