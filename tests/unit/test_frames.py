@@ -284,3 +284,17 @@ def test_scalar_quaternion_dcm_equals_the_numpy_one():
         q = q / np.linalg.norm(q)
         np.testing.assert_allclose(np.reshape(quat_to_dcm_scalar(*q), (3, 3)),
                                    quat_to_dcm(q), atol=1e-15)
+
+
+def test_plain_float_products_are_the_matrix_products():
+    """``mat_vec_scalar`` is ``M v`` and ``mat_t_vec_scalar`` is ``M^T v`` (to rounding),
+    and one undoes the other for a rotation."""
+    import numpy as np
+
+    from rlvstab.frames.rotations import mat_t_vec_scalar, mat_vec_scalar, rot1, rot3
+    m = rot3(0.7) @ rot1(-0.4)
+    rows = tuple(tuple(float(x) for x in r) for r in m)
+    v = (0.3, -1.2, 2.5)
+    assert np.allclose(mat_vec_scalar(rows, v), m @ np.array(v), atol=1e-15)
+    assert np.allclose(mat_t_vec_scalar(rows, v), m.T @ np.array(v), atol=1e-15)
+    assert np.allclose(mat_t_vec_scalar(rows, mat_vec_scalar(rows, v)), v, atol=1e-15)
