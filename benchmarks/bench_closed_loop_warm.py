@@ -24,13 +24,13 @@ import hashlib
 import json
 import os
 import platform
-import shutil
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from _checkout import checkout_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -99,23 +99,6 @@ class _Child:
         self.proc.wait()
 
 
-def _tree(rev: str, stack: list) -> Path:
-    """The source tree of ``rev``: a directory as given, else a temporary git worktree."""
-    if Path(rev).is_dir():
-        return Path(rev).resolve()
-    tmp = Path(tempfile.mkdtemp(prefix="bench-before-"))
-    tree = tmp / "tree"
-    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), rev],
-                   check=True, capture_output=True)
-
-    def remove():
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
-                       check=False, capture_output=True)
-        shutil.rmtree(tmp, ignore_errors=True)
-    stack.append(remove)
-    return tree
-
-
 def _load() -> str:
     return " ".join(f"{v:.2f}" for v in os.getloadavg())
 
@@ -137,7 +120,7 @@ def main() -> None:
     try:
         trees = {"after": ROOT}
         if args.before:
-            trees = {"before": _tree(args.before, cleanup), "after": ROOT}
+            trees = {"before": checkout_tree(args.before, cleanup), "after": ROOT}
         names = list(trees)
         for n in names:
             children[n] = _Child(trees[n])

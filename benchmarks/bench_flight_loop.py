@@ -23,13 +23,14 @@ import argparse
 import json
 import os
 import platform
-import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _checkout import checkout_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -88,23 +89,6 @@ def _campaign(runs: int, workers: int) -> dict:
     return {"runs": runs, "workers": workers, "wall_s": wall, "runs_per_s": runs / wall}
 
 
-def _before_tree(rev: str, stack) -> Path:
-    """The source tree of ``rev``: a directory as given, else a temporary git worktree."""
-    if Path(rev).is_dir():
-        return Path(rev).resolve()
-    tmp = Path(tempfile.mkdtemp(prefix="bench-before-"))
-    tree = tmp / "tree"
-    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), rev],
-                   check=True, capture_output=True)
-
-    def remove():
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
-                       check=False, capture_output=True)
-        shutil.rmtree(tmp, ignore_errors=True)
-    stack.append(remove)
-    return tree
-
-
 def _print_flights(after: dict, before: dict | None) -> None:
     for name, a in after.items():
         line = (f"{name:12s} warm median {a['median_s']:.3f} s, best {a['best_s']:.3f} s, "
@@ -136,7 +120,7 @@ def main() -> None:
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}", flush=True)
     cleanup: list = []
     try:
-        before = _child(_before_tree(args.before, cleanup), args.runs) if args.before else None
+        before = _child(checkout_tree(args.before, cleanup), args.runs) if args.before else None
         after = _child(ROOT, args.runs)
     finally:
         for fn in cleanup:
