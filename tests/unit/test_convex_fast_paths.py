@@ -142,6 +142,32 @@ def test_vectorised_table_and_atmosphere_are_the_scalar_lookups(models, path):
     assert np.array_equal(rho, scalar[:, 0]) and np.array_equal(a_snd, scalar[:, 1])
 
 
+#: A reference descent for the subproblem tests: the stage 6 km off, 900 m/s down.
+_G = np.array([0.0, 0.0, -9.80665])
+_START = ([-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0)
+
+
+def _air(h):
+    """An exponential atmosphere: ``(density, speed of sound)``."""
+    return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
+
+
+def _spec(**kw):
+    from rlvstab.guidance.convex import DescentSpec
+    return DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
+                       dry_mass_kg=2750.0, s_ref_m2=7.07, q_max_pa=60e3,
+                       touchdown_speed_mps=1.0, **kw)
+
+
+def _planned(socp, max_iter):
+    """A plan of ``socp`` from :data:`_START` over 80 s, and its reference and
+    linearisation (``(plan, ref, lin)``)."""
+    from rlvstab.guidance.convex import linearise, plan_descent
+    plan = plan_descent(socp, *_START, 80.0, _G, _air, lambda mach: 1.2, max_iter=max_iter)
+    ref = {"r": plan.r_m, "v": plan.v_mps, "u": plan.u_mps2, "m": plan.m_kg}
+    return plan, ref, linearise(ref, socp.spec, _air, lambda mach: 1.2)
+
+
 def _same(x, y) -> bool:
     return (np.array_equal(x.indptr, y.indptr) and np.array_equal(x.indices, y.indices)
             and np.array_equal(x.data.view(np.int64), y.data.view(np.int64)))
@@ -151,20 +177,10 @@ def test_reused_layout_assembles_scipys_matrices():
     """A subproblem assembled on a layout kept from an earlier solve is, to the bit, the one
     scipy's triplet conversion gives (a fresh subproblem's first assembly), for each set of
     optional blocks: with and without the first node's start and its thrust range."""
-    from rlvstab.guidance.convex import DescentSOCP, DescentSpec, linearise, plan_descent
-
-    def air(h):
-        return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
-
-    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
-                       dry_mass_kg=2750.0, s_ref_m2=7.07, q_max_pa=60e3,
-                       touchdown_speed_mps=1.0)
-    g = np.array([0.0, 0.0, -9.80665])
+    from rlvstab.guidance.convex import DescentSOCP
+    spec, g, (r0, v0, m0) = _spec(), _G, _START
     reused = DescentSOCP(spec, n_nodes=20)
-    r0, v0, m0 = [-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0
-    plan = plan_descent(reused, r0, v0, m0, 80.0, g, air, lambda mach: 1.2, max_iter=4)
-    ref = {"r": plan.r_m, "v": plan.v_mps, "u": plan.u_mps2, "m": plan.m_kg}
-    lin = linearise(ref, spec, air, lambda mach: 1.2)
+    plan, ref, lin = _planned(reused, 4)
     e0 = ref["u"][0] / np.linalg.norm(ref["u"][0])
     starts = (None, {"direction": e0, "angle_rad": 0.02, "thrust_n": None},
               {"direction": e0, "angle_rad": 0.02, "thrust_n": (280e3, 320e3)})
@@ -190,20 +206,12 @@ def test_shared_layouts_give_a_fresh_subproblems_optimum():
     """Subproblems equal in ``layout_key`` sharing one ``layouts`` dict (flights sharing a
     memo, :meth:`~rlvstab.guidance.convex.problem.DescentSOCP.share_layouts`): the second
     builds no layout and solves, to the bit, as a fresh one."""
-    from rlvstab.guidance.convex import DescentSOCP, DescentSpec, plan_descent
-
-    def air(h):
-        return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
-
-    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
-                       dry_mass_kg=2750.0, s_ref_m2=7.07, q_max_pa=60e3,
-                       touchdown_speed_mps=1.0, corridor_height_m=500.0)
-    g = np.array([0.0, 0.0, -9.80665])
-    r0, v0, m0 = [-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0
+    from rlvstab.guidance.convex import DescentSOCP, plan_descent
+    spec = _spec(corridor_height_m=500.0)
     shared: dict = {}
     first = DescentSOCP(spec, n_nodes=20)
     first.share_layouts(shared)
-    args = (r0, v0, m0, 80.0, g, air, lambda mach: 1.2)
+    args = (*_START, 80.0, _G, _air, lambda mach: 1.2)
     a = plan_descent(first, *args, max_iter=4)
     built = {k: dict(v) for k, v in shared.items()}
     assert len(built["A"]) >= 1 and len(built["P"]) >= 1
@@ -226,22 +234,12 @@ def test_solver_gets_the_matrices_as_lists_with_the_same_optimum():
     optimum to the bit of the solver given scipy's matrices and numpy's vectors."""
     import clarabel
 
-    from rlvstab.guidance.convex import DescentSOCP, DescentSpec, linearise, plan_descent
+    from rlvstab.guidance.convex import DescentSOCP
     from rlvstab.guidance.convex.problem import _CscLists
-
-    def air(h):
-        return 1.225 * math.exp(-max(h, 0.0) / 7200.0), 320.0
-
-    spec = DescentSpec(isp_s=282.0, thrust_min_n=80e3, thrust_max_n=800e3,
-                       dry_mass_kg=2750.0, s_ref_m2=7.07, q_max_pa=60e3,
-                       touchdown_speed_mps=1.0)
-    g = np.array([0.0, 0.0, -9.80665])
-    socp = DescentSOCP(spec, n_nodes=20)
-    r0, v0, m0 = [-6000.0, 300.0, 20000.0], [350.0, -5.0, -900.0], 11000.0
-    plan = plan_descent(socp, r0, v0, m0, 80.0, g, air, lambda mach: 1.2, max_iter=3)
+    g, (r0, v0, m0) = _G, _START
+    socp = DescentSOCP(_spec(), n_nodes=20)
+    plan, ref, lin = _planned(socp, 3)
     assert plan.iterations >= 2
-    ref = {"r": plan.r_m, "v": plan.v_mps, "u": plan.u_mps2, "m": plan.m_kg}
-    lin = linearise(ref, spec, air, lambda mach: 1.2)
     c = socp.coefficients(r0_m=r0, v0_mps=v0, m0_kg=m0, t_flight_s=82.0, g_mps2=g, ref=ref,
                           lin=lin)
     P, q, A, b, cones = socp.assemble(c)
