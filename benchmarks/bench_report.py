@@ -9,7 +9,12 @@ cache (warm), wall times and their ratio in one run (targets: cold <= 60 s, issu
 <= 5 s), with the cold run's stage lines.  ``--tree DIR`` (repeatable): the same for the rlvstab
 sources in each folder (``PYTHONPATH=DIR``; e.g. a worktree of an earlier commit), one
 after the other in one run; ``--guidance LAW``: ``rlvstab report --guidance LAW``;
-``--cold-only``: no warm runs.  Results go to ``benchmarks/RESULTS.md`` by hand.
+``--cold-only``: no warm runs; ``--no-numba-cache``: the first report after an install,
+also without numba's compiled kernels (each tree's ``rlvstab`` and ``templates`` folders
+copied, times kept, without numba's cache files into a temporary folder the runs use:
+numba's cache lives beside the sources, :mod:`rlvstab.vehicle.compiled`; Python's
+bytecode stays, as an install writes it); the warm runs then have the kernels the cold
+run compiled.  Results go to ``benchmarks/RESULTS.md`` by hand.
 """
 
 from __future__ import annotations
@@ -90,28 +95,51 @@ def _timed_report(out: str, cache: str, tree: str | None = None, extra=()) -> tu
     return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime), stages
 
 
-def real_report(trees=(None,), guidance=None, cold_only=False, keep=None) -> None:
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def fresh_copy(tree: str | None, folder: str) -> str:
+    """``tree``'s (default: this checkout's) ``rlvstab`` and ``templates`` folders copied
+    into ``folder`` (file times kept: the bytecode stays valid) without numba's cache
+    (``numba-*`` folders, ``*.nbi`` / ``*.nbc`` files): the sources as an install leaves
+    them.  Returns ``folder``."""
+    import shutil
+    src = Path(tree).resolve() if tree else ROOT
+    for name in ("rlvstab", "templates"):
+        if (src / name).is_dir():
+            shutil.copytree(src / name, Path(folder) / name,
+                            ignore=shutil.ignore_patterns("numba-*", "*.nbi", "*.nbc"))
+    return folder
+
+
+def real_report(trees=(None,), guidance=None, cold_only=False, keep=None,
+                no_numba_cache=False) -> None:
     """Cold and warm wall times of the default ``rlvstab report`` (for each source tree;
     ``keep``: a folder the cold run's HTML is copied to, ``<i>-<tree name>.html``, to
-    compare the reports of two trees)."""
+    compare the reports of two trees; ``no_numba_cache``: each tree run from a
+    :func:`fresh_copy`, numba compiling its kernels in the cold run)."""
     import shutil
     import tempfile
     extra = ("--guidance", guidance) if guidance else ()
     print(f"machine: {platform.machine()} {os.cpu_count()} cpus, python "
           f"{platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
-          f"; rlvstab report{' ' + ' '.join(extra) if extra else ''}")
+          f"; rlvstab report{' ' + ' '.join(extra) if extra else ''}"
+          f"{'; numba cache removed (fresh copies of the sources)' if no_numba_cache else ''}")
     for i, tree in enumerate(trees):
         with tempfile.TemporaryDirectory() as tmp:
             cache, out = os.path.join(tmp, "cache"), os.path.join(tmp, "out")
+            run_tree = tree
+            if no_numba_cache:
+                run_tree = fresh_copy(tree, os.path.join(tmp, "src"))
             load0 = os.getloadavg()[0]
-            cold, cold_cpu, stages = _timed_report(out, cache, tree, extra)
+            cold, cold_cpu, stages = _timed_report(out, cache, run_tree, extra)
             load1 = os.getloadavg()[0]
             if keep:
                 Path(keep).mkdir(parents=True, exist_ok=True)
                 for f in Path(out).glob("*.html"):
                     shutil.copy(f, Path(keep) / f"{i}-{Path(tree or '.').resolve().name}.html")
             if not cold_only:
-                warm, warm_cpu, _ = min(_timed_report(out, cache, tree, extra)
+                warm, warm_cpu, _ = min(_timed_report(out, cache, run_tree, extra)
                                         for _ in range(2))
             size = sum(f.stat().st_size for f in Path(cache).rglob("*") if f.is_file())
         print(f"sources: {tree or 'this checkout'}; load average {load0:.1f} -> {load1:.1f} "
@@ -138,9 +166,12 @@ def main():
     ap.add_argument("--cold-only", action="store_true", help="with --real: no warm runs")
     ap.add_argument("--keep", default=None,
                     help="with --real: copy each cold run's HTML into this folder")
+    ap.add_argument("--no-numba-cache", action="store_true",
+                    help="with --real: run fresh copies of the sources (numba compiles its "
+                         "kernels: the first report after an install)")
     a = ap.parse_args()
     if a.real:
-        real_report(a.tree or (None,), a.guidance, a.cold_only, a.keep)
+        real_report(a.tree or (None,), a.guidance, a.cold_only, a.keep, a.no_numba_cache)
         return
     from rlvstab.reporting.pdf import html_to_pdf, pdf_page_count
     from rlvstab.reporting.render import render_html

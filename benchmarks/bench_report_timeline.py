@@ -36,16 +36,41 @@ def _patch(log_path: str) -> None:
     """Wrap the functions of interest so that each call appends a line to ``log_path``."""
     import fcntl
 
-    from rlvstab.missions import closed_loop as cl
-    from rlvstab.reporting import pdf, pipeline, render
-    from rlvstab.studies import flights
-    from rlvstab.studies.store import content_key
-    from rlvstab.validation import runner
+    from rlvstab.vehicle import compiled
 
     def log(kind, name, t0, t1, cpu):
         with open(log_path, "a") as f:
             f.write(json.dumps({"pid": os.getpid(), "kind": kind, "name": str(name)[:90],
                                 "t0": t0 - T0, "t1": t1 - T0, "cpu": cpu}) + "\n")
+
+    serial = compiled.one_compile_at_a_time
+
+    def timed_serial(dispatcher):  # every numba compile or load of rlvstab's kernels
+        dispatcher = serial(dispatcher)
+        compile_ = dispatcher._compile_alone
+        name = dispatcher.py_func.__name__
+
+        def timed_compile(sig):
+            loaded = sum(dispatcher.stats.cache_hits.values())
+            n = len(dispatcher.overloads)
+            t0, c0 = time.time(), time.process_time()
+            try:
+                return compile_(sig)
+            finally:
+                if len(dispatcher.overloads) > n:
+                    what = "load" if sum(dispatcher.stats.cache_hits.values()) > loaded \
+                        else "compile"
+                    log("compile", f"{name} {what}", t0, time.time(),
+                        time.process_time() - c0)
+        dispatcher._compile_alone = timed_compile
+        return dispatcher
+    compiled.one_compile_at_a_time = timed_serial  # before the kernels' modules import it
+
+    from rlvstab.missions import closed_loop as cl
+    from rlvstab.reporting import pdf, pipeline, render
+    from rlvstab.studies import flights
+    from rlvstab.studies.store import content_key
+    from rlvstab.validation import runner
 
     def wrap(mod, attr, kind, namef):
         orig = getattr(mod, attr)

@@ -47,10 +47,11 @@ from rlvstab.vehicle.actuators import booster_body_point
 from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
 from rlvstab.vehicle.angles import aero_angles
 from rlvstab.vehicle.compiled import jit_cached as _jit_cached
-from rlvstab.vehicle.compiled import numba_available, table_coefficients
+from rlvstab.vehicle.compiled import compile_once, numba_available, table_coefficients
 from rlvstab.vehicle.mass import mass_point
 
-__all__ = ["compiled_booster_step", "jit_cached", "numba_available", "table_coefficients"]
+__all__ = ["compile_ahead", "compiled_booster_step", "jit_cached", "numba_available",
+           "table_coefficients"]
 
 #: every function the compiled step calls, compiled from these same objects
 _SHARED = (rk4_step, booster_mass_forces_moments, propellant_rate, eci_acceleration,
@@ -155,11 +156,39 @@ def compiled_booster_step(system):
         last[0], last[1] = coefficients, pk
         return pk
 
+    ready = [False]
+
     def step(t, x, u, h):
         # floats, numpy floats and the bool flag as they come: the same numba types
         wind_e, g_res = u[9], u[10]
         ui = (u[0], u[1], u[2], u[3], u[4], u[5], u[6], u[7], u[8], wind_e[0], wind_e[1],
               wind_e[2], g_res[0], g_res[1], g_res[2], u[11])
-        return kernel(t, tuple(x), ui, params(u[12]), h).tolist()
+        xt, pk = tuple(x), params(u[12])
+        if not ready[0]:
+            # compiled (or loaded) by one process at a time: another one waits for the
+            # first's cache (the Python 6-DOF step would cost more than the wait)
+            compile_once(kernel, (t, xt, ui, pk, h), wait=True)
+            ready[0] = True
+        return kernel(t, xt, ui, pk, h).tolist()
 
     return step
+
+
+def compile_ahead(vehicle, setup) -> bool:
+    """Compile (or load from numba's disk cache) the step of ``booster_6dof(vehicle,
+    setup.env)`` before a flight needs it: one step at rest on the pad, through the
+    flights' own argument path (the same numba types, one signature).  The report's
+    worker does it while the main process flies the perfect-attitude mission, so the
+    closed loop loads it (:func:`~rlvstab.vehicle.compiled.compile_once`).  ``False``
+    without numba or for other models."""
+    from rlvstab.dynamics.booster import BoosterInput, booster_6dof
+    step = compiled_booster_step(booster_6dof(vehicle, setup.env))
+    if step is None:
+        return False
+    r = [float(v) for v in setup.r_pad_e]
+    w = float(setup.env.omega)
+    x = [*r, -w * r[1], w * r[0], 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1000.0]
+    u = BoosterInput(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0),
+                     (0.0, 0.0, 0.0), True, vehicle.aero.full_vehicle.coefficients)
+    step(0.0, x, u, 0.01)
+    return True

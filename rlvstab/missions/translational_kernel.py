@@ -29,7 +29,9 @@ for one flight.
 from __future__ import annotations
 
 import functools
+import math
 import sys
+import time
 
 import numpy as np
 
@@ -42,9 +44,10 @@ from rlvstab.missions.guidance import floor_propellant, translational_step
 from rlvstab.sim.engine import rk4_step
 from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
 from rlvstab.vehicle.angles import aero_angles
+from rlvstab.vehicle.compiled import compile_once
 
-__all__ = ["COMPILE_AFTER_STEPS", "compiled_translational_step", "count_python_steps",
-           "use_compiled"]
+__all__ = ["COMPILE_AFTER_STEPS", "compile_ahead", "compiled_translational_step",
+           "count_python_steps", "use_compiled"]
 
 #: Python steps a process flies before the compiled step is used (numba not yet loaded)
 COMPILE_AFTER_STEPS = 3000
@@ -146,6 +149,50 @@ def compiled_translational_step(dynamics: TranslationalDynamics):
         xb, w, g = u[1], u[2], u[3]
         ui = (float(u[0]), float(xb[0]), float(xb[1]), float(xb[2]), float(w[0]),
               float(w[1]), float(w[2]), float(g[0]), float(g[1]), float(g[2]), float(u[4]))
-        return kernel(float(t), tuple(x), ui, p, float(dt)).tolist()
+        args = (float(t), tuple(x), ui, p, float(dt))
+        if not _ready["ok"] and not _ready_now(kernel, args):
+            return translational_step(python_rhs, t, x, dt, u)   # compiled elsewhere
+        return kernel(*args).tolist()
 
     return step
+
+
+#: whether this process has the compiled step, and when to ask again while another
+#: process compiles it (monotonic time, s)
+_ready = {"ok": False, "retry_s": -math.inf}
+#: seconds between two looks at another process's compile (the Python step meanwhile)
+RETRY_S = 0.25
+
+
+def _ready_now(kernel, args) -> bool:
+    """Whether ``kernel`` is callable now (:func:`~rlvstab.vehicle.compiled.compile_once`,
+    not waiting): the first process that needs it compiles it, the others fly the
+    bit-identical Python step and look again every :data:`RETRY_S` until they load it."""
+    now = time.monotonic()
+    if now < _ready["retry_s"]:
+        return False
+    if compile_once(kernel, args, wait=False):
+        _ready["ok"] = True
+        return True
+    _ready["retry_s"] = now + RETRY_S
+    return False
+
+
+def compile_ahead(setup) -> bool:
+    """Compile (or load from numba's disk cache) the perfect-attitude step of
+    ``setup.env`` before a flight needs it: one step at rest on the pad, through the
+    flights' own argument path (the same numba types, one signature), not waiting for
+    another process's compile.  The report's worker does it as its first task; the
+    processes that need the step meanwhile fly the Python step.  ``False`` without numba
+    or for other models."""
+    from rlvstab.dynamics.translational import TranslationalInput
+    step = compiled_translational_step(TranslationalDynamics(setup.env))
+    if step is None:
+        return False
+    r = [float(v) for v in setup.r_pad_e]
+    w = float(setup.env.omega)
+    up = tuple(v / math.sqrt(sum(c * c for c in r)) for v in r)
+    x = [*r, -w * r[1], w * r[0], 0.0, 1000.0]
+    step(0.0, x, 0.01, TranslationalInput(0.0, up, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                          1000.0, setup.full_coefficients))
+    return _ready["ok"]

@@ -279,6 +279,36 @@ def _validation_plan(ctx: PipelineContext) -> tuple:
     return keep, keys, cached
 
 
+#: the numba kernels the report's workers compile (or load) first, one each: the
+#: perfect-attitude step every process needs within seconds, the closed loop's step the
+#: main process needs after its first flight (it would otherwise compile both itself, on
+#: the report's longest chain; each once, :func:`rlvstab.vehicle.compiled.compile_once`)
+COMPILED_AHEAD = ("translational", "booster")
+
+
+def compile_ahead(kernel: str, vehicle_path=None, mission: str = "drl") -> bool:
+    """A worker task: compile (or load) the numba kernel ``kernel`` of
+    :data:`COMPILED_AHEAD` for the vehicle of ``vehicle_path`` (None: the embedded
+    booster) and ``mission``; ``False`` without numba, for other models, or on an error
+    (the flights then compile it as they would)."""
+    try:
+        from rlvstab.config.loader import load_vehicle
+        from rlvstab.missions.config import load_mission
+        from rlvstab.missions.runner import build_setup
+        from rlvstab.vehicle.compiled import numba_available
+        if not numba_available():
+            return False
+        vehicle = load_vehicle(vehicle_path)
+        setup = build_setup(vehicle, load_mission(mission))
+        if kernel == "booster":
+            from rlvstab.missions.booster_kernel import compile_ahead as ahead
+            return ahead(vehicle, setup)
+        from rlvstab.missions.translational_kernel import compile_ahead as ahead
+        return ahead(setup)
+    except Exception:  # noqa: BLE001 - an optimisation only
+        return False
+
+
 def start_validation(ctx: PipelineContext) -> None:
     """Start the validation blocks that are not cached in worker processes (one per core,
     the longest blocks first) while the main process runs the other stages; the workers
@@ -294,6 +324,8 @@ def start_validation(ctx: PipelineContext) -> None:
     folder = None if ctx.disk is None else str(ctx.disk.folder)
     pool = block_pool(min(workers, len(todo)))
     try:
+        for kernel in COMPILED_AHEAD:  # the workers' first tasks: one kernel each
+            pool.submit(compile_ahead, kernel, path, ctx.options.mission)
         futures = submit_blocks(pool, todo, path, ctx.options.guidance, folder,
                                 vehicle=ctx.vehicle)
     except BaseException:

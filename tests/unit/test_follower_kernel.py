@@ -149,7 +149,7 @@ def test_compiled_linear_algebra_is_numpys(kernel):
 def test_other_models_take_the_python_command(setup, monkeypatch):
     """A coefficients function that is not an AeroTable's (a user's model) or another
     atmosphere gets no compiled command: the follower stays on the Python path."""
-    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS)
+    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_COLD_AFTER_COMMANDS)
     atm, coef = setup.env.density_sound, setup.stage_coefficients
     assert fk.compiled_command(SimpleNamespace(atmosphere=atm, coefficients=coef)) is not None
     mine = SimpleNamespace(atmosphere=atm, coefficients=lambda a, m: coef(a, m))
@@ -162,15 +162,25 @@ def test_other_models_take_the_python_command(setup, monkeypatch):
 def test_compiled_command_waits_for_enough_python_commands(monkeypatch):
     """The first flight of a process stays in Python, numba loaded or not (loading the
     compiled command costs more than a flight saves); once the process has given
-    COMPILE_AFTER_COMMANDS Python commands (fewer than one flight's) it compiles."""
+    COMPILE_AFTER_COMMANDS Python commands (fewer than one flight's) it loads the kernel
+    if numba's disk cache holds it (or this process compiled it), and compiles it only
+    after COMPILE_COLD_AFTER_COMMANDS (the compile's cost in commands, more than a
+    report's flights give: the first report after an install stays in Python)."""
     assert "numba" in sys.modules
-    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", 0)
-    assert not fk.use_compiled()
-    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS - 1)
-    assert not fk.use_compiled()
-    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS)
-    assert fk.use_compiled()
+    state = {"disk": False}
+    monkeypatch.setattr(fk, "_compiled",
+                        lambda: (SimpleNamespace(signatures=[]), SimpleNamespace(signatures=[])))
+    monkeypatch.setattr(fk, "on_disk", lambda d: state["disk"])
+    for n, disk, use in ((0, True, False), (fk.COMPILE_AFTER_COMMANDS - 1, True, False),
+                         (fk.COMPILE_AFTER_COMMANDS, True, True),
+                         (fk.COMPILE_AFTER_COMMANDS, False, False),
+                         (fk.COMPILE_COLD_AFTER_COMMANDS - 1, False, False),
+                         (fk.COMPILE_COLD_AFTER_COMMANDS, False, True)):
+        monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", n)
+        state["disk"] = disk
+        assert fk.use_compiled() is use, (n, disk)
     assert fk.COMPILE_AFTER_COMMANDS < 800        # a severe DRL flight gives ~900
+    assert fk.COMPILE_COLD_AFTER_COMMANDS > 100 * 1100   # a report: ~30 convex flights
 
 
 def test_whole_severe_flight_is_bit_identical(kernel, monkeypatch):
@@ -178,7 +188,7 @@ def test_whole_severe_flight_is_bit_identical(kernel, monkeypatch):
     Python and with the compiled command: every column of the trajectory is the same
     float, and the compiled flight made its commands compiled."""
     vehicle, mission, store = load_vehicle(), load_mission("drl"), Store()
-    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_AFTER_COMMANDS)
+    monkeypatch.setitem(fol._PYTHON_COMMANDS, "n", fk.COMPILE_COLD_AFTER_COMMANDS)
     calls = {"n": 0}
     chosen = fk.compiled_command
 

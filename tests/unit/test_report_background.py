@@ -57,6 +57,7 @@ def fake_blocks(monkeypatch):
     runner.BLOCKS.clear()
     runner.BLOCKS.update({n: _fake_block(n) for n in ("launch", "winds", "trim")})
     monkeypatch.setattr(runner, "FLIGHT_CASES", ())
+    monkeypatch.setattr(pipeline, "COMPILED_AHEAD", ())   # no numba kernels to compile
     yield list(runner.BLOCKS)
     runner.BLOCKS.clear()
     runner.BLOCKS.update(saved)
@@ -81,6 +82,32 @@ def test_validation_blocks_run_in_workers_on_the_report_cache(tmp_path, fake_blo
     assert not again.background
     assert pipeline.stage_validation(again).blocks["winds"].rows == tables.blocks["winds"].rows
     assert again.cache_hits == [f"validation block {n}" for n in fake_blocks]
+
+
+def test_workers_compile_the_numba_kernels_first(monkeypatch, fake_blocks):
+    """The workers' first tasks compile (or load) the numba kernels, one each, before any
+    block: the perfect-attitude step every process needs within seconds and the closed
+    loop's step the main process needs after its first flight (which it would otherwise
+    compile itself, on the report's longest chain)."""
+    submitted = []
+
+    class Pool:
+        def submit(self, fn, *args):
+            submitted.append((fn, args))
+            return None
+
+        def shutdown(self, **kw):
+            pass
+    monkeypatch.setattr(runner, "block_pool", lambda workers: Pool())
+    monkeypatch.setattr(pipeline, "COMPILED_AHEAD", ("translational", "booster"))
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    ctx = pipeline.PipelineContext(pipeline.ReportOptions(), disk=None)
+    ctx.results.inputs = pipeline.stage_inputs(ctx)
+    pipeline.start_validation(ctx)
+    assert [(fn, args[0]) for fn, args in submitted[:2]] == [
+        (pipeline.compile_ahead, "translational"), (pipeline.compile_ahead, "booster")]
+    assert [args[0] for fn, args in submitted[2:]] == runner.order_blocks(fake_blocks)
+    ctx.background.clear()
 
 
 def test_worker_order_puts_the_long_blocks_first_and_the_closed_loop_ones_last():

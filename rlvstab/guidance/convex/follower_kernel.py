@@ -28,9 +28,14 @@ flight is bit-identical to the Python path (tested on whole flights).  The Pytho
 command costs about 100 us between re-plans, the compiled one a few: a severe DRL flight
 gives about 900 (about 0.08 s of CPU per flight).  The kernel is used once a process has
 given :data:`COMPILE_AFTER_COMMANDS` Python commands (from a campaign worker's second
-flight on), whether numba is loaded or not: loading the compiled command and the probe
-from numba's disk cache takes about 0.6 s, more than one flight saves, so a single
-``rlvstab simulate`` (the closed loop's too, which has numba loaded) stays in Python.
+flight on), whether numba is loaded or not, if numba's disk cache holds it: loading the
+compiled command and the probe takes about 0.3-0.6 s, more than one flight saves, so a
+single ``rlvstab simulate`` (the closed loop's too, which has numba loaded) stays in
+Python.  Compiling them costs far more (about 17 s and 8 s of CPU; 105 us a Python
+command against 10 us compiled, measured): a process compiles them only after
+:data:`COMPILE_COLD_AFTER_COMMANDS` Python commands, as many as the compile costs, so a
+report (some 30 convex flights over three processes) stays in Python the first time
+after an install and a long campaign pays at most twice the best choice.
 """
 
 from __future__ import annotations
@@ -43,13 +48,18 @@ from rlvstab.environment.atmosphere import AtmosphereTable, grid_density_sound, 
 from rlvstab.guidance.convex import follower as _fol
 from rlvstab.guidance.convex.aero import _direction_acceleration3, _tangent_pair, response_pair
 from rlvstab.vehicle.aerodynamics import AeroTable, bilinear_cell
-from rlvstab.vehicle.compiled import jit_cached, numba_available, table_coefficients
+from rlvstab.vehicle.compiled import jit_cached, numba_available, on_disk, table_coefficients
 
-__all__ = ["COMPILE_AFTER_COMMANDS", "compiled_command", "linalg_agrees", "use_compiled"]
+__all__ = ["COMPILE_AFTER_COMMANDS", "COMPILE_COLD_AFTER_COMMANDS", "compiled_command",
+           "linalg_agrees", "use_compiled"]
 
 #: Python commands a process gives before the compiled command is used (one recovery
 #: flight: about 900 in the DRL, 1 100 in the closed-loop DRL)
 COMPILE_AFTER_COMMANDS = 500
+#: Python commands a process gives before it compiles the command and the probe when
+#: numba's disk cache does not hold them: their compile, about 24 s of CPU, over the
+#: 95 us a compiled command saves (about 250 flights)
+COMPILE_COLD_AFTER_COMMANDS = 250_000
 
 #: every function the compiled command calls, compiled from these same objects
 _SHARED = (_fol.follow_command, _fol.follow_target, _fol.blended_reference,
@@ -117,9 +127,16 @@ def linalg_agrees() -> bool:
 
 
 def use_compiled() -> bool:
-    """Whether a new follower should use the compiled command: this process has given
-    :data:`COMPILE_AFTER_COMMANDS` Python commands and numba is installed."""
-    return _fol._PYTHON_COMMANDS["n"] >= COMPILE_AFTER_COMMANDS and numba_available()
+    """Whether a new follower should use the compiled command: numba is installed, this
+    process has given :data:`COMPILE_AFTER_COMMANDS` Python commands and the command and
+    the probe are compiled or in numba's disk cache (:func:`~rlvstab.vehicle.compiled.
+    on_disk`), or it has given :data:`COMPILE_COLD_AFTER_COMMANDS` (they compile)."""
+    n = _fol._PYTHON_COMMANDS["n"]
+    if n < COMPILE_AFTER_COMMANDS or not numba_available():
+        return False
+    if n >= COMPILE_COLD_AFTER_COMMANDS:
+        return True
+    return all(bool(d.signatures) or on_disk(d) for d in _compiled())
 
 
 def _standard_models(guidance) -> tuple | None:
