@@ -561,12 +561,15 @@ def compiled_kernels():
     """``(_direction_rows, _aero_nodes, _air_nodes)`` compiled by numba (``None`` without
     numba), cached on disk in a folder named after the source of this module and of the
     table's formula they call (:func:`~rlvstab.vehicle.aerodynamics.bilinear_cell`: numba
-    checks only a compiled function's own file)."""
+    checks only a compiled function's own file); compiled by one process at a time
+    (:func:`~rlvstab.vehicle.compiled.one_compile_at_a_time`: the report's processes need
+    them within seconds of each other)."""
     try:
         import numba
         from numba.core import config
     except ImportError:
         return None
+    from rlvstab.vehicle.compiled import one_compile_at_a_time
     global _nb_bilinear
     digest = hashlib.sha256()
     for path in (__file__, _aerodynamics.__file__):
@@ -575,7 +578,8 @@ def compiled_kernels():
     config.CACHE_DIR = str(Path(__file__).resolve().parent / "__pycache__"
                            / f"numba-{digest.hexdigest()[:16]}")
     try:
-        jit = numba.njit(cache=True, error_model="numpy")
+        def jit(fn):  # compiled by one process at a time, the others load it
+            return one_compile_at_a_time(numba.njit(cache=True, error_model="numpy")(fn))
         _nb_bilinear = jit(bilinear_cell)
         globals()["_lookup"] = jit(_lookup)
         return jit(_direction_rows), jit(_aero_nodes), jit(_air_nodes)
