@@ -164,8 +164,8 @@ def test_compiled_command_waits_for_enough_python_commands(monkeypatch):
     compiled command costs more than a flight saves); once the process has given
     COMPILE_AFTER_COMMANDS Python commands (fewer than one flight's) it loads the kernel
     if numba's disk cache holds it (or this process compiled it), and compiles it only
-    after COMPILE_COLD_AFTER_COMMANDS (the compile's cost in commands, more than a
-    report's flights give: the first report after an install stays in Python)."""
+    after COMPILE_COLD_AFTER_COMMANDS (more than a report's process gives: the first
+    report after an install stays in Python)."""
     assert "numba" in sys.modules
     state = {"disk": False}
     monkeypatch.setattr(fk, "_compiled",
@@ -180,7 +180,9 @@ def test_compiled_command_waits_for_enough_python_commands(monkeypatch):
         state["disk"] = disk
         assert fk.use_compiled() is use, (n, disk)
     assert fk.COMPILE_AFTER_COMMANDS < 800        # a severe DRL flight gives ~900
-    assert fk.COMPILE_COLD_AFTER_COMMANDS > 100 * 1100   # a report: ~30 convex flights
+    # a report's process flies at most about a dozen convex flights of up to ~1 100
+    # commands: it never compiles them; a campaign worker does after some 50 flights
+    assert 30 * 1100 < fk.COMPILE_COLD_AFTER_COMMANDS <= 100 * 1000
 
 
 def test_whole_severe_flight_is_bit_identical(kernel, monkeypatch):

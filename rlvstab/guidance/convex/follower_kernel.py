@@ -31,11 +31,12 @@ given :data:`COMPILE_AFTER_COMMANDS` Python commands (from a campaign worker's s
 flight on), whether numba is loaded or not, if numba's disk cache holds it: loading the
 compiled command and the probe takes about 0.3-0.6 s, more than one flight saves, so a
 single ``rlvstab simulate`` (the closed loop's too, which has numba loaded) stays in
-Python.  Compiling them costs far more (about 17 s and 8 s of CPU; 105 us a Python
-command against 10 us compiled, measured): a process compiles them only after
-:data:`COMPILE_COLD_AFTER_COMMANDS` Python commands, as many as the compile costs, so a
-report (some 30 convex flights over three processes) stays in Python the first time
-after an install and a long campaign pays at most twice the best choice.
+Python.  Compiling them costs far more (about 17 s and 8 s of CPU, some 250 flights'
+worth: 105 us a Python command against 10 us compiled, measured): a process compiles
+them only after :data:`COMPILE_COLD_AFTER_COMMANDS` Python commands (about 50 flights),
+more than a report's process gives (at most about a dozen convex flights), so the first
+report after an install stays in Python; a campaign worker compiles them after its 50th
+flight (about 5 s of CPU later than it did), one process at a time.
 """
 
 from __future__ import annotations
@@ -57,9 +58,9 @@ __all__ = ["COMPILE_AFTER_COMMANDS", "COMPILE_COLD_AFTER_COMMANDS", "compiled_co
 #: flight: about 900 in the DRL, 1 100 in the closed-loop DRL)
 COMPILE_AFTER_COMMANDS = 500
 #: Python commands a process gives before it compiles the command and the probe when
-#: numba's disk cache does not hold them: their compile, about 24 s of CPU, over the
-#: 95 us a compiled command saves (about 250 flights)
-COMPILE_COLD_AFTER_COMMANDS = 250_000
+#: numba's disk cache does not hold them (about 50 flights; their compile, about 24 s of
+#: CPU, is worth about 250 flights' commands at the 95 us a compiled command saves)
+COMPILE_COLD_AFTER_COMMANDS = 50_000
 
 #: every function the compiled command calls, compiled from these same objects
 _SHARED = (_fol.follow_command, _fol.follow_target, _fol.blended_reference,
