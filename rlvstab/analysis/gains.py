@@ -151,6 +151,8 @@ class GainSchedule:
         # scalars, without their per-operation cost); not fields: the content is the arrays
         object.__setattr__(self, "_kp_list", np.asarray(self.kp, dtype=float).tolist())
         object.__setattr__(self, "_kd_list", np.asarray(self.kd, dtype=float).tolist())
+        object.__setattr__(self, "_mu_list",
+                           np.asarray(self.mu_alpha_prime, dtype=float).tolist())
 
     def at(self, t_s: float) -> tuple[float, float]:
         """Gains at time ``t_s`` by linear interpolation (clamped), fast scalar path.
@@ -170,6 +172,18 @@ class GainSchedule:
         i = bisect.bisect_right(ts, t_s) - 1
         w = (t_s - ts[i]) / (ts[i + 1] - ts[i])
         return (float(kp[i] + w * (kp[i + 1] - kp[i])), float(kd[i] + w * (kd[i + 1] - kd[i])))
+
+    def mu_at(self, t_s: float) -> float:
+        """The design's mu_alpha' (Eq. 33) at ``t_s``, 1/s^2, interpolated as :meth:`at`
+        interpolates the gains (so ``k_p = w_n^2 + mu`` holds between the knots too)."""
+        ts, mu = self._t_list, self._mu_list
+        if len(ts) == 1 or t_s <= ts[0]:
+            return mu[0]
+        if t_s >= ts[-1]:
+            return mu[-1]
+        i = bisect.bisect_right(ts, t_s) - 1
+        w = (t_s - ts[i]) / (ts[i + 1] - ts[i])
+        return float(mu[i] + w * (mu[i + 1] - mu[i]))
 
     def closed_loop_poles(self) -> np.ndarray:
         """Design closed-loop poles of Eq. (52) per time, shape (n, 3): the 2nd-order pair

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["wrap_angle", "pd_moment", "PDChannel", "AttitudeController", "roll_damping"]
+__all__ = ["wrap_angle", "pd_moment", "trim_feedforward", "PDChannel", "AttitudeController",
+           "roll_damping"]
 
 
 def wrap_angle(a: float) -> float:
@@ -45,6 +46,31 @@ def pd_moment(kp: float, kd: float, error_rad: float, rate_ref_radps: float,
         Filtered reference rate and measured rate, rad/s.
     """
     return kp * error_rad + kd * (rate_ref_radps - rate_radps)
+
+
+def trim_feedforward(mu_alpha_prime: float, e_flow_rad: float, e_ref_rad: float) -> float:
+    """Specific moment that trims the reference's angle to the air flow (one channel), 1/s^2.
+
+    Eq. (50)'s plant is ``theta'' = mu_alpha' (theta - gamma) + m_ctr`` (``gamma`` the
+    air flow's direction, here base first: ``-v_air``; ``mu_alpha'`` of Eq. (33)).  Held at
+    the reference ``theta_ref`` the stage needs ``m_ff = -mu_alpha' (theta_ref - gamma)``;
+    in the pointing errors of the body onto the flow, ``e_flow = gamma - theta``, and onto
+    the reference, ``e_ref = theta_ref - theta``, that is ``mu_alpha' (e_flow - e_ref)``,
+    which does not depend on the body's own angle (a feed-forward: the loop of Eq. (52)
+    and its margins are unchanged).  Added to the PD law of Eq. (52) (gains
+    ``k_p = w_n^2 + mu_alpha'``) the error to a constant reference settles at 0; without it
+    at ``mu_alpha' (theta_ref - gamma) / w_n^2`` beyond the reference (``mu_alpha' > 0``:
+    away from the flow).
+
+    Parameters
+    ----------
+    mu_alpha_prime : float
+        mu_alpha' (Eq. 33) the gains were designed for, 1/s^2.
+    e_flow_rad, e_ref_rad : float
+        The channel's pointing errors of the body onto the air flow's direction and onto
+        the reference, rad.
+    """
+    return mu_alpha_prime * (e_flow_rad - e_ref_rad)
 
 
 def roll_damping(beta_fin_z_rad: float, phi_dot_radps: float,

@@ -33,7 +33,7 @@ from rlvstab.control.closed_loop_law import (
     turn_onto,
     turn_towards,
 )
-from rlvstab.control.pd import pd_moment, roll_damping
+from rlvstab.control.pd import pd_moment, roll_damping, trim_feedforward
 from rlvstab.dynamics.booster import BoosterInput, booster_6dof
 from rlvstab.dynamics.translational import altitude_fast
 from rlvstab.errors import ConfigError
@@ -141,6 +141,10 @@ class ClosedLoopAttitude:
         #: as it is); the filtered direction (pad frame) while the frame is on.
         self.air_frame_tau_s = convex.shaper_air_frame_tau_s
         self._flow_l = None
+        #: trim feed-forward's fade of dynamic pressure (low, high), Pa, or None: off (the
+        #: mission's ``trim_feedforward_q_min_kpa`` / ``_full_kpa``; convex law only)
+        ff = (convex.trim_feedforward_q_low_pa, convex.trim_feedforward_q_high_pa)
+        self.trim_ff_q_pa = ff if self.track_recovery and ff[1] > 0.0 else None
         self.hold_nose_ascending = bool(mission.flip_hold_to_apogee)
         self.shaper = (None if shaper is None
                        else ReferenceShaper(*shaper, dt_s=1.0 / control_rate))
@@ -303,7 +307,7 @@ class ClosedLoopAttitude:
             alpha, beta, alpha_eff = aero_angles(ub, vb, wb)
         else:
             qd = alpha = beta = alpha_eff = 0.0
-        x_ref, thrust_app, lim_on = self._reference(
+        x_ref, thrust_app, lim_on, u_air = self._reference(
             t, se, thrust, th_ref, ps_ref, phase, stage_only, qd, v2, ub, vb, wb, axes_l, h,
             mass, xcg, a_snd_k if qd > 0.0 else 1.0, alpha_eff)
         mu_c = tvc_mu_c(xcg, self.x_pvp, thrust_app, jn)                        # Eq. (24)
@@ -326,6 +330,9 @@ class ClosedLoopAttitude:
         r_ref = w_ref[0] * axes_l[2][0] + w_ref[1] * axes_l[2][1] + w_ref[2] * axes_l[2][2]
         self.filt.advance(x_ref)
         m_p, m_y = self._pd(mode, kp, kd, e_p, e_y, q_ref, r_ref, q_r, r_r)
+        if (self.trim_ff_q_pa is not None and phase >= RECOVERY and u_air is not None
+                and (mode == Mode.FINS_TVC or mode == Mode.TVC_FINS)):
+            m_p, m_y = self._trim_feedforward(t, qd, axes_l, u_air, e_p, e_y, m_p, m_y)
         if mode == Mode.OPEN_LOOP:
             # Table 3: open loop from MECO to separation, controls held
             ty, tz, f1, f2, f3, f4, hy, hz = self.held
@@ -434,7 +441,20 @@ class ClosedLoopAttitude:
             else:
                 self.x_cmd = turn_towards(self.x_cmd, x_ref, self.rate_limit * self.step_s)
             x_ref = self.x_cmd
-        return x_ref, thrust_app, lim_on
+        return x_ref, thrust_app, lim_on, u_air
+
+    def _trim_feedforward(self, t, qd, axes_l, u_air, e_p, e_y, m_p, m_y):
+        """The PD moments plus the trim feed-forward of the reference's angle to the air
+        flow (:func:`~rlvstab.control.pd.trim_feedforward`, Eqs. 33, 50), faded in with
+        the dynamic pressure over ``trim_ff_q_pa``."""
+        q_low, q_high = self.trim_ff_q_pa
+        w = min(max((qd - q_low) / (q_high - q_low), 0.0), 1.0)
+        if w <= 0.0:
+            return m_p, m_y
+        mu = w * self.schedule.mu_at(t)
+        f_p, f_y = pointing_error(axes_l[0], axes_l[1], axes_l[2],
+                                  (-u_air[0], -u_air[1], -u_air[2]))
+        return m_p + trim_feedforward(mu, f_p, e_p), m_y + trim_feedforward(mu, f_y, e_y)
 
     def _flow_direction(self, u_air):
         """``-u_air`` low-passed over ``air_frame_tau_s`` (first order, one control period

@@ -151,6 +151,13 @@ class ConvexSettings:
     shaper_air_frame_tau_s : float
         Time constant of the low-pass of the air-flow direction that carries that frame,
         s (0: the flow as it is).
+    trim_feedforward_q_low_pa, trim_feedforward_q_high_pa : float
+        Closed loop: in the recovery (fins/TVC modes 4 and 5) the attitude law adds the
+        moment that trims the reference's angle to the air flow
+        (:func:`~rlvstab.control.pd.trim_feedforward`, Eq. 50 with Eq. 33's
+        ``mu_alpha'``), faded in linearly from ``trim_feedforward_q_low_pa`` to
+        ``trim_feedforward_q_high_pa`` of dynamic pressure, Pa (high 0: off;
+        ``docs/closed-loop-design.md``, "Trim feed-forward").
     corridor_height_m, corridor_radius_m, corridor_half_angle_rad, corridor_speed_mps : float
         The plan's terminal approach corridor: at its nodes below ``corridor_height_m``
         the horizontal offset is within ``corridor_radius_m + z tan(corridor_half_angle_rad)``
@@ -190,6 +197,8 @@ class ConvexSettings:
     descent_base_first_q_pa: float = 300.0
     shaper_air_frame_q_pa: float = 0.0
     shaper_air_frame_tau_s: float = 0.0
+    trim_feedforward_q_low_pa: float = 0.0
+    trim_feedforward_q_high_pa: float = 0.0
     corridor_height_m: float = 0.0
     corridor_radius_m: float = 1.0
     corridor_half_angle_rad: float = 5.0 * DEG
@@ -429,6 +438,10 @@ MISSION_SPEC = MappingProxyType({
               default=ConvexSettings.shaper_air_frame_q_pa / 1e3),
         Field("shaper_air_frame_tau_s", lo=0.0, hi=60.0, unit="s (0: the flow as it is)",
               default=ConvexSettings.shaper_air_frame_tau_s),
+        Field("trim_feedforward_q_min_kpa", lo=0.0, hi=1000.0, unit="kPa",
+              default=ConvexSettings.trim_feedforward_q_low_pa / 1e3),
+        Field("trim_feedforward_q_full_kpa", lo=0.0, hi=1000.0, unit="kPa (0: off)",
+              default=ConvexSettings.trim_feedforward_q_high_pa / 1e3),
         Field("corridor_height_m", lo=0.0, hi=5000.0, unit="m (0: no corridor)",
               default=ConvexSettings.corridor_height_m),
         Field("corridor_radius_m", lo=0.0, hi=1000.0, unit="m",
@@ -636,6 +649,12 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
     c["air_relative_q_low_pa"], c["air_relative_q_high_pa"] = 1e3 * q_low_kpa, 1e3 * q_high_kpa
     c["descent_base_first_q_pa"] = 1e3 * c.pop("descent_base_first_q_kpa")
     c["shaper_air_frame_q_pa"] = 1e3 * c.pop("shaper_air_frame_q_kpa")
+    ff_low, ff_high = c.pop("trim_feedforward_q_min_kpa"), c.pop("trim_feedforward_q_full_kpa")
+    if ff_high > 0.0 and not ff_low < ff_high:
+        raise bad_value(src, "recovery.convex.trim_feedforward_q_full_kpa",
+                        f"value {ff_high:g} is not above trim_feedforward_q_min_kpa = "
+                        f"{ff_low:g}", f"0 (off) or ({ff_low:g}, 1000] kPa", ff_high)
+    c["trim_feedforward_q_low_pa"], c["trim_feedforward_q_high_pa"] = 1e3 * ff_low, 1e3 * ff_high
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
     c["thrust_rate_nps"] = 1e3 * c.pop("thrust_rate_kn_s")

@@ -58,6 +58,9 @@ def test_rate_bounds_are_read_in_si_and_reach_plans_and_follower(tmp_path):
     ("flare_turn_rate_height_m", "flare_turn_rate_height_m = -5.0", "[0, 500] m"),
     ("shaper_air_frame_q_kpa", "shaper_air_frame_q_kpa = -1", "[0, 1000] kPa"),
     ("shaper_air_frame_tau_s", "shaper_air_frame_tau_s = 100", "[0, 60] s"),
+    ("trim_feedforward_q_full_kpa", "trim_feedforward_q_full_kpa = 0.5",
+     "0 (off) or (1, 1000] kPa"),
+    ("trim_feedforward_q_min_kpa", "trim_feedforward_q_min_kpa = -1", "[0, 1000] kPa"),
     ("start_max_iter", "start_max_iter = 0", "[1, 100]"),
     ("descent_base_first_q_kpa", 'descent_base_first_q_kpa = "low"', "a finite number"),
 ])
