@@ -120,6 +120,13 @@ class AllocationConfig:
         gimbal limit) and as secondary in mode 4, rad.
     tvc_primary_high_thrust_rad : float
         TVC authority as primary in mode 5 (Table 3: 3 deg), rad.
+    tvc_primary_low_thrust_rad : float
+        TVC authority as primary in mode 5 below ``high_thrust_n``, rad: mode 5 entered on
+        the fins' lost authority near touchdown (an extension of Table 3, whose 3 deg is
+        the high-thrust authority).  There the fins' moment at their limit is below the
+        TVC's at 3 deg, so the remainder Eq. (55) gives them drives them to their limits
+        without a moment.  Default 3 deg (as at high thrust); the reference vehicle file
+        sets its gimbal's 15 deg (``docs/closed-loop-design.md``, "The landing's TVC").
     fin_primary_max_rad : float
         Fin authority as primary in modes 2 and 4 (Table 3: 35 deg), rad.
     fin_max_rad : float
@@ -142,6 +149,7 @@ class AllocationConfig:
     thrust_hysteresis_n: float = 20.0e3
     tvc_max_rad: float = math.radians(15.0)
     tvc_primary_high_thrust_rad: float = math.radians(3.0)
+    tvc_primary_low_thrust_rad: float = math.radians(3.0)
     fin_primary_max_rad: float = math.radians(35.0)
     fin_max_rad: float = math.radians(35.0)
     thruster_max: float = 1.0
@@ -246,8 +254,11 @@ class AllocationConfig:
             kw["thruster_max"] = float(thr)
         return dataclasses.replace(cfg, **kw) if kw else cfg
 
-    def primary_max(self, mode: Mode) -> float:
-        """Authority of the primary effector in ``mode``."""
+    def primary_max(self, mode: Mode, low_thrust: bool = False) -> float:
+        """Authority of the primary effector in ``mode`` (mode 5 below ``high_thrust_n``
+        with ``low_thrust``: ``tvc_primary_low_thrust_rad``)."""
+        if low_thrust and mode == Mode.TVC_FINS:
+            return self.tvc_primary_low_thrust_rad
         return {Mode.TVC: self.tvc_max_rad, Mode.FINS_THRUSTERS: self.fin_primary_max_rad,
                 Mode.THRUSTERS: self.thruster_max, Mode.FINS_TVC: self.fin_primary_max_rad,
                 Mode.TVC_FINS: self.tvc_primary_high_thrust_rad,
@@ -325,7 +336,8 @@ def allocate_primary_secondary(m_ctr: float, mu_1: float, max_1: float, mu_2: fl
 
 
 def allocate(m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float,
-             config: AllocationConfig = AllocationConfig()) -> Allocation:
+             config: AllocationConfig = AllocationConfig(),
+             low_thrust: bool = False) -> Allocation:
     """Allocate one channel's moment in a Table-3 mode (scalar hot path).
 
     Parameters
@@ -339,6 +351,9 @@ def allocate(m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float,
         (Eq. 36), 1/s^2.
     config : AllocationConfig
         Authorities.
+    low_thrust : bool
+        The thrust is below ``config.high_thrust_n`` (mode 5's TVC authority is then
+        ``tvc_primary_low_thrust_rad``).
 
     Returns
     -------
@@ -350,7 +365,8 @@ def allocate(m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float,
     if prim is not None:
         mus = {"tvc": mu_c, "fin": mu_f, "thr": mu_t}
         b1, b2 = allocate_primary_secondary(
-            m_ctr, mus[prim], config.primary_max(mode), None if sec is None else mus[sec],
+            m_ctr, mus[prim], config.primary_max(mode, low_thrust),
+            None if sec is None else mus[sec],
             config.secondary_max(mode) if config.clip_secondary else None, config.mu_eps)
         out[prim] = b1
         if sec is not None:
@@ -360,8 +376,9 @@ def allocate(m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float,
 
 
 def allocate_array(m_ctr, mode, mu_c, mu_f, mu_t,
-                   config: AllocationConfig = AllocationConfig()) -> dict:
-    """Vectorised :func:`allocate` over histories (for analysis and plots).
+                   config: AllocationConfig = AllocationConfig(), thrust_n=None) -> dict:
+    """Vectorised :func:`allocate` over histories (for analysis and plots); ``thrust_n``
+    (optional, N) selects mode 5's low-thrust TVC authority below ``high_thrust_n``.
 
     Returns
     -------
@@ -385,6 +402,10 @@ def allocate_array(m_ctr, mode, mu_c, mu_f, mu_t,
         ok1 = np.abs(mu1) >= eps
         b1 = np.where(ok1, -m / np.where(ok1, mu1, 1.0), 0.0)
         mx = config.primary_max(md)
+        if thrust_n is not None and md == Mode.TVC_FINS:
+            low = np.broadcast_to(np.asarray(thrust_n, float), m_ctr.shape)[sel] < \
+                config.high_thrust_n
+            mx = np.where(low, config.primary_max(md, True), mx)
         b1 = np.clip(b1, -mx, mx)
         res[prim][sel] = b1
         if sec is not None:

@@ -47,6 +47,7 @@ from rlvstab.frames.rotations import mat_t_vec_scalar, mat_vec_scalar
 from rlvstab.control.allocation import (
     MODE_EFFECTORS,
     AllocationConfig,
+    Mode,
     allocate_primary_secondary,
 )
 
@@ -285,13 +286,17 @@ class ChannelAllocator:
     """Eqs. (54)-(55) in a Table-3 mode for one channel, with the per-mode effectors and
     authorities of ``config`` resolved once (the closed loop's hot path).
 
-    ``allocator(m_ctr, mode, mu_c, mu_f, mu_t) -> (beta_tvc_rad, beta_fin_rad, beta_thr)``,
-    the same result as :func:`rlvstab.control.allocation.allocate`.
+    ``allocator(m_ctr, mode, mu_c, mu_f, mu_t, low_thrust=False) -> (beta_tvc_rad,
+    beta_fin_rad, beta_thr)``, the same result as
+    :func:`rlvstab.control.allocation.allocate` (``low_thrust``: the thrust is below
+    ``high_thrust_n``, mode 5's TVC authority is then ``tvc_primary_low_thrust_rad``).
     """
 
     def __init__(self, config: AllocationConfig):
         self.mu_eps = config.mu_eps
         self._modes = {}
+        self._low_thrust_max = config.primary_max(Mode.TVC_FINS, True)
+        self._tvc_fins = int(Mode.TVC_FINS)
         for mode, (prim, sec) in MODE_EFFECTORS.items():
             if prim is None:
                 self._modes[int(mode)] = None
@@ -300,11 +305,14 @@ class ChannelAllocator:
                 _SLOT[prim], config.primary_max(mode), None if sec is None else _SLOT[sec],
                 config.secondary_max(mode) if config.clip_secondary else None)
 
-    def __call__(self, m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float):
+    def __call__(self, m_ctr: float, mode: int, mu_c: float, mu_f: float, mu_t: float,
+                 low_thrust: bool = False):
         spec = self._modes[int(mode)]
         if spec is None:
             return 0.0, 0.0, 0.0
         i1, max_1, i2, max_2 = spec
+        if low_thrust and mode == self._tvc_fins:
+            max_1 = self._low_thrust_max
         mus = (mu_c, mu_f, mu_t)
         b1, b2 = allocate_primary_secondary(m_ctr, mus[i1], max_1,
                                             None if i2 is None else mus[i2], max_2,

@@ -338,8 +338,9 @@ class ClosedLoopAttitude:
             ty, tz, f1, f2, f3, f4, hy, hz = self.held
             m_p = m_y = 0.0
         else:
-            ty, tz, f1, f2, f3, f4, hy, hz = self._allocate(m_p, m_y, mode, mu_c, mu_f,
-                                                            mu_fy, mu_t, p_r)
+            ty, tz, f1, f2, f3, f4, hy, hz = self._allocate(
+                m_p, m_y, mode, mu_c, mu_f, mu_fy, mu_t, p_r,
+                thrust_app < self.alloc.high_thrust_n)
             self.held = (ty, tz, f1, f2, f3, f4, hy, hz)
         u = BoosterInput(thrust_app, ty, tz, f1, f2, f3, f4, hy, hz, wind_e, g_res, payload,
                          coeffs)
@@ -519,11 +520,12 @@ class ClosedLoopAttitude:
             qc, rc = qc * slew / nrm, rc * slew / nrm
         return kd * (qc - q_r), kd * (rc - r_r)
 
-    def _allocate(self, m_p, m_y, mode, mu_c, mu_f, mu_fy, mu_t, p_r):
-        """Eqs. (54)-(55) per channel, roll damping Eq. (53), mechanical limits."""
+    def _allocate(self, m_p, m_y, mode, mu_c, mu_f, mu_fy, mu_t, p_r, low_thrust):
+        """Eqs. (54)-(55) per channel, roll damping Eq. (53), mechanical limits
+        (``low_thrust``: below ``high_thrust_n``, mode 5's low-thrust TVC authority)."""
         lim_tvc, lim_fin, lim_thr = self.lim_tvc, self.lim_fin, self.lim_thr
-        ty, fy_, hy = self._allocator(m_p, mode, mu_c, mu_f, mu_t)
-        tz, fz_, hz = self._allocator(m_y, mode, mu_c, mu_fy, mu_t)
+        ty, fy_, hy = self._allocator(m_p, mode, mu_c, mu_f, mu_t, low_thrust)
+        tz, fz_, hz = self._allocator(m_y, mode, mu_c, mu_fy, mu_t, low_thrust)
         f3, f4 = roll_damping(fz_, p_r, self.k_phi_s)                        # Eq. (53)
         # the applied values (the force model saturates at the mechanical limits)
         f12 = max(-lim_fin, min(lim_fin, fy_))

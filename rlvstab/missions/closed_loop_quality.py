@@ -84,12 +84,14 @@ def allocation_margin(columns, allocation, gimbal_rad: float) -> tuple:
     columns : Mapping
         ``allocation_mode`` and the actuator columns (``beta_tvc_y_rad``, ``beta_tvc_z_rad``,
         ``beta_fin_1_rad``, ``beta_fin_3_rad``, ``beta_fin_4_rad``, ``beta_thr_y``,
-        ``beta_thr_z``).
+        ``beta_thr_z``); ``thrust_n``, if there, for mode 5's TVC authority below
+        ``high_thrust_n`` (``tvc_primary_low_thrust_rad``).
     allocation : AllocationConfig
         The authorities of Table 3.
     gimbal_rad : float
         The TVC's mechanical limit, rad.
     """
+    from rlvstab.control.allocation import Mode
     mode = np.asarray(columns["allocation_mode"]).astype(int)
     col = {name: np.abs(np.asarray(columns[name], float)) for name in (
         "beta_tvc_y_rad", "beta_tvc_z_rad", "beta_fin_1_rad", "beta_fin_3_rad",
@@ -101,10 +103,16 @@ def allocation_margin(columns, allocation, gimbal_rad: float) -> tuple:
                        "thr": col["beta_thr_z"]}}
     at_primary = np.zeros(mode.shape, bool)
     saturated = np.zeros(mode.shape, bool)
+    thrust = columns.get("thrust_n") if hasattr(columns, "get") else None
     for m, ((p, p_lim), sec) in _mode_limits(allocation, gimbal_rad).items():
         sel = mode == m
         if not sel.any():
             continue
+        if m == Mode.TVC_FINS and thrust is not None:
+            # below high_thrust_n mode 5's TVC has its low-thrust authority
+            low = np.asarray(thrust, float) < allocation.high_thrust_n
+            p_lim = np.where(low, min(allocation.tvc_primary_low_thrust_rad, gimbal_rad),
+                             p_lim)
         for eff in channel.values():
             prim = sel & (eff[p] >= _AT_LIMIT * p_lim)
             at_primary |= prim

@@ -203,3 +203,40 @@ def test_boostback_allocation_tvc_to_its_gimbal_limit_then_thrusters():
     # engine off (the flips): no TVC authority, the thrusters take the whole moment
     off = al.allocate(-0.01, Mode.BOOSTBACK, 0.0, mu_f=0.3, mu_t=mu_t, config=cfg)
     assert off.beta_tvc_rad == 0.0 and off.beta_thr == pytest.approx(0.5)
+
+
+def test_mode5_below_high_thrust_gives_the_tvc_its_low_thrust_authority():
+    """Near touchdown (mode 5 at a landing thrust, Q ~ 0.1 kPa) the fins' moment at 35 deg
+    is below the TVC's at 3 deg: with Table 3's 3 deg the remainder drove the fins to their
+    limit (Eq. 55) for a moment they cannot make; ``tvc_primary_low_thrust_rad`` gives the
+    TVC its authority there instead.  At high thrust Table 3's 3 deg holds."""
+    from rlvstab.config.loader import load_vehicle
+    from rlvstab.control.closed_loop_law import ChannelAllocator
+    cfg = AllocationConfig(tvc_primary_low_thrust_rad=D(15.0))
+    mu_c, mu_f, mu_t = 4.0, -0.03, 0.02            # measured at 10 m (RTLS, 42 kN)
+    m = -mu_c * D(8.0)                              # needs 8 deg of TVC
+    high = al.allocate(m, Mode.TVC_FINS, mu_c, mu_f, mu_t, config=cfg)
+    assert high.beta_tvc_rad == pytest.approx(D(3.0))
+    assert abs(high.beta_fin_rad) > D(35.0)         # Eq. (55): the remainder, not a moment
+    low = al.allocate(m, Mode.TVC_FINS, mu_c, mu_f, mu_t, config=cfg, low_thrust=True)
+    assert low.beta_tvc_rad == pytest.approx(D(8.0)) and low.beta_fin_rad == 0.0
+    assert _moment(low, mu_c, mu_f, mu_t) == pytest.approx(m, rel=1e-15)
+    sat = al.allocate(-mu_c * D(20.0), Mode.TVC_FINS, mu_c, mu_f, mu_t, config=cfg,
+                      low_thrust=True)
+    assert sat.beta_tvc_rad == pytest.approx(D(15.0))
+    # the other modes do not change with the thrust
+    for mode in (Mode.FINS_TVC, Mode.TVC, Mode.BOOSTBACK):
+        assert al.allocate(m, mode, mu_c, mu_f, mu_t, config=cfg, low_thrust=True) == \
+            al.allocate(m, mode, mu_c, mu_f, mu_t, config=cfg)
+    # the closed loop's allocator and the vectorised one agree with allocate
+    ch = ChannelAllocator(cfg)
+    for lt, ref in ((False, high), (True, low)):
+        assert ch(m, int(Mode.TVC_FINS), mu_c, mu_f, mu_t, lt) == (
+            ref.beta_tvc_rad, ref.beta_fin_rad, ref.beta_thr)
+    v = al.allocate_array([m, m], [int(Mode.TVC_FINS)] * 2, mu_c, mu_f, mu_t, config=cfg,
+                          thrust_n=[cfg.high_thrust_n, cfg.high_thrust_n - 1.0])
+    assert v["beta_tvc_rad"].tolist() == pytest.approx([high.beta_tvc_rad, low.beta_tvc_rad])
+    # default: Table 3's 3 deg (unchanged); the reference vehicle file sets its gimbal's 15
+    assert AllocationConfig().primary_max(Mode.TVC_FINS, True) == pytest.approx(D(3.0))
+    assert AllocationConfig.from_vehicle(load_vehicle()).tvc_primary_low_thrust_rad == \
+        pytest.approx(D(15.0))

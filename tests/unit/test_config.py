@@ -140,10 +140,14 @@ def test_table_paths_are_relative_to_the_file_not_the_cwd(tmp_path, monkeypatch)
 def test_optional_section_is_passed_through(tmp_path):
     path = _copy_default(tmp_path)
     assert "control_allocation" in OPTIONAL_SECTIONS
-    path.write_text(path.read_text() + "\n[control_allocation]\nfin_max_deg = 35.0\n")
+    text = path.read_text()
+    assert "\n[control_allocation]\n" in text        # the reference vehicle has one
+    path.write_text(text.replace("\n[control_allocation]\n",
+                                 "\n[control_allocation]\nfin_max_deg = 35.0\n"))
     v = load_vehicle(path)
     # validated and converted once, at load: SI names and radians, only the keys given
-    assert dict(v.options["control_allocation"]) == {"fin_max_rad": math.radians(35.0)}
+    assert dict(v.options["control_allocation"]) == {
+        "fin_max_rad": math.radians(35.0), "tvc_primary_low_thrust_rad": math.radians(15.0)}
 
 
 def test_unknown_key_error_carries_file_key_value(tmp_path):
