@@ -228,20 +228,42 @@ def _quality(vehicle, tr):
 
 @pytest.mark.slow
 def test_recovery_flies_base_first_with_actuators_off_their_limits(vehicle, drl, drl_csv):
-    """Issue 13's recovery criteria on the CSV of the default closed-loop DRL (ctv-drag).
-
-    Measured with the reference shaper: 25.3 deg off base first at 365 s (the
-    aero-propulsive blend of the CTV's request, Q ~ 6 kPa; 65.5 deg without the shaper),
-    1.4 % of the recovery at a limit (8.0 %), 9 limit-to-limit reversals (36).  The
-    issue's 20 deg is not met by this law (docs/closed-loop-design.md)."""
+    """Issue 13's recovery criteria on the CSV of the default closed-loop DRL (the convex
+    law).  Measured (iterated schedule, no wind): 15.0 deg off base first while Q > 2 kPa,
+    no actuator at a limit after the recovery's first 3 s, 1 limit-to-limit reversal.
+    (The drag-aware CTV law flew 25.3 deg off base first, 1.4 % at a limit, 9 reversals:
+    docs/closed-loop-design.md.)"""
     q = _quality(vehicle, drl_csv)
     assert q == pytest.approx(drl.indicators["control"]["quality"], rel=1e-6, abs=1e-9)
-    assert q["off_base_first_q_deg"] <= 30.0
+    assert q["off_base_first_q_deg"] <= 20.0
     assert q["off_base_first_airspeed_deg"] <= 30.0
     assert q["at_limit_pct"] < 2.0
     assert q["limit_reversals"] < 10
     # touchdown upright and still (pad vertical, not the launch pad's)
     assert q["touchdown_tilt_deg"] <= 5.0 and q["touchdown_rate_dps"] <= 5.0
+
+
+def _reference_error_p90_deg(tr):
+    """90th percentile of the body's angle to its attitude reference (the PD law's pointing
+    error) in the powered recovery descent while Q > 2 kPa, deg."""
+    t = tr.time_s
+    loaded = (t > 200.0) & (tr["q_pa"] > 2e3) & (tr["v_vertical_mps"] < 0.0) & (
+        tr["thrust_n"] > 0.0)
+    assert loaded.sum() > 300
+    return float(np.percentile(np.degrees(np.hypot(tr["e_pitch_rad"][loaded],
+                                                   tr["e_yaw_rad"][loaded])), 90))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["drl_csv", "rtls_csv"])
+def test_the_trim_feed_forward_holds_the_body_on_its_reference(name, request):
+    """``[recovery.convex] trim_feedforward_q_*_kpa`` (Eqs. 33, 50): with the moment that
+    trims the reference's angle to the flow the body does not settle ``mu_alpha' alpha_ref
+    / w_n^2`` beyond its reference.  No wind, Q > 2 kPa: the 90th percentile of the
+    pointing error 1.16 deg (DRL) and 0.85 deg (RTLS, iterated schedule); 2.65 and 2.15
+    deg without the feed-forward."""
+    tr = request.getfixturevalue(name)
+    assert _reference_error_p90_deg(tr) < 1.5
 
 
 @pytest.mark.slow
@@ -501,6 +523,9 @@ def test_rtls_boostback_flip_is_flown_on_the_burn_tvc_without_tumbling(vehicle, 
     assert thr.max() < 0.99
     ind = rtls.indicators
     rec, q = ind["recovery"], _quality(vehicle, tr)
+    # issue 13's recovery criteria on the CSV
+    assert q["off_base_first_q_deg"] <= 20.0 and q["off_base_first_airspeed_deg"] <= 30.0
+    assert q["at_limit_pct"] < 2.0 and q["limit_reversals"] < 10
     assert ind["landed"] and abs(rec["touchdown_vz_mps"]) <= 2.0
     assert rec["touchdown_vxy_mps"] <= 1.0 and rec["touchdown_rxy_m"] <= 1.0
     assert rec["propellant_margin_pct"] > 0.0
