@@ -19,7 +19,7 @@ import math
 import numbers
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 from rlvstab.errors import ConfigError
 from rlvstab.units import DEG
@@ -117,9 +117,10 @@ class Field:
     ----------
     key : str
         TOML key (keys with the unit token ``deg`` are converted to radians).
-    kind : {"number", "integer", "string", "choice", "bool"}
+    kind : {"number", "integer", "string", "choice", "bool", "list"}
         Expected type.  Integers are accepted as numbers, booleans are not; ``choice`` is a
-        string out of ``choices``.
+        string out of ``choices``; ``list`` a list of finite numbers that ``rule`` accepts
+        (returned as a tuple of floats).
     lo, hi : float, optional
         Range bounds (as written in the file, e.g. degrees).
     lo_open, hi_open : bool
@@ -131,6 +132,11 @@ class Field:
         no default is an error.
     choices : tuple of str
         Allowed strings of a ``choice``.
+    rule : callable, optional
+        ``rule(list) -> bool``, the condition on a ``list`` as a whole (default: not
+        empty).
+    rule_text : str
+        What ``rule`` allows, for messages (a ``list``).
     """
 
     key: str
@@ -142,6 +148,8 @@ class Field:
     unit: str = ""
     default: Any = MISSING
     choices: tuple = ()
+    rule: Callable[[list], bool] | None = None
+    rule_text: str = ""
 
     def allowed(self) -> str:
         """Human-readable description of the allowed values."""
@@ -151,6 +159,8 @@ class Field:
             return ", ".join(self.choices)
         if self.kind == "bool":
             return "true or false"
+        if self.kind == "list":
+            return self.rule_text or "a non-empty list of finite numbers"
         what = "an integer" if self.kind == "integer" else "a finite number"
         u = f" {self.unit}" if self.unit else ""
         if self.lo is not None and self.hi is not None:
@@ -176,6 +186,8 @@ class Field:
             if not isinstance(value, bool):
                 raise self._wrong_type(value, source, dotted)
             return value
+        if self.kind == "list":
+            return self._check_list(value, source, dotted)
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise self._wrong_type(value, source, dotted)
         if self.kind == "integer" and not isinstance(value, numbers.Integral):
@@ -191,6 +203,15 @@ class Field:
         if self.kind == "integer":
             return int(value)
         return x * DEG if si_name(self.key) != self.key else x
+
+    def _check_list(self, value, source, dotted) -> tuple:
+        if (not isinstance(value, list)
+                or not all(isinstance(x, numbers.Real) and not isinstance(x, bool)
+                           and math.isfinite(x) for x in value)
+                or not (self.rule or bool)(value)):
+            raise bad_value(source, dotted, f"value {value!r} is not one", self.allowed(),
+                            value)
+        return tuple(float(x) for x in value)
 
     def in_range(self, x: float) -> bool:
         """Whether ``x`` (as written in the file) lies within the bounds."""

@@ -10,7 +10,6 @@ radians), so the numbers of the follower live in the data file only.
 from __future__ import annotations
 
 import math
-import numbers
 from importlib import resources
 
 from rlvstab.config.fields import Field, bad_value, read_section, read_toml
@@ -35,6 +34,8 @@ FOLLOWER_FIELDS = (
     Field("max_iter", kind="integer", lo=1, hi=100),
     Field("accept_defect_mps", hi=1000.0, unit="m/s", **_POS),
     Field("fallback_defect_mps", hi=1000.0, unit="m/s", **_POS),
+    Field("t_go_factors", kind="list", rule=lambda v: bool(v) and all(x > 0 for x in v),
+          rule_text="a non-empty list of finite numbers > 0"),
     Field("retry_max_iter", kind="integer", lo=1, hi=100),
     Field("retry_factors", kind="integer", lo=0, hi=100),
     Field("air_relative", kind="bool"),
@@ -77,21 +78,6 @@ def follower_path():
     return resources.files("rlvstab") / "data" / "guidance" / "follower.toml"
 
 
-def _t_go_factors(table: dict, source: str) -> tuple:
-    """``t_go_factors``: a non-empty list of finite numbers > 0 (the times to go a re-plan
-    tries, as factors of the current one)."""
-    key = "follower.t_go_factors"
-    allowed = "a non-empty list of finite numbers > 0"
-    if "t_go_factors" not in table:
-        raise bad_value(source, key, "missing", allowed)
-    v = table["t_go_factors"]
-    if (not isinstance(v, list) or not v
-            or not all(isinstance(x, numbers.Real) and not isinstance(x, bool)
-                       and math.isfinite(x) and x > 0 for x in v)):
-        raise bad_value(source, key, f"value {v!r} is not one", allowed, v)
-    return tuple(float(x) for x in v)
-
-
 def follower_defaults(path=None) -> dict:
     """The ``FollowerSettings`` field values of a follower settings file.
 
@@ -114,14 +100,11 @@ def follower_defaults(path=None) -> dict:
     path = follower_path() if path is None else path
     source = str(path)
     doc, _ = read_toml(path, "follower settings file")
-    table = dict(doc.get("follower", {}))
-    factors = _t_go_factors(table, source)
-    table.pop("t_go_factors", None)
-    values = read_section({"follower": table}, "follower", FOLLOWER_FIELDS, source)
+    values = read_section({"follower": dict(doc.get("follower", {}))}, "follower",
+                          FOLLOWER_FIELDS, source)
     out = {_NAMES.get(k, k): v for k, v in values.items()}
     if out["flare_turn_rate_radps"] is None:
         out["flare_turn_rate_radps"] = math.inf
     check_fade(source, "follower.air_relative_q_low_pa", out["air_relative_q_low_pa"],
                "follower.air_relative_q_high_pa", out["air_relative_q_high_pa"], 1e6, "Pa")
-    out["t_go_factors"] = factors
     return out

@@ -59,6 +59,7 @@ import time as _time
 import numpy as np
 
 from rlvstab import frames
+from rlvstab.config.closed_loop import closed_loop_defaults
 from rlvstab.control.allocation import AllocationConfig, Mode
 from rlvstab.errors import ConfigError
 from rlvstab.missions.closed_loop_attitude import (CONTROL_COLUMNS, ClosedLoopAttitude,
@@ -81,16 +82,23 @@ __all__ = [
     "simulate_closed_loop",
 ]
 
+#: The closed loop's keyword defaults, in SI: ``rlvstab/data/control/closed_loop.toml``
+#: (read and validated by :func:`rlvstab.config.closed_loop.closed_loop_defaults`).
+_D = closed_loop_defaults()
+
 #: Reference model between the guidance and the attitude loop after separation
 #: (:class:`~rlvstab.control.closed_loop_law.ReferenceShaper`): natural frequency (rad/s),
-#: damping, rate limit (rad/s), acceleration limit (rad/s^2).  Measured choice
-#: (``docs/closed-loop-design.md``): 3 rad/s, 1, 20 deg/s, 20 deg/s^2.
-REFERENCE_SHAPER = (3.0, 1.0, math.radians(20.0), math.radians(20.0))
+#: damping, rate limit (rad/s), acceleration limit (rad/s^2); the options file's
+#: ``[reference_shaper]`` (measured choice, ``docs/closed-loop-design.md``: 3 rad/s, 1,
+#: 20 deg/s, 20 deg/s^2).
+REFERENCE_SHAPER = _D["reference_shaper"]
 
 
-def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigma_d_s=0.2,
-                              k_phi_s=0.1, control_rate_hz=None, alpha_limiter=True,
-                              trim_margin=0.8, slew_rate_radps=math.radians(3.0), *,
+def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc,
+                              sigma_d_s=_D["sigma_d_s"], k_phi_s=_D["k_phi_s"],
+                              control_rate_hz=None, alpha_limiter=_D["alpha_limiter"],
+                              trim_margin=_D["trim_margin"],
+                              slew_rate_radps=_D["slew_rate_radps"], *,
                               store=None, reference_shaper=REFERENCE_SHAPER):
     """Un-propelled impact site of the attitude-controlled stage (closed-loop DRL pad).
 
@@ -100,7 +108,8 @@ def closed_loop_ballistic_pad(vehicle, mission, theta_end, schedule, alloc, sigm
     stage comes down base-first, tens of km shorter.  This flies the closed loop without
     the recovery burn (no wind, nominal vehicle) and returns the impact point as a fixed
     pad, with the mission's pad offsets applied.  Memoised in ``store`` (if given) on the
-    content of every input.
+    content of every input.  The options are :func:`simulate_closed_loop`'s (defaults: the
+    options file ``rlvstab/data/control/closed_loop.toml``).
 
     Returns
     -------
@@ -190,20 +199,27 @@ def _allocation_config(vehicle, allocation):
 
 
 def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, schedule=None,
-                         *, wn: float = 4.0, zeta: float = 0.8, sigma_d_s: float = 0.2,
-                         k_phi_s: float = 0.1, control_rate_hz: float | None = None,
+                         *, wn: float = 4.0, zeta: float = 0.8,
+                         sigma_d_s: float = _D["sigma_d_s"], k_phi_s: float = _D["k_phi_s"],
+                         control_rate_hz: float | None = None,
                          allocation=None, pad=None,
                          reference_rate_limit_radps: float | None = None,
-                         alpha_limiter: bool = True, trim_margin: float = 0.8,
+                         alpha_limiter: bool = _D["alpha_limiter"],
+                         trim_margin: float = _D["trim_margin"],
                          pad_mode: str = "closed-loop",
-                         slew_rate_radps: float | None = math.radians(3.0),
-                         terminal_hold_s: float = 1.0,
-                         aero_authority_blend: tuple | None = (0.05, 0.2),
-                         terminal_tilt_window_s: float = 3.0,
-                         terminal_tilt_max_rad: float = math.radians(4.0), store=None,
-                         reference_shaper: tuple | None = REFERENCE_SHAPER,
+                         slew_rate_radps: float | None = _D["slew_rate_radps"],
+                         terminal_hold_s: float = _D["terminal_hold_s"],
+                         aero_authority_blend: tuple | None = _D["aero_authority_blend"],
+                         terminal_tilt_window_s: float = _D["terminal_tilt_window_s"],
+                         terminal_tilt_max_rad: float = _D["terminal_tilt_max_rad"],
+                         store=None, reference_shaper: tuple | None = REFERENCE_SHAPER,
                          pad_schedule=None, plan=None):
     """Fly a mission with the attitude dynamics and the attitude control in the loop.
+
+    The defaults of the control options (``sigma_d_s`` to ``reference_shaper``, the
+    values quoted below) are the options file ``rlvstab/data/control/closed_loop.toml``'s
+    (:func:`rlvstab.config.closed_loop.closed_loop_defaults`, degrees there in ``*_deg``
+    keys).
 
     Parameters
     ----------
@@ -478,8 +494,8 @@ def _attitude_columns(setup, rec, ctl) -> dict:
 
 
 def _fly_closed_loop(vehicle, setup, mission, theta_end, schedule, alloc, sigma_d_s,
-                     k_phi_s, control_rate_hz, rate_limit, use_limiter=True,
-                     trim_margin=0.8, burn_recovery=True, slew_rate=None,
+                     k_phi_s, control_rate_hz, rate_limit, use_limiter=_D["alpha_limiter"],
+                     trim_margin=_D["trim_margin"], burn_recovery=True, slew_rate=None,
                      terminal_hold_s=0.0, ap_blend=None, tilt_cap=None, store=None,
                      shaper=None):
     """The mission guidance and the closed-loop attitude mode through the one flight loop.

@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from rlvstab import frames
+from rlvstab.config.closed_loop import closed_loop_defaults
 from rlvstab.control.allocation import Mode, select_mode
 from rlvstab.control.closed_loop_law import (
     AlphaLimiter,
@@ -67,6 +68,10 @@ STATE_NAMES = ("r_i_x", "r_i_y", "r_i_z", "v_i_x", "v_i_y", "v_i_z", "q1", "q2",
 
 _RK4_14 = unrolled_rk4_step(14)
 
+#: Defaults of the options (``use_limiter``, ``trim_margin``, ``thrust_gate_rad``) in SI:
+#: ``rlvstab/data/control/closed_loop.toml``.
+_D = closed_loop_defaults()
+
 
 def control_rate_hz(mission, rate_hz):
     """Controller rate actually used, Hz (default: the mission step, 10 Hz)."""
@@ -113,8 +118,9 @@ class ClosedLoopAttitude:
     refine_terminal_step = False
 
     def __init__(self, vehicle, setup, mission, schedule, alloc, sigma_d_s, k_phi_s,
-                 control_rate, rate_limit=None, use_limiter=True, trim_margin=0.8,
-                 thrust_gate_rad=math.radians(30.0), burn_recovery=True,
+                 control_rate, rate_limit=None, use_limiter=_D["alpha_limiter"],
+                 trim_margin=_D["trim_margin"], thrust_gate_rad=_D["thrust_gate_rad"],
+                 burn_recovery=True,
                  engine_off_rejected=True, aero_steer=True, slew_rate=None,
                  max_tilt=math.pi, ap_blend=None, tilt_cap=None, store=None, compiled=True,
                  shaper=None):
