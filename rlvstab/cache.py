@@ -5,7 +5,8 @@ This module only stores: it never decides which simulator runs (that is
 :func:`rlvstab.studies.flights.fly`).  A :class:`DiskCache` maps a key built by
 :meth:`DiskCache.key` from the inputs themselves (the vehicle's and the mission's data,
 the attitude mode, the wind level and seed, the rlvstab version and a fingerprint of its
-source code) to a :class:`~rlvstab.missions.results.MissionResult` (:meth:`DiskCache.load`,
+source code and packaged parameter files) to a
+:class:`~rlvstab.missions.results.MissionResult` (:meth:`DiskCache.load`,
 :meth:`DiskCache.save`) or to any picklable result (:meth:`DiskCache.load_object`,
 :meth:`DiskCache.save_object`: the report's analysis stages and rendered files).  Both are
 pickles, so a result read back is the one computed, to the bit.  The folder is
@@ -83,20 +84,23 @@ def _entry_bytes(entry: Path) -> int:
 
 
 def code_fingerprint(root: os.PathLike | str | None = None) -> str:
-    """Hash of the package's Python sources (computed afresh on every call).
+    """Hash of the package's Python sources and TOML files (computed afresh on every call).
 
-    A changed simulator gives a different fingerprint, hence different cache keys.
-    Every ``*.py`` file under ``root`` (default: the rlvstab package) counts, by its path
-    relative to ``root`` and its bytes; other files do not.  (A directory walk, as
-    ``sorted(Path(root).rglob("*.py"))`` gives the same hash in ~60 % of its time.)
+    A changed simulator gives a different fingerprint, hence different cache keys; so does
+    an edited packaged parameter file (``rlvstab/data/**/*.toml``: the closed loop's
+    options, the follower's settings, the gain design ..., which no input hashed by value
+    carries).  Every ``*.py`` and ``*.toml`` file under ``root`` (default: the rlvstab
+    package) counts, by its path relative to ``root`` and its bytes; other files do not.
+    (A directory walk, as ``sorted`` of the ``rglob`` of both patterns gives the same hash
+    in ~60 % of its time.)
     """
     root = os.path.realpath(root if root is not None else os.path.dirname(__file__))
-    files = []      # (parts of the relative path, path): the order of sorted(rglob("*.py"))
+    files = []      # (parts of the relative path, path): the order of sorted(rglob(...))
     for folder, subfolders, names in os.walk(root):
         subfolders[:] = [d for d in subfolders if d != "__pycache__"]  # no sources there
         rel = os.path.relpath(folder, root)
         for name in names:
-            if name.endswith(".py"):
+            if name.endswith((".py", ".toml")):
                 parts = (name,) if rel == os.curdir else (*rel.split(os.sep), name)
                 files.append((parts, os.path.join(folder, name)))
     h = hashlib.sha256()

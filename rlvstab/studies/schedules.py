@@ -27,6 +27,7 @@ from rlvstab.analysis.gains import (
     iterate_schedule,
     iteration_settings,
 )
+from rlvstab.config.closed_loop import closed_loop_defaults
 from rlvstab.errors import ConfigError
 from rlvstab.missions import closed_loop as _closed_loop
 from rlvstab.missions.closed_loop_attitude import recovery_law_name
@@ -40,6 +41,10 @@ __all__ = [
     "resolve_schedule",
     "simulate_closed_loop",
 ]
+
+#: The closed-loop flight's reference-rate filter time constant, s (Eq. 52's ``sigma_d``;
+#: ``rlvstab/data/control/closed_loop.toml``), passed on to the flight.
+_SIGMA_D_S = closed_loop_defaults()["sigma_d_s"]
 
 
 def _inputs(vehicle, mission):
@@ -229,8 +234,9 @@ def resolve_schedule(vehicle, mission, schedule=None, wn: float = 4.0, zeta: flo
 
 
 def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, schedule=None,
-                         *, wn: float = 4.0, zeta: float = 0.8, sigma_d_s: float = 0.2,
-                         store: Store | None = None, **options):
+                         *, wn: float = 4.0, zeta: float = 0.8,
+                         sigma_d_s: float = _SIGMA_D_S, store: Store | None = None,
+                         **options):
     """Closed-loop flight with a schedule given or designed by name (``'iterated'``).
 
     Parameters
@@ -240,7 +246,8 @@ def simulate_closed_loop(vehicle=None, mission="drl", wind="none", seed=None, sc
     schedule : GainSchedule or {'iterated', 'perfect'} or None
         See :func:`resolve_schedule`.
     wn, zeta, sigma_d_s : float
-        Design of the schedule (Eq. 52) and the reference-rate filter time constant.
+        Design of the schedule (Eq. 52) and the reference-rate filter time constant
+        (default ``sigma_d_s``: the flight's, ``rlvstab/data/control/closed_loop.toml``).
     store : Store, optional
         Memo of the schedules and pads; pass one to share them between flights (a
         campaign, the wind levels of a validation).

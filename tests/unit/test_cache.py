@@ -22,8 +22,9 @@ def test_object_round_trip_and_miss(tmp_path):
 
 
 def test_the_code_fingerprint_follows_every_python_source(tmp_path):
-    """Every ``*.py`` under the package counts by its relative path and bytes (a changed
-    simulator: other keys); other files and the bytecode folders do not."""
+    """Every ``*.py`` and ``*.toml`` under the package counts by its relative path and
+    bytes (a changed simulator, an edited packaged parameter file: other keys); other
+    files and the bytecode folders do not."""
     (tmp_path / "sim").mkdir()
     (tmp_path / "a.py").write_text("x = 1\n")
     (tmp_path / "sim" / "engine.py").write_text("dt = 0.01\n")
@@ -40,6 +41,12 @@ def test_the_code_fingerprint_follows_every_python_source(tmp_path):
     assert code_fingerprint(tmp_path) not in (first, changed)
     (tmp_path / "sim" / "kernel.py").rename(tmp_path / "sim" / "engine.py")
     assert code_fingerprint(tmp_path) == changed
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "closed_loop.toml").write_text("trim_margin = 0.8\n")
+    with_data = code_fingerprint(tmp_path)
+    assert with_data != changed
+    (tmp_path / "data" / "closed_loop.toml").write_text("trim_margin = 0.7\n")  # edited
+    assert code_fingerprint(tmp_path) not in (changed, with_data)
 
 
 def test_lru_eviction_keeps_the_total_under_the_limit(tmp_path, monkeypatch):
