@@ -4,8 +4,10 @@
 Runs ``rlvstab report`` in this process with an empty temporary ``$RLVSTAB_CACHE`` (or
 ``--cache DIR``), its stages, its validation workers' blocks and flights-ahead, every
 flight simulated (``studies.flights._simulate``: a cache miss), every closed-loop flight,
-the figures drawn ahead, the HTML and the PDF timed (wall and CPU, per process: the
-validation workers are forked, so they are timed too).  Prints:
+every numba kernel compiled or loaded from numba's disk cache (``compile``: the kernels
+of :func:`rlvstab.vehicle.compiled.one_compile_at_a_time`), the figures drawn ahead, the
+HTML and the PDF timed (wall and CPU, per process: the validation workers are forked, so
+they are timed too).  Prints:
 
 - the timeline of each process (``--all``: with the flights),
 - the CPU per kind of work and per process, and the tail (what the main process does
@@ -14,8 +16,10 @@ validation workers are forked, so they are timed too).  Prints:
   should be none.
 
 Run: ``python benchmarks/bench_report_timeline.py [--all] [--log FILE]``; ``PYTHONPATH=DIR``
-times the sources in DIR.  Do not edit the sources while it runs: the code fingerprint of
-the disk cache is read per process, an edit gives the workers other keys.
+times the sources in DIR (the first report after an install: DIR a copy of the sources
+without numba's cache, ``bench_report.fresh_copy``).  Do not edit the sources while it
+runs: the code fingerprint of the disk cache is read per process, an edit gives the
+workers other keys.
 """
 
 from __future__ import annotations
