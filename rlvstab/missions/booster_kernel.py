@@ -24,9 +24,11 @@ The compiled code does the same IEEE operations in the same order (no fast-math,
 same libm), so the closed-loop trajectory is bit-identical to the Python path (tested).
 numba is imported when the first closed-loop flight builds its step (not by ``rlvstab
 --help`` or the perfect-attitude missions); ``cache=True`` keeps the machine code on
-disk, so the compile (about a second) happens once per machine and source: the cache
-directory is named after a hash of the source files of all the functions above (numba
-itself would only notice an edit of this module).
+disk, so the compile (about 5 s of CPU) happens once per machine and source, in one
+process at a time (:func:`~rlvstab.vehicle.compiled.compile_once`; the report's worker
+compiles it ahead, :func:`compile_ahead`): the cache directory is named after a hash of
+the source files of all the functions above (numba itself would only notice an edit of
+this module).
 """
 
 from __future__ import annotations
