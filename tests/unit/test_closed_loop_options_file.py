@@ -14,9 +14,9 @@ import math
 from pathlib import Path
 
 import pytest
+from fixtures.data_files import assert_reader_error
 
 from rlvstab.config.closed_loop import closed_loop_defaults, closed_loop_path
-from rlvstab.errors import ConfigError
 from rlvstab.missions import closed_loop
 from rlvstab.missions.closed_loop_attitude import ClosedLoopAttitude
 from rlvstab.studies import schedules
@@ -95,11 +95,7 @@ def test_an_edited_copy_is_read_in_si(tmp_path):
     ("[reference_shaper]", "[reference_shapers]", "reference_shapers", "allowed"),
 ])
 def test_a_bad_value_is_one_line_naming_the_file_and_the_key(tmp_path, old, new, key, allowed):
-    p = _edited(tmp_path, old, new)
-    with pytest.raises(ConfigError) as exc:
-        closed_loop_defaults(p)
-    msg = str(exc.value)
-    assert len(msg.splitlines()) == 1 and str(p) in msg and key in msg and allowed in msg, msg
+    assert_reader_error(closed_loop_defaults, _edited(tmp_path, old, new), key, allowed)
 
 
 def test_the_file_is_listed_in_the_readme_and_the_configuration_notes():

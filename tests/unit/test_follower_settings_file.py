@@ -11,6 +11,7 @@ import dataclasses
 import math
 
 import pytest
+from fixtures.data_files import assert_reader_error
 
 from rlvstab.config.follower import follower_defaults, follower_path
 from rlvstab.errors import ConfigError
@@ -60,11 +61,7 @@ def test_an_edited_copy_is_read_in_si(tmp_path):
      "follower.air_relative_q_high_pa", "[0, 1e+06] Pa"),
 ])
 def test_a_bad_value_is_one_line_naming_the_file_and_the_key(tmp_path, old, new, key, allowed):
-    p = _edited(tmp_path, old, new)
-    with pytest.raises(ConfigError) as exc:
-        follower_defaults(p)
-    msg = str(exc.value)
-    assert len(msg.splitlines()) == 1 and str(p) in msg and key in msg and allowed in msg, msg
+    assert_reader_error(follower_defaults, _edited(tmp_path, old, new), key, allowed)
 
 
 def test_a_fade_that_does_not_rise_is_one_line(tmp_path):
