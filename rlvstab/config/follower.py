@@ -58,9 +58,10 @@ _NAMES = {"flare_turn_rate_rad_s": "flare_turn_rate_radps"}
 
 
 def check_fade(source, low_key: str, low: float, high_key: str, high: float,
-               high_max: float, unit: str) -> None:
-    """The air-relative fade's dynamic pressures (in the follower file and in a mission's
-    ``[recovery.convex]``): ``high`` 0 (no fade) or in ``(low, high_max]``.
+               high_max: float, unit: str, zero: str = "no fade") -> None:
+    """A dynamic-pressure fade's ends (the air-relative fade in the follower file and in a
+    mission's ``[recovery.convex]``, the trim feed-forward's there): ``high`` 0 (what
+    ``zero`` says it means: "no fade", "off") or in ``(low, high_max]``.
 
     Raises
     ------
@@ -70,7 +71,7 @@ def check_fade(source, low_key: str, low: float, high_key: str, high: float,
     if high > 0.0 and not low < high:
         raise bad_value(source, high_key, f"value {high:g} is not above "
                         f"{low_key.rsplit('.', 1)[-1]} = {low:g}",
-                        f"0 (no fade) or ({low:g}, {high_max:g}] {unit}", high)
+                        f"0 ({zero}) or ({low:g}, {high_max:g}] {unit}", high)
 
 
 def follower_path():

@@ -650,10 +650,8 @@ def _recovery_law(rec: dict, doc: Mapping, src: str) -> dict:
     c["descent_base_first_q_pa"] = 1e3 * c.pop("descent_base_first_q_kpa")
     c["shaper_air_frame_q_pa"] = 1e3 * c.pop("shaper_air_frame_q_kpa")
     ff_low, ff_high = c.pop("trim_feedforward_q_min_kpa"), c.pop("trim_feedforward_q_full_kpa")
-    if ff_high > 0.0 and not ff_low < ff_high:
-        raise bad_value(src, "recovery.convex.trim_feedforward_q_full_kpa",
-                        f"value {ff_high:g} is not above trim_feedforward_q_min_kpa = "
-                        f"{ff_low:g}", f"0 (off) or ({ff_low:g}, 1000] kPa", ff_high)
+    check_fade(src, "recovery.convex.trim_feedforward_q_min_kpa", ff_low,
+               "recovery.convex.trim_feedforward_q_full_kpa", ff_high, 1000.0, "kPa", "off")
     c["trim_feedforward_q_low_pa"], c["trim_feedforward_q_high_pa"] = 1e3 * ff_low, 1e3 * ff_high
     q_kpa = c.pop("q_max_kpa")
     c["q_max_pa"] = math.inf if q_kpa is None else 1e3 * q_kpa
